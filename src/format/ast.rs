@@ -1,0 +1,416 @@
+//! Plain serde types that mirror the scene file one to one. Nothing here is
+//! validated beyond its shape: names are unresolved and numbers unchecked until
+//! `build` turns this into a scene graph.
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub image: Option<ImageDef>,
+    pub background: Option<ColorDef>,
+    pub ambient: Option<ColorDef>,
+    pub camera: CameraDef,
+    #[serde(default)]
+    pub lights: Vec<LightDef>,
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialDef>,
+    #[serde(default)]
+    pub define: BTreeMap<String, NodeDef>,
+    pub objects: Vec<NodeDef>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageDef {
+    pub width: Option<Count>,
+    pub height: Option<Count>,
+    pub samples: Option<Count>,
+    pub max_depth: Option<Count>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDef {
+    pub position: Numbers<3>,
+    pub look_at: Numbers<3>,
+    pub up: Option<Numbers<3>>,
+    pub fov: Option<Number>,
+    pub projection: Option<ProjectionDef>,
+    pub view_height: Option<Number>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProjectionDef {
+    Perspective,
+    Orthographic,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightDef {
+    Point(PointLightDef),
+    Directional(DirectionalLightDef),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointLightDef {
+    pub position: Numbers<3>,
+    pub color: Option<ColorDef>,
+    pub diffuse: Option<ColorDef>,
+    pub specular: Option<ColorDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalLightDef {
+    pub direction: Numbers<3>,
+    pub color: Option<ColorDef>,
+    pub diffuse: Option<ColorDef>,
+    pub specular: Option<ColorDef>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDef {
+    pub color: Option<ColorDef>,
+    pub ambient: Option<ColorDef>,
+    pub diffuse: Option<ColorDef>,
+    pub specular: Option<ColorDef>,
+    pub shininess: Option<Number>,
+    pub reflective: Option<Number>,
+    pub transparency: Option<Number>,
+    pub ior: Option<Number>,
+    pub fresnel: Option<bool>,
+}
+
+/// A node's `material`: a name from `materials`, or a material written inline.
+#[derive(Debug)]
+pub enum MaterialRef {
+    Named(String),
+    Inline(Box<MaterialDef>),
+}
+
+impl<'de> Deserialize<'de> for MaterialRef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = MaterialRef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a material name or an inline material `{ color: ..., ... }`")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<MaterialRef, E> {
+                Ok(MaterialRef::Named(v.to_owned()))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<MaterialRef, A::Error> {
+                MaterialDef::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|m| MaterialRef::Inline(Box::new(m)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// One node of the scene graph: exactly one of the shape keys, `group` or
+/// `instance` (checked by `build`), and the optional common keys.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeDef {
+    pub sphere: Option<SphereDef>,
+    pub plane: Option<PlaneDef>,
+    #[serde(rename = "box")]
+    pub cuboid: Option<BoxDef>,
+    pub ellipsoid: Option<EllipsoidDef>,
+    pub polyhedron: Option<PolyhedronDef>,
+    pub group: Option<Vec<NodeDef>>,
+    pub instance: Option<String>,
+    pub material: Option<MaterialRef>,
+    pub transform: Option<Vec<TransformDef>>,
+    pub name: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereDef {
+    pub center: Option<Numbers<3>>,
+    pub radius: Option<Number>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneDef {
+    pub normal: Option<Numbers<3>>,
+    pub point: Option<Numbers<3>>,
+    pub equation: Option<Numbers<4>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxDef {
+    pub min: Option<Numbers<3>>,
+    pub max: Option<Numbers<3>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EllipsoidDef {
+    pub center: Option<Numbers<3>>,
+    pub radii: Option<Numbers<3>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolyhedronDef {
+    pub planes: Option<Vec<Numbers<4>>>,
+    pub regular: Option<RegularDef>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegularDef {
+    Tetrahedron,
+    Cube,
+    Octahedron,
+    Dodecahedron,
+    Icosahedron,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransformDef {
+    Translate(Numbers<3>),
+    Scale(ScaleDef),
+    Rotate(RotateDef),
+    Matrix(Numbers<16>),
+}
+
+/// `scale: 2` or `scale: [1, 2, 1]`.
+#[derive(Debug)]
+pub enum ScaleDef {
+    Uniform(f64),
+    PerAxis(Numbers<3>),
+}
+
+impl<'de> Deserialize<'de> for ScaleDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ScaleDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or a vector [x, y, z]")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScaleDef, E> {
+                Ok(ScaleDef::Uniform(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScaleDef, E> {
+                Ok(ScaleDef::Uniform(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScaleDef, E> {
+                Ok(ScaleDef::Uniform(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<ScaleDef, A::Error> {
+                NumbersVisitor::<3>.visit_seq(seq).map(ScaleDef::PerAxis)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `rotate: [x, y, z]` (degrees about x, then y, then z) or
+/// `rotate: { axis: [...], angle: degrees }`.
+#[derive(Debug)]
+pub enum RotateDef {
+    Euler(Numbers<3>),
+    AxisAngle(AxisAngleDef),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisAngleDef {
+    pub axis: Numbers<3>,
+    pub angle: Number,
+}
+
+impl<'de> Deserialize<'de> for RotateDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RotateDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("angles [x, y, z] in degrees or `{ axis: [x, y, z], angle: degrees }`")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<RotateDef, A::Error> {
+                NumbersVisitor::<3>.visit_seq(seq).map(RotateDef::Euler)
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<RotateDef, A::Error> {
+                AxisAngleDef::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(RotateDef::AxisAngle)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A colour: `[r, g, b]`, a grey level, or an sRGB hex string `"#rrggbb"`
+/// (converted to linear here, since that is the file's notation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColorDef(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for ColorDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ColorDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a colour: [r, g, b], a grey level such as 0.5, or \"#rrggbb\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ColorDef, E> {
+                Ok(ColorDef([v; 3]))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ColorDef, E> {
+                Ok(ColorDef([v as f64; 3]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ColorDef, E> {
+                Ok(ColorDef([v as f64; 3]))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<ColorDef, E> {
+                parse_hex_color(v).map(ColorDef).ok_or_else(|| {
+                    E::custom(format!(
+                        "expected a hex colour \"#rrggbb\" (or \"#rgb\"), found {v:?}"
+                    ))
+                })
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<ColorDef, A::Error> {
+                NumbersVisitor::<3>.visit_seq(seq).map(|n| ColorDef(n.0))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `#rrggbb` or `#rgb`, sRGB-encoded, to linear RGB.
+fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
+    let hex = s.strip_prefix('#')?;
+    if !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+        return None;
+    }
+    let digits: Vec<u8> = match hex.len() {
+        6 => (0..3)
+            .map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).ok())
+            .collect::<Option<_>>()?,
+        3 => hex
+            .chars()
+            .map(|c| c.to_digit(16).map(|d| (d * 17) as u8))
+            .collect::<Option<_>>()?,
+        _ => return None,
+    };
+    Some([0, 1, 2].map(|i| crate::image::srgb_to_linear(f64::from(digits[i]) / 255.0)))
+}
+
+/// Exactly `N` numbers in a list, such as a vector `[x, y, z]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Numbers<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_tuple(N, NumbersVisitor::<N>)
+    }
+}
+
+struct NumbersVisitor<const N: usize>;
+
+impl<const N: usize> NumbersVisitor<N> {
+    fn describe() -> &'static str {
+        match N {
+            3 => "a vector of 3 numbers [x, y, z]",
+            4 => "a plane equation of 4 numbers [A, B, C, D]",
+            16 => "a 4x4 matrix of 16 numbers, row by row",
+            _ => "a list of numbers",
+        }
+    }
+}
+
+impl<'de, const N: usize> Visitor<'de> for NumbersVisitor<N> {
+    type Value = Numbers<N>;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(Self::describe())
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Numbers<N>, A::Error> {
+        let mut out = [0.0; N];
+        for (i, slot) in out.iter_mut().enumerate() {
+            *slot = seq
+                .next_element::<Number>()?
+                .map(|n| n.0)
+                .ok_or_else(|| de::Error::custom(format!("expected {}, found a list of {i}", Self::describe())))?;
+        }
+        if let Some(extra) = seq.size_hint().filter(|n| *n > 0) {
+            return Err(de::Error::custom(format!(
+                "expected {}, found a list of {}",
+                Self::describe(),
+                N + extra
+            )));
+        }
+        Ok(Numbers(out))
+    }
+}
+
+/// A number (integers are accepted where a real is expected).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Number(pub f64);
+
+impl<'de> Deserialize<'de> for Number {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Number;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Number, E> {
+                Ok(Number(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A whole number that is not negative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Count(pub u32);
+
+impl<'de> Deserialize<'de> for Count {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Count;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a whole number from 0 to {}", u32::MAX)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Count, E> {
+                u32::try_from(v)
+                    .map(Count)
+                    .map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Count, E> {
+                u32::try_from(v)
+                    .map(Count)
+                    .map_err(|_| E::invalid_value(de::Unexpected::Unsigned(v), &self))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

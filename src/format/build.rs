@@ -1,0 +1,518 @@
+//! From the file's plain types to a validated [`SceneGraph`]: names resolved,
+//! every value checked, transforms composed. Errors name the scene path of the
+//! value they reject; the loader turns the path into a line and column.
+
+use super::ast::{self, ColorDef, Count, Number, Numbers};
+use super::path::{Path, Segment, closest};
+use crate::camera::{Camera, Projection};
+use crate::geometry::{Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
+use crate::light::{Light, LightKind};
+use crate::material::{Material, MaterialId};
+use crate::math::{DMat4, DVec3, Rgb, Transform};
+use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
+use std::collections::BTreeMap;
+
+/// A value the scene cannot use, with the path to it.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct BuildError {
+    pub path: Vec<Segment>,
+    pub message: String,
+    pub suggestion: Option<String>,
+}
+
+type Result<T> = std::result::Result<T, BuildError>;
+
+fn fail<T>(path: &Path, message: impl Into<String>) -> Result<T> {
+    Err(BuildError {
+        path: path.segments(),
+        message: message.into(),
+        suggestion: None,
+    })
+}
+
+/// The largest image side accepted.
+pub const MAX_IMAGE_SIDE: u32 = 65_536;
+/// The most samples per pixel accepted.
+pub const MAX_SAMPLES: u32 = 65_536;
+
+/// The keys of a node that say what it is.
+const NODE_KINDS: [&str; 7] = ["sphere", "plane", "box", "ellipsoid", "polyhedron", "group", "instance"];
+
+/// Validates the file and composes its scene graph.
+pub(crate) fn build(file: &ast::SceneFile) -> Result<SceneGraph> {
+    let root = Path::Root;
+    let camera = camera(&file.camera, &root.key("camera"))?;
+    let mut graph = SceneGraph::new(camera);
+    if let Some(image) = &file.image {
+        graph.settings = settings(image, &root.key("image"))?;
+    }
+    if let Some(c) = &file.background {
+        graph.background = color(c, &root.key("background"))?;
+    }
+    if let Some(c) = &file.ambient {
+        graph.ambient = color(c, &root.key("ambient"))?;
+    }
+    let lights_path = root.key("lights");
+    for (i, light_def) in file.lights.iter().enumerate() {
+        graph.lights.push(light(light_def, &lights_path.index(i))?);
+    }
+
+    let mut builder = Builder {
+        graph,
+        material_names: BTreeMap::new(),
+        define_names: BTreeMap::new(),
+    };
+    let materials_path = root.key("materials");
+    for (name, def) in &file.materials {
+        let m = material(def, &materials_path.key(name))?;
+        let id = builder.graph.add_material(m);
+        builder.material_names.insert(name.clone(), id);
+    }
+    for (i, name) in file.define.keys().enumerate() {
+        builder.define_names.insert(name.clone(), DefineId(i as u32));
+    }
+    check_instance_cycles(file, &builder.define_names)?;
+    let define_path = root.key("define");
+    for (name, def) in &file.define {
+        let node = builder.node(def, &define_path.key(name), 1)?;
+        builder.graph.define(node);
+    }
+    let objects_path = root.key("objects");
+    for (i, def) in file.objects.iter().enumerate() {
+        let node = builder.node(def, &objects_path.index(i), 1)?;
+        builder.graph.objects.push(node);
+    }
+    Ok(builder.graph)
+}
+
+struct Builder {
+    graph: SceneGraph,
+    material_names: BTreeMap<String, MaterialId>,
+    define_names: BTreeMap<String, DefineId>,
+}
+
+impl Builder {
+    fn node(&mut self, def: &ast::NodeDef, path: &Path, depth: usize) -> Result<Node> {
+        if depth > Scene::MAX_NESTING {
+            return fail(path, format!("groups and instances nest more than {} levels deep", Scene::MAX_NESTING));
+        }
+        let given: Vec<&str> = [
+            def.sphere.is_some(),
+            def.plane.is_some(),
+            def.cuboid.is_some(),
+            def.ellipsoid.is_some(),
+            def.polyhedron.is_some(),
+            def.group.is_some(),
+            def.instance.is_some(),
+        ]
+        .iter()
+        .zip(NODE_KINDS)
+        .filter_map(|(present, name)| present.then_some(name))
+        .collect();
+        match given.as_slice() {
+            [] => {
+                return fail(
+                    path,
+                    format!(
+                        "a node needs one of {}",
+                        super::error::one_of(&NODE_KINDS)
+                    ),
+                );
+            }
+            [_] => {}
+            [first, second, ..] => {
+                return fail(
+                    path,
+                    format!("a node is one thing, but this one has both `{first}` and `{second}`"),
+                );
+            }
+        }
+
+        let mut transform = match &def.transform {
+            Some(ops) => transform(ops, &path.key("transform"))?,
+            None => Transform::IDENTITY,
+        };
+        let content = if let Some(s) = &def.sphere {
+            NodeContent::Shape(Primitive::Sphere(sphere(s, &path.key("sphere"))?))
+        } else if let Some(p) = &def.plane {
+            NodeContent::Shape(Primitive::Plane(plane(p, &path.key("plane"))?))
+        } else if let Some(b) = &def.cuboid {
+            NodeContent::Shape(Primitive::Cuboid(cuboid(b, &path.key("box"))?))
+        } else if let Some(e) = &def.ellipsoid {
+            // The unit sphere, stretched and moved (seed §3.4.4).
+            let placement = ellipsoid(e, &path.key("ellipsoid"))?;
+            transform = placement.then(&transform);
+            NodeContent::Shape(Primitive::Sphere(Sphere::new(DVec3::ZERO, 1.0)))
+        } else if let Some(p) = &def.polyhedron {
+            NodeContent::Shape(Primitive::Polyhedron(polyhedron(p, &path.key("polyhedron"))?))
+        } else if let Some(children) = &def.group {
+            let group_path = path.key("group");
+            let mut nodes = Vec::with_capacity(children.len());
+            for (i, child) in children.iter().enumerate() {
+                nodes.push(self.node(child, &group_path.index(i), depth + 1)?);
+            }
+            NodeContent::Group(nodes)
+        } else if let Some(name) = &def.instance {
+            NodeContent::Instance(self.define_id(name, &path.key("instance"))?)
+        } else {
+            unreachable!("one node kind was checked to be present")
+        };
+        let material = match &def.material {
+            None => None,
+            Some(m) => Some(self.material_ref(m, &path.key("material"))?),
+        };
+        Ok(Node {
+            content,
+            transform,
+            material,
+            name: def.name.clone(),
+        })
+    }
+
+    fn material_ref(&mut self, m: &ast::MaterialRef, path: &Path) -> Result<MaterialId> {
+        match m {
+            ast::MaterialRef::Named(name) => lookup(&self.material_names, name, "material", path),
+            ast::MaterialRef::Inline(def) => Ok(self.graph.add_material(material(def, path)?)),
+        }
+    }
+
+    fn define_id(&self, name: &str, path: &Path) -> Result<DefineId> {
+        lookup(&self.define_names, name, "define", path)
+    }
+}
+
+/// Finds a name, suggesting the closest one when it is missing.
+fn lookup<T: Copy>(names: &BTreeMap<String, T>, name: &str, what: &str, path: &Path) -> Result<T> {
+    if let Some(id) = names.get(name) {
+        return Ok(*id);
+    }
+    let known = if names.is_empty() {
+        format!("there are no {what}s")
+    } else {
+        let list: Vec<&str> = names.keys().map(String::as_str).collect();
+        format!("known: {}", super::error::one_of(&list))
+    };
+    Err(BuildError {
+        path: path.segments(),
+        message: format!("unknown {what} `{name}` ({known})"),
+        suggestion: closest(name, names.keys().map(String::as_str)).map(str::to_owned),
+    })
+}
+
+/// Refuses a define that instances itself, directly or through other defines,
+/// naming the chain.
+fn check_instance_cycles(file: &ast::SceneFile, ids: &BTreeMap<String, DefineId>) -> Result<()> {
+    fn instances(node: &ast::NodeDef, out: &mut Vec<String>) {
+        if let Some(name) = &node.instance {
+            out.push(name.clone());
+        }
+        for child in node.group.iter().flatten() {
+            instances(child, out);
+        }
+    }
+    let names: Vec<&String> = file.define.keys().collect();
+    let uses: Vec<Vec<usize>> = file
+        .define
+        .values()
+        .map(|def| {
+            let mut used = Vec::new();
+            instances(def, &mut used);
+            used.iter().filter_map(|n| ids.get(n)).map(|id| id.0 as usize).collect()
+        })
+        .collect();
+    // Iterative depth-first search: 0 = unvisited, 1 = on the stack, 2 = done.
+    let mut state = vec![0u8; names.len()];
+    for start in 0..names.len() {
+        if state[start] != 0 {
+            continue;
+        }
+        let mut stack: Vec<(usize, usize)> = vec![(start, 0)];
+        state[start] = 1;
+        while let Some(top) = stack.last_mut() {
+            let node = top.0;
+            let Some(&target) = uses[node].get(top.1) else {
+                state[node] = 2;
+                stack.pop();
+                continue;
+            };
+            top.1 += 1;
+            match state[target] {
+                0 => {
+                    state[target] = 1;
+                    stack.push((target, 0));
+                }
+                1 => {
+                    let from = stack.iter().position(|(n, _)| *n == target).unwrap_or(0);
+                    let mut chain: Vec<&str> = stack[from..].iter().map(|(n, _)| names[*n].as_str()).collect();
+                    chain.push(names[target]);
+                    let root = Path::Root;
+                    let define = root.key("define");
+                    let at = define.key(names[node]);
+                    return fail(&at, format!("instance cycle: {}", chain.join(" -> ")));
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+fn vec3(v: &Numbers<3>) -> DVec3 {
+    DVec3::from_array(v.0)
+}
+
+fn positive(n: Number, path: &Path, what: &str) -> Result<f64> {
+    if n.0 > 0.0 {
+        Ok(n.0)
+    } else {
+        fail(path, format!("{what} must be positive, found {}", n.0))
+    }
+}
+
+fn unit_interval(n: Option<Number>, default: f64, path: &Path) -> Result<f64> {
+    match n {
+        None => Ok(default),
+        Some(Number(v)) if (0.0..=1.0).contains(&v) => Ok(v),
+        Some(Number(v)) => fail(path, format!("expected a number from 0 to 1, found {v}")),
+    }
+}
+
+fn color(c: &ColorDef, path: &Path) -> Result<Rgb> {
+    let rgb = Rgb::from_array(c.0);
+    if rgb.min_element() < 0.0 {
+        return fail(path, format!("colour components must not be negative, found {:?}", c.0));
+    }
+    Ok(rgb)
+}
+
+fn optional_color(c: &Option<ColorDef>, default: Rgb, path: &Path) -> Result<Rgb> {
+    c.as_ref().map_or(Ok(default), |c| color(c, path))
+}
+
+fn count(c: Option<Count>, default: u32, min: u32, max: u32, path: &Path) -> Result<u32> {
+    let v = c.map_or(default, |c| c.0);
+    if v < min || v > max {
+        return fail(path, format!("expected a whole number from {min} to {max}, found {v}"));
+    }
+    Ok(v)
+}
+
+fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
+    let d = RenderSettings::default();
+    Ok(RenderSettings {
+        width: count(image.width, d.width, 1, MAX_IMAGE_SIDE, &path.key("width"))?,
+        height: count(image.height, d.height, 1, MAX_IMAGE_SIDE, &path.key("height"))?,
+        samples: count(image.samples, d.samples, 1, MAX_SAMPLES, &path.key("samples"))?,
+        max_depth: count(image.max_depth, d.max_depth, 0, 1_000, &path.key("max_depth"))?,
+    })
+}
+
+fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
+    let projection = match def.projection.unwrap_or(ast::ProjectionDef::Perspective) {
+        ast::ProjectionDef::Perspective => {
+            let fov = def.fov.map_or(60.0, |n| n.0);
+            if !(fov > 0.0 && fov < 180.0) {
+                return fail(&path.key("fov"), format!("the field of view must be between 0 and 180 degrees, found {fov}"));
+            }
+            Projection::Perspective {
+                fov_y: fov.to_radians(),
+            }
+        }
+        ast::ProjectionDef::Orthographic => {
+            let Some(h) = def.view_height else {
+                return fail(path, "an orthographic camera needs `view_height`, the visible height in world units");
+            };
+            Projection::Orthographic {
+                view_height: positive(h, &path.key("view_height"), "view_height")?,
+            }
+        }
+    };
+    let up = def.up.as_ref().map_or(DVec3::Y, vec3);
+    Camera::look_at(vec3(&def.position), vec3(&def.look_at), up, projection).map_err(|e| {
+        let at = match e {
+            crate::camera::CameraError::NoDirection => path.key("look_at"),
+            crate::camera::CameraError::UpParallel if def.up.is_some() => path.key("up"),
+            crate::camera::CameraError::UpParallel => path.key("look_at"),
+        };
+        BuildError {
+            path: at.segments(),
+            message: e.to_string(),
+            suggestion: None,
+        }
+    })
+}
+
+fn light(def: &ast::LightDef, path: &Path) -> Result<Light> {
+    let (kind, colors, path) = match def {
+        ast::LightDef::Point(p) => (
+            LightKind::Point {
+                position: vec3(&p.position),
+            },
+            (&p.color, &p.diffuse, &p.specular),
+            path.key("point"),
+        ),
+        ast::LightDef::Directional(d) => {
+            let Some(direction) = vec3(&d.direction).try_normalize() else {
+                return fail(&path.key("directional").key("direction"), "the direction must not be zero");
+            };
+            (
+                LightKind::Directional { direction },
+                (&d.color, &d.diffuse, &d.specular),
+                path.key("directional"),
+            )
+        }
+    };
+    let (c, diffuse, specular) = colors;
+    let base = optional_color(c, Rgb::ONE, &path.key("color"))?;
+    Ok(Light {
+        kind,
+        diffuse: optional_color(diffuse, base, &path.key("diffuse"))?,
+        specular: optional_color(specular, base, &path.key("specular"))?,
+    })
+}
+
+fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
+    let d = Material::default();
+    let shininess = match def.shininess {
+        None => d.shininess,
+        Some(Number(s)) if s >= 0.0 => s,
+        Some(Number(s)) => return fail(&path.key("shininess"), format!("shininess must not be negative, found {s}")),
+    };
+    let ior = match def.ior {
+        None => d.ior,
+        Some(n) => positive(n, &path.key("ior"), "the index of refraction")?,
+    };
+    Ok(Material {
+        color: optional_color(&def.color, d.color, &path.key("color"))?,
+        ambient: optional_color(&def.ambient, d.ambient, &path.key("ambient"))?,
+        diffuse: optional_color(&def.diffuse, d.diffuse, &path.key("diffuse"))?,
+        specular: optional_color(&def.specular, d.specular, &path.key("specular"))?,
+        shininess,
+        reflective: unit_interval(def.reflective, d.reflective, &path.key("reflective"))?,
+        transparency: unit_interval(def.transparency, d.transparency, &path.key("transparency"))?,
+        ior,
+        fresnel: def.fresnel.unwrap_or(d.fresnel),
+    })
+}
+
+fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {
+    let mut t = Transform::IDENTITY;
+    for (i, op) in ops.iter().enumerate() {
+        let op_path = path.index(i);
+        let step = match op {
+            ast::TransformDef::Translate(v) => Ok(Transform::translation(vec3(v))),
+            ast::TransformDef::Scale(ast::ScaleDef::Uniform(s)) => Transform::scaling(DVec3::splat(*s)),
+            ast::TransformDef::Scale(ast::ScaleDef::PerAxis(v)) => Transform::scaling(vec3(v)),
+            ast::TransformDef::Rotate(ast::RotateDef::Euler(v)) => {
+                let [x, y, z] = v.0.map(f64::to_radians);
+                Ok(Transform::rotation_x(x)
+                    .then(&Transform::rotation_y(y))
+                    .then(&Transform::rotation_z(z)))
+            }
+            ast::TransformDef::Rotate(ast::RotateDef::AxisAngle(aa)) => {
+                Transform::rotation_axis(vec3(&aa.axis), aa.angle.0.to_radians())
+            }
+            ast::TransformDef::Matrix(m) => Transform::from_matrix(DMat4::from_cols_array(&m.0).transpose()),
+        };
+        let step = step.map_err(|e| BuildError {
+            path: op_path.segments(),
+            message: e.to_string(),
+            suggestion: None,
+        })?;
+        t = t.then(&step);
+        if !t.matrix().is_finite() || !t.inverse_matrix().is_finite() {
+            return fail(&op_path, "the transform overflows the range of numbers");
+        }
+    }
+    Ok(t)
+}
+
+fn sphere(def: &ast::SphereDef, path: &Path) -> Result<Sphere> {
+    let center = def.center.as_ref().map_or(DVec3::ZERO, vec3);
+    let radius = match def.radius {
+        None => 1.0,
+        Some(r) => positive(r, &path.key("radius"), "the radius")?,
+    };
+    Ok(Sphere::new(center, radius))
+}
+
+fn ellipsoid(def: &ast::EllipsoidDef, path: &Path) -> Result<Transform> {
+    let center = def.center.as_ref().map_or(DVec3::ZERO, vec3);
+    let radii = def.radii.as_ref().map_or(DVec3::ONE, vec3);
+    if radii.min_element() <= 0.0 {
+        return fail(&path.key("radii"), format!("the radii must be positive, found {:?}", radii.to_array()));
+    }
+    let scale = Transform::scaling(radii).map_err(|e| BuildError {
+        path: path.key("radii").segments(),
+        message: e.to_string(),
+        suggestion: None,
+    })?;
+    Ok(scale.then(&Transform::translation(center)))
+}
+
+fn cuboid(def: &ast::BoxDef, path: &Path) -> Result<Cuboid> {
+    let min = def.min.as_ref().map_or(-DVec3::ONE, vec3);
+    let max = def.max.as_ref().map_or(DVec3::ONE, vec3);
+    if !min.cmplt(max).all() {
+        return fail(
+            path,
+            format!(
+                "the box is empty: min {:?} must be below max {:?} on every axis",
+                min.to_array(),
+                max.to_array()
+            ),
+        );
+    }
+    Ok(Cuboid::new(min, max))
+}
+
+fn plane(def: &ast::PlaneDef, path: &Path) -> Result<Plane> {
+    match (&def.equation, &def.normal, &def.point) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => fail(
+            path,
+            "give the plane either `equation` or `normal` and `point`, not both",
+        ),
+        (Some(e), None, None) => {
+            let [a, b, c, d] = e.0;
+            if a == 0.0 && b == 0.0 && c == 0.0 {
+                return fail(&path.key("equation"), "the plane's normal (A, B, C) must not be zero");
+            }
+            Ok(Plane::from_equation(a, b, c, d))
+        }
+        (None, normal, point) => {
+            let n = normal.as_ref().map_or(DVec3::Y, vec3);
+            if n == DVec3::ZERO {
+                return fail(&path.key("normal"), "the plane's normal must not be zero");
+            }
+            Ok(Plane::through(point.as_ref().map_or(DVec3::ZERO, vec3), n))
+        }
+    }
+}
+
+fn polyhedron(def: &ast::PolyhedronDef, path: &Path) -> Result<Polyhedron> {
+    match (&def.planes, def.regular) {
+        (Some(_), Some(_)) => fail(path, "give the polyhedron either `planes` or `regular`, not both"),
+        (None, None) => fail(path, "a polyhedron needs `planes` or `regular`"),
+        (None, Some(r)) => Ok(Polyhedron::regular(match r {
+            ast::RegularDef::Tetrahedron => RegularSolid::Tetrahedron,
+            ast::RegularDef::Cube => RegularSolid::Cube,
+            ast::RegularDef::Octahedron => RegularSolid::Octahedron,
+            ast::RegularDef::Dodecahedron => RegularSolid::Dodecahedron,
+            ast::RegularDef::Icosahedron => RegularSolid::Icosahedron,
+        })),
+        (Some(planes), None) => {
+            let raw: Vec<[f64; 4]> = planes.iter().map(|p| p.0).collect();
+            Polyhedron::from_planes(&raw).map_err(|e| {
+                let at = match e {
+                    crate::geometry::PolyhedronError::ZeroNormal(i) => path.key("planes").index(i).segments(),
+                    _ => path.key("planes").segments(),
+                };
+                BuildError {
+                    path: at,
+                    message: e.to_string(),
+                    suggestion: None,
+                }
+            })
+        }
+    }
+}

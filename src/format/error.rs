@@ -1,0 +1,190 @@
+//! Errors of the scene loader: where (file, line, column, scene path), what was
+//! expected, and the closest valid name for a misspelling.
+
+use super::tree::Location;
+use std::fmt;
+
+/// A scene that cannot be loaded, with everything needed to find and fix the problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadError {
+    /// The file, as the user named it.
+    pub file: String,
+    /// Line and column, where the problem has a place in the file.
+    pub location: Option<Location>,
+    /// The scene path of the offending value (`objects[3].sphere.radius`).
+    pub path: Option<String>,
+    /// What is wrong and what was expected.
+    pub message: String,
+    /// The closest valid key or name, for a misspelling.
+    pub suggestion: Option<String>,
+    /// The text of the offending line, for showing it under the message.
+    pub source_line: Option<String>,
+}
+
+impl LoadError {
+    /// An error about the file as a whole (unreadable, not UTF-8, ...).
+    pub(crate) fn file(file: &str, message: impl Into<String>) -> Self {
+        LoadError {
+            file: file.to_owned(),
+            location: None,
+            path: None,
+            message: message.into(),
+            suggestion: None,
+            source_line: None,
+        }
+    }
+
+    /// The offending line with a caret under the column, for a terminal.
+    #[must_use]
+    pub fn snippet(&self) -> Option<String> {
+        let (location, line) = (self.location?, self.source_line.as_ref()?);
+        let number = location.line.to_string();
+        let pad = " ".repeat(number.len());
+        // Show at most a window of the line around the column, for generated files
+        // with very long lines.
+        const WINDOW: usize = 60;
+        let column = location.column.saturating_sub(1) as usize;
+        let first = column.saturating_sub(WINDOW);
+        let chars: Vec<char> = line.chars().collect();
+        let last = (column + WINDOW).min(chars.len());
+        let shown: String = chars.get(first..last).map(|c| c.iter().collect()).unwrap_or_default();
+        let lead = if first > 0 { "..." } else { "" };
+        let tail = if last < chars.len() { "..." } else { "" };
+        let caret_at: String = chars
+            .get(first..column.min(chars.len()))
+            .unwrap_or_default()
+            .iter()
+            .map(|c| if *c == '\t' { '\t' } else { ' ' })
+            .collect();
+        let lead_pad = " ".repeat(lead.len());
+        Some(format!(
+            "{pad} |\n{number} | {lead}{shown}{tail}\n{pad} | {lead_pad}{caret_at}^"
+        ))
+    }
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(l) = self.location {
+            write!(f, ":{}:{}", l.line, l.column)?;
+        }
+        write!(f, ": ")?;
+        if let Some(p) = &self.path {
+            write!(f, "{p}: ")?;
+        }
+        write!(f, "{}", self.message)?;
+        if let Some(s) = &self.suggestion {
+            write!(f, " (did you mean `{s}`?)")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// An error found at a node: the message with the node's place, before the
+/// file name and source text are attached by the loader.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct NodeError {
+    pub message: String,
+    pub suggestion: Option<String>,
+    pub location: Option<Location>,
+    pub path: Option<String>,
+}
+
+impl NodeError {
+    pub fn new(message: impl Into<String>) -> Self {
+        NodeError {
+            message: message.into(),
+            suggestion: None,
+            location: None,
+            path: None,
+        }
+    }
+
+    pub fn with_suggestion(mut self, suggestion: Option<&str>) -> Self {
+        self.suggestion = suggestion.map(str::to_owned);
+        self
+    }
+
+    /// Attaches a place unless a deeper one is already known.
+    pub fn at(mut self, location: Location, path: impl FnOnce() -> String) -> Self {
+        if self.location.is_none() {
+            self.location = Some(location);
+            self.path = Some(path());
+        }
+        self
+    }
+
+    pub fn into_load_error(self, file: &str, source: &str) -> LoadError {
+        let source_line = self
+            .location
+            .and_then(|l| source.lines().nth(l.line.saturating_sub(1) as usize))
+            .map(|s| s.trim_end().to_owned());
+        LoadError {
+            file: file.to_owned(),
+            location: self.location,
+            path: self.path,
+            message: self.message,
+            suggestion: self.suggestion,
+            source_line,
+        }
+    }
+}
+
+impl fmt::Display for NodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for NodeError {}
+
+/// Lists names for a message: "`a`, `b` or `c`".
+pub(crate) fn one_of(names: &[&str]) -> String {
+    match names {
+        [] => "nothing".into(),
+        [one] => format!("`{one}`"),
+        [rest @ .., last] => {
+            let rest: Vec<String> = rest.iter().map(|n| format!("`{n}`")).collect();
+            format!("{} or `{last}`", rest.join(", "))
+        }
+    }
+}
+
+impl serde::de::Error for NodeError {
+    fn custom<T: fmt::Display>(msg: T) -> Self {
+        NodeError::new(msg.to_string())
+    }
+
+    fn invalid_type(unexpected: serde::de::Unexpected, expected: &dyn serde::de::Expected) -> Self {
+        NodeError::new(format!("expected {expected}, found {unexpected}"))
+    }
+
+    fn invalid_value(unexpected: serde::de::Unexpected, expected: &dyn serde::de::Expected) -> Self {
+        NodeError::new(format!("expected {expected}, found {unexpected}"))
+    }
+
+    fn invalid_length(len: usize, expected: &dyn serde::de::Expected) -> Self {
+        NodeError::new(format!("expected {expected}, found a list of {len}"))
+    }
+
+    fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
+        NodeError::new(format!("unknown kind `{variant}`, expected {}", one_of(expected)))
+            .with_suggestion(super::path::closest(variant, expected.iter().copied()))
+    }
+
+    fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
+        NodeError::new(format!("unknown key `{field}`, expected {}", one_of(expected)))
+            .with_suggestion(super::path::closest(field, expected.iter().copied()))
+    }
+
+    fn missing_field(field: &'static str) -> Self {
+        NodeError::new(format!("missing key `{field}`"))
+    }
+
+    fn duplicate_field(field: &'static str) -> Self {
+        NodeError::new(format!("the key `{field}` is given twice"))
+    }
+}

@@ -1,0 +1,88 @@
+use super::{Shape, ShapeHit, SurfacePoint};
+use crate::math::{Aabb, DVec3, Ray};
+
+/// The plane `n·p + d = 0` (seed §3.3.1; the seed's `Ax + By + Cz + D = 0`).
+/// Its normal `n` points to the outside; the half-space `n·p + d <= 0` is inside.
+///
+/// Scene syntax: `plane: { normal: [0, 1, 0], point: [0, 0, 0] }` or
+/// `plane: { equation: [A, B, C, D] }`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// The unit normal.
+    pub normal: DVec3,
+    /// The offset `d`: minus the signed distance of the plane from the origin.
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The plane through `point` with normal `normal` (any non-zero length).
+    #[must_use]
+    pub fn through(point: DVec3, normal: DVec3) -> Self {
+        let n = normal.normalize();
+        Self {
+            normal: n,
+            offset: -n.dot(point),
+        }
+    }
+
+    /// The plane `A x + B y + C z + D = 0`; `(A, B, C)` must be non-zero.
+    #[must_use]
+    pub fn from_equation(a: f64, b: f64, c: f64, d: f64) -> Self {
+        let n = DVec3::new(a, b, c);
+        let len = n.length();
+        Self {
+            normal: n / len,
+            offset: d / len,
+        }
+    }
+}
+
+impl Shape for Plane {
+    #[inline]
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+        let denom = self.normal.dot(ray.direction);
+        if denom == 0.0 {
+            return None; // parallel: no contact
+        }
+        let t = -(self.normal.dot(ray.origin) + self.offset) / denom;
+        (t > 0.0 && t < t_max).then_some(ShapeHit { t, face: 0 })
+    }
+
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
+        let p = ray.at(hit.t);
+        // Project back onto the plane to remove the error along the normal.
+        let point = p - (self.normal.dot(p) + self.offset) * self.normal;
+        SurfacePoint {
+            point,
+            normal: self.normal,
+        }
+    }
+
+    fn bounds(&self) -> Option<Aabb> {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn analytic_hit() {
+        let p = Plane::from_equation(0.0, 2.0, 0.0, -2.0); // y = 1
+        let ray = Ray::new(DVec3::new(0.0, 5.0, 0.0), DVec3::new(1.0, -2.0, 0.0));
+        let hit = p.intersect(&ray, f64::INFINITY).unwrap();
+        assert!((hit.t - 2.0).abs() < 1e-12);
+        let s = p.surface(&ray, &hit);
+        assert!((s.point - DVec3::new(2.0, 1.0, 0.0)).length() < 1e-12);
+        assert_eq!(s.normal, DVec3::Y);
+    }
+
+    #[test]
+    fn parallel_and_behind_miss() {
+        let p = Plane::through(DVec3::ZERO, DVec3::Y);
+        assert!(p.intersect(&Ray::new(DVec3::Y, DVec3::X), f64::INFINITY).is_none());
+        assert!(p.intersect(&Ray::new(DVec3::Y, DVec3::Y), f64::INFINITY).is_none());
+    }
+}

@@ -1,0 +1,160 @@
+use super::Frame;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+/// The file formats a frame can be saved in, chosen by the file's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    /// `.png`: 8-bit sRGB, clamped.
+    Png,
+    /// `.exr`: linear 32-bit float, unclamped, with any AOVs.
+    Exr,
+    /// `.ppm`: binary portable pixmap, 8-bit sRGB.
+    Ppm,
+}
+
+/// Why a picture could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The extension names no supported format.
+    #[error("{path}: unknown image format {ext:?}; use .png, .exr or .ppm")]
+    UnknownFormat {
+        /// The path given.
+        path: String,
+        /// Its extension, if any.
+        ext: String,
+    },
+    /// AOVs were asked for a format that cannot hold them.
+    #[error("{path}: AOVs can only be written to an .exr file")]
+    AovsNeedExr {
+        /// The path given.
+        path: String,
+    },
+    /// The file system refused.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path being written.
+        path: String,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// An encoder failed.
+    #[error("{path}: {message}")]
+    Encode {
+        /// The path being written.
+        path: String,
+        /// What the encoder said.
+        message: String,
+    },
+}
+
+impl OutputFormat {
+    /// The format named by the path's extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<OutputFormat, ImageError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        match ext.as_str() {
+            "png" => Ok(OutputFormat::Png),
+            "exr" => Ok(OutputFormat::Exr),
+            "ppm" => Ok(OutputFormat::Ppm),
+            _ => Err(ImageError::UnknownFormat {
+                path: path.display().to_string(),
+                ext,
+            }),
+        }
+    }
+}
+
+/// Writes the frame to `path` in the format its extension names, atomically:
+/// into a temporary file beside it, then renamed over it.
+pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
+    let format = OutputFormat::from_path(path)?;
+    let has_aovs = frame.normal.is_some() || frame.depth.is_some() || frame.albedo.is_some();
+    if has_aovs && format != OutputFormat::Exr {
+        return Err(ImageError::AovsNeedExr {
+            path: path.display().to_string(),
+        });
+    }
+    let shown = path.display().to_string();
+    let io = |source| ImageError::Io {
+        path: shown.clone(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let temp = tempfile::Builder::new()
+        .prefix(".strahl-")
+        .suffix(".partial")
+        .tempfile_in(dir)
+        .map_err(io)?;
+    {
+        let mut out = BufWriter::new(temp.as_file());
+        match format {
+            OutputFormat::Png => write_png(frame, &mut out, &shown)?,
+            OutputFormat::Ppm => write_ppm(frame, &mut out).map_err(io)?,
+            OutputFormat::Exr => write_exr(frame, &mut out, &shown)?,
+        }
+        out.flush().map_err(io)?;
+    }
+    temp.as_file().sync_all().map_err(io)?;
+    temp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+fn write_png(frame: &Frame, out: &mut impl Write, shown: &str) -> Result<(), ImageError> {
+    use image::ImageEncoder;
+    image::codecs::png::PngEncoder::new(out)
+        .write_image(&frame.to_srgb8(), frame.width, frame.height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| ImageError::Encode {
+            path: shown.to_owned(),
+            message: e.to_string(),
+        })
+}
+
+fn write_ppm(frame: &Frame, out: &mut impl Write) -> std::io::Result<()> {
+    write!(out, "P6\n{} {}\n255\n", frame.width, frame.height)?;
+    out.write_all(&frame.to_srgb8())
+}
+
+fn write_exr(frame: &Frame, out: &mut (impl Write + std::io::Seek), shown: &str) -> Result<(), ImageError> {
+    use exr::prelude::*;
+    let plane = |values: Vec<f32>| FlatSamples::F32(values);
+    let component = |pixels: &[[f32; 3]], i: usize| plane(pixels.iter().map(|p| p[i]).collect());
+    let mut channels = vec![
+        AnyChannel::new("R", component(&frame.color, 0)),
+        AnyChannel::new("G", component(&frame.color, 1)),
+        AnyChannel::new("B", component(&frame.color, 2)),
+    ];
+    if let Some(n) = &frame.normal {
+        channels.push(AnyChannel::new("N.X", component(n, 0)));
+        channels.push(AnyChannel::new("N.Y", component(n, 1)));
+        channels.push(AnyChannel::new("N.Z", component(n, 2)));
+    }
+    if let Some(z) = &frame.depth {
+        channels.push(AnyChannel::new("Z", plane(z.clone())));
+    }
+    if let Some(a) = &frame.albedo {
+        channels.push(AnyChannel::new("albedo.R", component(a, 0)));
+        channels.push(AnyChannel::new("albedo.G", component(a, 1)));
+        channels.push(AnyChannel::new("albedo.B", component(a, 2)));
+    }
+    let size = (frame.width as usize, frame.height as usize);
+    let layer = Layer::new(
+        size,
+        LayerAttributes::named("strahl"),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(SmallVec::from_vec(channels)),
+    );
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(out)
+        .map_err(|e| ImageError::Encode {
+            path: shown.to_owned(),
+            message: e.to_string(),
+        })
+}

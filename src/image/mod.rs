@@ -1,0 +1,122 @@
+//! Rendered pictures and their files. The only place that knows gamma and file
+//! encodings: `.png` (8-bit sRGB, clamped), `.exr` (linear 32-bit float, with
+//! optional AOV channels) and `.ppm` (binary 8-bit sRGB).
+//!
+//! Files are written to a temporary file in the target folder and renamed into
+//! place, so a failed write never leaves a truncated picture nor destroys an
+//! existing one.
+
+mod encode;
+
+pub use encode::{ImageError, OutputFormat, save};
+
+/// Which auxiliary outputs (AOVs) a render records besides colour.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AovSet {
+    /// `N.X N.Y N.Z`: the first hit's shading normal.
+    pub normal: bool,
+    /// `Z`: distance to the first hit.
+    pub depth: bool,
+    /// `albedo.R albedo.G albedo.B`: the first hit's base colour.
+    pub albedo: bool,
+}
+
+impl AovSet {
+    /// The names accepted by [`AovSet::parse`].
+    pub const NAMES: [&'static str; 3] = ["normal", "depth", "albedo"];
+
+    /// Parses a comma-separated list such as `normal,depth`.
+    pub fn parse(list: &str) -> Result<AovSet, String> {
+        let mut set = AovSet::default();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "normal" => set.normal = true,
+                "depth" => set.depth = true,
+                "albedo" => set.albedo = true,
+                other => {
+                    let hint = crate::format::closest(other, Self::NAMES)
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default();
+                    return Err(format!(
+                        "unknown AOV `{other}`, expected normal, depth or albedo{hint}"
+                    ));
+                }
+            }
+        }
+        Ok(set)
+    }
+
+    /// Whether any AOV is asked for.
+    #[must_use]
+    pub fn any(&self) -> bool {
+        self.normal || self.depth || self.albedo
+    }
+}
+
+/// A rendered picture: linear RGB and the AOVs that were asked for, row by row
+/// from the top-left pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Linear RGB per pixel.
+    pub color: Vec<[f32; 3]>,
+    /// World-space unit normal of the first hit, averaged over samples (0 where nothing is hit).
+    pub normal: Option<Vec<[f32; 3]>>,
+    /// Distance to the first hit, averaged over samples (+inf where nothing is hit).
+    pub depth: Option<Vec<f32>>,
+    /// Base colour of the first hit, averaged over samples (0 where nothing is hit).
+    pub albedo: Option<Vec<[f32; 3]>>,
+}
+
+impl Frame {
+    /// The colour of pixel `(x, y)`.
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 3] {
+        self.color[(y * self.width + x) as usize]
+    }
+
+    /// The colour as 8-bit sRGB, row by row, three bytes a pixel.
+    #[must_use]
+    pub fn to_srgb8(&self) -> Vec<u8> {
+        self.color
+            .iter()
+            .flat_map(|rgb| rgb.map(|c| encode_srgb8(f64::from(c))))
+            .collect()
+    }
+}
+
+/// The sRGB transfer function: linear light to the encoded value, both in 0..1.
+#[must_use]
+pub fn linear_to_srgb(c: f64) -> f64 {
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse sRGB transfer function: an encoded value to linear light.
+///
+/// ```
+/// use strahl::image::{linear_to_srgb, srgb_to_linear};
+/// assert!((srgb_to_linear(linear_to_srgb(0.25)) - 0.25).abs() < 1e-12);
+/// assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-12);
+/// ```
+#[must_use]
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear light to an 8-bit sRGB code, clamped to 0..255 (NaN becomes 0).
+#[must_use]
+pub fn encode_srgb8(c: f64) -> u8 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    (linear_to_srgb(c) * 255.0 + 0.5) as u8
+}

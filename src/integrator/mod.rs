@@ -1,0 +1,5 @@
+//! Integrators: what colour a camera ray brings back.
+
+mod whitted;
+
+pub use whitted::{FirstHit, Medium, RayCounts, Whitted};

@@ -1,0 +1,194 @@
+//! Whitted-style recursive ray tracing with the Phong model of seed §3.4 and the
+//! scene format: local shading from every light the point sees, shadows filtered
+//! by transparent objects, mirror reflection and Snell refraction.
+
+use crate::material::Material;
+use crate::math::{DVec3, Ray, Rgb, fresnel_dielectric, reflect, refract, spawn_ray, spawn_ray_to};
+use crate::scene::{Intersection, Scene};
+
+/// How many rays of each kind were traced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    /// Rays from the camera.
+    pub primary: u64,
+    /// Reflected and refracted rays.
+    pub secondary: u64,
+    /// Rays towards lights.
+    pub shadow: u64,
+}
+
+impl RayCounts {
+    /// All rays together.
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.primary + self.secondary + self.shadow
+    }
+
+    /// Adds another count to this one.
+    pub fn add(&mut self, other: &RayCounts) {
+        self.primary += other.primary;
+        self.secondary += other.secondary;
+        self.shadow += other.shadow;
+    }
+}
+
+/// What the camera ray met first, for the auxiliary outputs (AOVs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstHit {
+    /// The unit shading normal, turned to face the ray's origin.
+    pub normal: DVec3,
+    /// Distance from the ray's origin along the unit ray.
+    pub depth: f64,
+    /// The material's base colour.
+    pub albedo: Rgb,
+}
+
+/// The medium a ray travels through: the index of refraction and the medium
+/// outside it. Media nest like the objects that hold them; the chain lives on
+/// the call stack of the recursion, so it costs no allocation.
+#[derive(Clone, Copy, Debug)]
+pub struct Medium<'a> {
+    /// Index of refraction.
+    pub ior: f64,
+    /// The medium that encloses this one; `None` for the outermost (air).
+    pub outside: Option<&'a Medium<'a>>,
+}
+
+impl Medium<'_> {
+    /// Air, the medium of the camera.
+    pub const AIR: Medium<'static> = Medium {
+        ior: 1.0,
+        outside: None,
+    };
+}
+
+/// The Whitted integrator over one scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Whitted<'s> {
+    scene: &'s Scene,
+}
+
+impl<'s> Whitted<'s> {
+    /// An integrator for `scene`.
+    #[must_use]
+    pub fn new(scene: &'s Scene) -> Self {
+        Self { scene }
+    }
+
+    /// The colour seen along a camera ray (unit direction), and what it met first.
+    pub fn trace_camera_ray(&self, ray: &Ray, counts: &mut RayCounts) -> (Rgb, Option<FirstHit>) {
+        counts.primary += 1;
+        let Some(hit) = self.scene.intersect(ray, f64::INFINITY) else {
+            return (self.scene.background, None);
+        };
+        let material = self.scene.material(hit.material);
+        let first = FirstHit {
+            normal: facing(hit.normal, ray.direction),
+            depth: hit.t,
+            albedo: material.color,
+        };
+        (self.shade(ray, &hit, 0, &Medium::AIR, counts), Some(first))
+    }
+
+    /// The colour seen along a secondary ray at recursion `depth`.
+    fn trace(&self, ray: &Ray, depth: u32, medium: &Medium, counts: &mut RayCounts) -> Rgb {
+        counts.secondary += 1;
+        match self.scene.intersect(ray, f64::INFINITY) {
+            Some(hit) => self.shade(ray, &hit, depth, medium, counts),
+            None => self.scene.background,
+        }
+    }
+
+    /// The colour leaving the hit towards the ray's origin.
+    fn shade(&self, ray: &Ray, hit: &Intersection, depth: u32, medium: &Medium, counts: &mut RayCounts) -> Rgb {
+        let m = self.scene.material(hit.material);
+        let n = facing(hit.normal, ray.direction);
+        let view = -ray.direction;
+        let mut color = self.local(hit, n, view, m, counts);
+        if depth >= self.scene.settings.max_depth {
+            return color;
+        }
+        let wants_reflection = m.reflective > 0.0;
+        let wants_refraction = m.transparency > 0.0;
+        if !wants_reflection && !wants_refraction {
+            return color;
+        }
+
+        // Entering when travelling against the outward normal.
+        let entering = hit.normal.dot(ray.direction) < 0.0;
+        let (eta_from, eta_to, beyond) = if entering {
+            (medium.ior, m.ior, Medium { ior: m.ior, outside: Some(medium) })
+        } else {
+            // Leaving into the medium the ray came from; a ray that starts inside
+            // an object (the camera in glass) leaves it into air.
+            let outer = medium.outside.copied().unwrap_or(Medium::AIR);
+            let from = if medium.outside.is_some() { medium.ior } else { m.ior };
+            (from, outer.ior, outer)
+        };
+        let cos_i = n.dot(view).clamp(0.0, 1.0);
+        let fresnel = if m.fresnel && wants_reflection && wants_refraction {
+            Some(fresnel_dielectric(cos_i, eta_from, eta_to))
+        } else {
+            None
+        };
+
+        if wants_reflection {
+            let dir = reflect(ray.direction, n);
+            let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
+            let weight = m.reflective * fresnel.unwrap_or(1.0);
+            if weight > 0.0 {
+                color += weight * self.trace(&reflected, depth + 1, medium, counts);
+            }
+        }
+        if wants_refraction {
+            let weight = m.transparency * (1.0 - fresnel.unwrap_or(0.0));
+            if weight > 0.0
+                && let Some(dir) = refract(ray.direction, n, eta_from / eta_to)
+            {
+                let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
+                color += weight * self.trace(&refracted, depth + 1, &beyond, counts);
+            }
+        }
+        color
+    }
+
+    /// The Phong terms at the hit: ambient, and diffuse plus specular from every
+    /// light the point sees (`n` faces the viewer, `view` points to the viewer).
+    fn local(&self, hit: &Intersection, n: DVec3, view: DVec3, m: &Material, counts: &mut RayCounts) -> Rgb {
+        let scene = self.scene;
+        let mut color = m.color * m.ambient * scene.ambient;
+        for light in &scene.lights {
+            let Some(sample) = light.sample(hit.point) else {
+                continue;
+            };
+            let l = sample.to_light;
+            let n_dot_l = n.dot(l);
+            if n_dot_l <= 0.0 {
+                continue;
+            }
+            counts.shadow += 1;
+            let (shadow_ray, t_max) = match sample.position {
+                Some(p) => (spawn_ray_to(hit.point, hit.normal, hit.error, p), 1.0),
+                None => (spawn_ray(hit.point, hit.normal, hit.error, l), f64::INFINITY),
+            };
+            let passed = scene.transmittance(&shadow_ray, t_max);
+            if passed == Rgb::ZERO {
+                continue;
+            }
+            color += m.color * m.diffuse * light.diffuse * passed * n_dot_l;
+            // r(n, v) = 2 (n·v) n - v, the view direction mirrored about n.
+            let r = 2.0 * n.dot(view) * n - view;
+            let r_dot_l = r.dot(l);
+            if r_dot_l > 0.0 {
+                color += m.specular * light.specular * passed * r_dot_l.powf(m.shininess);
+            }
+        }
+        color
+    }
+}
+
+/// The normal turned to face against the ray's direction (towards its origin).
+#[inline]
+fn facing(normal: DVec3, direction: DVec3) -> DVec3 {
+    if normal.dot(direction) > 0.0 { -normal } else { normal }
+}

@@ -1,0 +1,73 @@
+//! The Phong material of the scene format (seed §3.4).
+
+use crate::math::Rgb;
+
+/// How a surface reflects light. The defaults are those of the scene format.
+///
+/// ```
+/// use strahl::Material;
+/// let m = Material::default();
+/// assert_eq!((m.ambient.x, m.diffuse.x, m.specular.x, m.shininess), (0.1, 0.9, 0.9, 200.0));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// The base colour; it tints the ambient and diffuse terms.
+    pub color: Rgb,
+    /// `I_ambient`, per channel.
+    pub ambient: Rgb,
+    /// `I_diffuse`, per channel.
+    pub diffuse: Rgb,
+    /// `I_specular`, per channel (not tinted by `color`).
+    pub specular: Rgb,
+    /// `I_specular_power`: the larger, the smaller and sharper the highlight.
+    pub shininess: f64,
+    /// Weight of the mirror reflection, 0..1.
+    pub reflective: f64,
+    /// Weight of the refracted ray, 0..1; also the share of light a shadow ray passes.
+    pub transparency: f64,
+    /// Index of refraction of the material's inside.
+    pub ior: f64,
+    /// Whether the reflected and refracted terms are weighted by the Fresnel reflectance.
+    pub fresnel: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            color: Rgb::ONE,
+            ambient: Rgb::splat(0.1),
+            diffuse: Rgb::splat(0.9),
+            specular: Rgb::splat(0.9),
+            shininess: 200.0,
+            reflective: 0.0,
+            transparency: 0.0,
+            ior: 1.0,
+            fresnel: false,
+        }
+    }
+}
+
+impl Material {
+    /// Whether shadow rays pass this material (filtered by `transparency * color`).
+    #[must_use]
+    #[inline]
+    pub fn is_transparent(&self) -> bool {
+        self.transparency > 0.0
+    }
+
+    /// The share of a light that passes through one object of this material.
+    #[must_use]
+    #[inline]
+    pub fn shadow_filter(&self) -> Rgb {
+        self.transparency * self.color
+    }
+}
+
+/// The index of a material in the scene's material table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MaterialId(pub u32);
+
+impl MaterialId {
+    /// The default material, always first in the table.
+    pub const DEFAULT: MaterialId = MaterialId(0);
+}

@@ -1,0 +1,31 @@
+//! The seed's mathematics as types: rays, transforms with cached inverses, bounding
+//! boxes, optics, and the one place where floating-point offset rules live.
+//!
+//! Conventions: right-handed coordinates with y up, column vectors (`p' = M p`),
+//! angles in radians inside the library (the scene format speaks degrees), all in
+//! `f64` as in the seed paper (§3.1).
+
+mod aabb;
+mod offset;
+mod optics;
+mod ray;
+mod transform;
+
+pub use aabb::Aabb;
+pub use glam::{DMat3, DMat4, DVec3};
+pub use offset::{RELATIVE_HIT_ERROR, hit_error, spawn_origin, spawn_ray, spawn_ray_to};
+pub use optics::{fresnel_dielectric, reflect, refract};
+pub use ray::Ray;
+pub use transform::{Transform, TransformError};
+
+/// A linear RGB colour. Components are usually in 0..1 but may be larger (lights,
+/// HDR output); arithmetic is component-wise.
+pub type Rgb = DVec3;
+
+/// The largest absolute component of `v`: a cheap measure of a point's magnitude
+/// that bounds the rounding error of arithmetic on it.
+#[must_use]
+#[inline]
+pub fn max_abs(v: DVec3) -> f64 {
+    v.abs().max_element()
+}

@@ -1,0 +1,88 @@
+//! Deterministic sample positions: each is a pure function of the pixel and the
+//! sample index, never of a global or entropy-seeded random state, so a picture
+//! is bit-identical for any number of threads and any order of work.
+
+/// Mixes the bits of `x` thoroughly (the finaliser of SplitMix64).
+#[must_use]
+#[inline]
+pub fn mix(mut x: u64) -> u64 {
+    x ^= x >> 30;
+    x = x.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x ^= x >> 27;
+    x = x.wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// A hash of a pixel, a sample and a dimension.
+#[must_use]
+#[inline]
+fn hash(x: u32, y: u32, sample: u32, dimension: u32) -> u64 {
+    let key = (u64::from(x) << 32 | u64::from(y)) ^ mix(u64::from(sample) << 8 | u64::from(dimension));
+    mix(key.wrapping_add(0x9e37_79b9_7f4a_7c15))
+}
+
+/// A number in [0, 1) from the top 53 bits of a hash.
+#[must_use]
+#[inline]
+fn unit(h: u64) -> f64 {
+    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Where in pixel `(x, y)` sample `index` of `count` lies, as an offset in
+/// [0, 1)² from the pixel's top-left corner.
+///
+/// One sample is the pixel centre. More are stratified: the pixel is cut into a
+/// grid of about `count` cells (`rows = floor(sqrt(count))`, `cols = ceil(count /
+/// rows)`), the samples take cells spread evenly over the grid, and each is
+/// jittered inside its cell by a hash of pixel, sample and axis.
+///
+/// ```
+/// use strahl::sampling::pixel_offset;
+/// assert_eq!(pixel_offset(3, 4, 0, 1), (0.5, 0.5));
+/// let (u, v) = pixel_offset(3, 4, 2, 4);
+/// assert!((0.0..0.5).contains(&u) && (0.5..1.0).contains(&v));
+/// ```
+#[must_use]
+#[inline]
+pub fn pixel_offset(x: u32, y: u32, index: u32, count: u32) -> (f64, f64) {
+    if count <= 1 {
+        return (0.5, 0.5);
+    }
+    let rows = (f64::from(count).sqrt() as u32).max(1);
+    let cols = count.div_ceil(rows);
+    let cells = u64::from(rows) * u64::from(cols);
+    let cell = (u64::from(index) * cells / u64::from(count)) as u32;
+    let (col, row) = (cell % cols, cell / cols);
+    let jx = unit(hash(x, y, index, 0));
+    let jy = unit(hash(x, y, index, 1));
+    (
+        (f64::from(col) + jx) / f64::from(cols),
+        (f64::from(row) + jy) / f64::from(rows),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_sample_is_in_its_own_cell() {
+        for count in [2, 3, 4, 5, 9, 16, 17] {
+            let rows = (f64::from(count).sqrt() as u32).max(1);
+            let cols = count.div_ceil(rows);
+            let mut cells = std::collections::HashSet::new();
+            for i in 0..count {
+                let (u, v) = pixel_offset(7, 9, i, count);
+                assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
+                let cell = ((v * f64::from(rows)) as u32, (u * f64::from(cols)) as u32);
+                assert!(cells.insert(cell), "count {count}: two samples share cell {cell:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn samples_are_reproducible_and_differ_between_pixels() {
+        assert_eq!(pixel_offset(1, 2, 3, 8), pixel_offset(1, 2, 3, 8));
+        assert_ne!(pixel_offset(1, 2, 3, 8), pixel_offset(2, 1, 3, 8));
+    }
+}

@@ -1,0 +1,264 @@
+//! Collections of placed objects and the ray queries over them.
+
+use crate::geometry::{Primitive, Shape, ShapeHit};
+use crate::material::{Material, MaterialId};
+use crate::math::{Aabb, DVec3, Ray, Rgb, Transform, hit_error};
+use std::sync::Arc;
+
+/// What an instance places: one shape, or a shared collection with its own space.
+#[derive(Clone, Debug)]
+pub enum Object {
+    /// A single shape.
+    Primitive(Primitive),
+    /// A collection shared by every instance of a `define`.
+    Aggregate(Arc<Aggregate>),
+}
+
+/// An object placed in its parent's space.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    /// What is placed.
+    pub object: Object,
+    /// `parent_from_object`; `None` for the identity (most shapes), which saves
+    /// both the memory and the two matrix products per ray.
+    pub transform: Option<Box<Transform>>,
+    /// The material bound along the path to this object, if any; an instance
+    /// of a shared collection passes its own down to the members without one.
+    pub material: Option<MaterialId>,
+}
+
+/// A hit, complete: where, which way the surface faces, and what it is made of.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intersection {
+    /// The ray parameter.
+    pub t: f64,
+    /// The hit point.
+    pub point: DVec3,
+    /// The unit outward geometric normal.
+    pub normal: DVec3,
+    /// A bound on the error of `point` in each coordinate.
+    pub error: f64,
+    /// The material bound nearest to the shape, if any.
+    pub material: Option<MaterialId>,
+}
+
+/// The winner of the cheap first phase, finished into an [`Intersection`] only once.
+enum Candidate<'a> {
+    Shape {
+        instance: &'a Instance,
+        shape: &'a Primitive,
+        local_ray: Ray,
+        hit: ShapeHit,
+    },
+    Nested {
+        instance: &'a Instance,
+        hit: Intersection,
+    },
+}
+
+impl Instance {
+    #[inline]
+    fn local_ray(&self, ray: &Ray) -> Ray {
+        match &self.transform {
+            Some(t) => t.inverse().apply_ray(ray),
+            None => *ray,
+        }
+    }
+
+    /// Parent-space bounds of the bounded part (empty if there is none).
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        let local = match &self.object {
+            Object::Primitive(p) => p.bounds().unwrap_or(Aabb::EMPTY),
+            Object::Aggregate(a) => a.bounds(),
+        };
+        match &self.transform {
+            Some(t) => t.apply_aabb(&local),
+            None => local,
+        }
+    }
+
+    /// Takes a result in this instance's object space out to the parent's.
+    fn to_parent(&self, ray: &Ray, local_error: f64, mut hit: Intersection) -> Intersection {
+        if let Some(t) = &self.transform {
+            hit.point = t.apply_point(hit.point);
+            hit.normal = t.apply_normal(hit.normal).normalize();
+            // An error in object space grows by at most the transform's stretch.
+            let stretch = max_row_sum(t);
+            hit.error = (local_error * stretch).max(hit_error(ray.origin, hit.point));
+        }
+        hit.material = hit.material.or(self.material);
+        hit
+    }
+}
+
+/// The largest absolute row sum of the linear part: how much the map can
+/// enlarge an error box.
+fn max_row_sum(t: &Transform) -> f64 {
+    let m = t.matrix();
+    (0..3)
+        .map(|r| m.row(r).truncate().abs().element_sum())
+        .fold(0.0, f64::max)
+}
+
+impl Candidate<'_> {
+    fn finish(self, ray: &Ray) -> Intersection {
+        match self {
+            Candidate::Shape {
+                instance,
+                shape,
+                local_ray,
+                hit,
+            } => {
+                let surface = shape.surface(&local_ray, &hit);
+                let local = Intersection {
+                    t: hit.t,
+                    point: surface.point,
+                    normal: surface.normal.normalize(),
+                    error: hit_error(local_ray.origin, surface.point),
+                    material: None,
+                };
+                let error = local.error;
+                instance.to_parent(ray, error, local)
+            }
+            Candidate::Nested { instance, hit } => instance.to_parent(ray, hit.error, hit),
+        }
+    }
+}
+
+/// How many shapes a collection holds, counting every instance of a shared
+/// collection (saturating: instance trees can grow exponentially).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShapeCounts {
+    /// Shapes by kind, in the order of [`Primitive::KIND_NAMES`].
+    pub shapes: [u64; Primitive::KIND_NAMES.len()],
+    /// Instances of shared collections.
+    pub instances: u64,
+    /// Unbounded shapes (planes).
+    pub unbounded: u64,
+}
+
+/// A collection of instances in one space, queried by rays.
+#[derive(Clone, Debug, Default)]
+pub struct Aggregate {
+    instances: Vec<Instance>,
+    bounds: Aabb,
+    counts: ShapeCounts,
+}
+
+impl Aggregate {
+    /// A collection of the given instances.
+    #[must_use]
+    pub fn new(instances: Vec<Instance>) -> Self {
+        let bounds = instances.iter().fold(Aabb::EMPTY, |acc, i| acc.union(&i.bounds()));
+        let mut counts = ShapeCounts::default();
+        for instance in &instances {
+            match &instance.object {
+                Object::Primitive(p) => {
+                    counts.shapes[p.kind_index()] += 1;
+                    if p.bounds().is_none() {
+                        counts.unbounded += 1;
+                    }
+                }
+                Object::Aggregate(a) => {
+                    let inner = a.counts();
+                    for (total, n) in counts.shapes.iter_mut().zip(inner.shapes) {
+                        *total = total.saturating_add(n);
+                    }
+                    counts.instances = counts.instances.saturating_add(inner.instances).saturating_add(1);
+                    counts.unbounded = counts.unbounded.saturating_add(inner.unbounded);
+                }
+            }
+        }
+        Self {
+            instances,
+            bounds,
+            counts,
+        }
+    }
+
+    /// What the collection holds, instances expanded.
+    #[must_use]
+    pub fn counts(&self) -> ShapeCounts {
+        self.counts
+    }
+
+    /// The instances.
+    #[must_use]
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    /// A box around the bounded members (unbounded ones such as planes are left out).
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The nearest hit with `t` in `(0, t_max)`.
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
+        let mut best: Option<Candidate> = None;
+        let mut t_best = t_max;
+        for instance in &self.instances {
+            let local_ray = instance.local_ray(ray);
+            match &instance.object {
+                Object::Primitive(shape) => {
+                    if let Some(hit) = shape.intersect(&local_ray, t_best) {
+                        t_best = hit.t;
+                        best = Some(Candidate::Shape {
+                            instance,
+                            shape,
+                            local_ray,
+                            hit,
+                        });
+                    }
+                }
+                Object::Aggregate(inner) => {
+                    if let Some(hit) = inner.intersect(&local_ray, t_best) {
+                        t_best = hit.t;
+                        best = Some(Candidate::Nested { instance, hit });
+                    }
+                }
+            }
+        }
+        best.map(|c| c.finish(ray))
+    }
+
+    /// The share of light that passes along the ray over `(0, t_max)`: zero if an
+    /// opaque object blocks it, otherwise the product of the filters
+    /// (`transparency * color`) of the transparent objects it passes, each counted
+    /// once however often the ray crosses its surface.
+    #[must_use]
+    pub fn transmittance(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        materials: &[Material],
+        inherited: Option<MaterialId>,
+    ) -> Rgb {
+        let mut passed = Rgb::ONE;
+        for instance in &self.instances {
+            let local_ray = instance.local_ray(ray);
+            let material = instance.material.or(inherited);
+            match &instance.object {
+                Object::Primitive(shape) => {
+                    if shape.occludes(&local_ray, t_max) {
+                        let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
+                        if !m.is_transparent() {
+                            return Rgb::ZERO;
+                        }
+                        passed *= m.shadow_filter();
+                    }
+                }
+                Object::Aggregate(inner) => {
+                    passed *= inner.transmittance(&local_ray, t_max, materials, material);
+                }
+            }
+            if passed == Rgb::ZERO {
+                return passed;
+            }
+        }
+        passed
+    }
+}

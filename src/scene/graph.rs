@@ -1,0 +1,154 @@
+//! The scene graph as the user describes it: nodes in their own coordinate
+//! spaces, nested groups, named subtrees reused by instances (seed §2, §3.2).
+//! The scene format builds one of these; programs can build one directly.
+
+use crate::camera::Camera;
+use crate::geometry::Primitive;
+use crate::light::Light;
+use crate::material::{Material, MaterialId};
+use crate::math::{Rgb, Transform};
+
+/// Image size, samples and recursion depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Samples per pixel; 1 means the ray through the pixel centre.
+    pub samples: u32,
+    /// How many secondary (reflection and refraction) bounces a path may take.
+    pub max_depth: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            samples: 1,
+            max_depth: 5,
+        }
+    }
+}
+
+/// The index of a reusable subtree (`define`) in [`SceneGraph::defines`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DefineId(pub u32);
+
+/// What a node is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NodeContent {
+    /// A shape in the node's space.
+    Shape(Primitive),
+    /// Child nodes, in the node's space.
+    Group(Vec<Node>),
+    /// A use of a defined subtree, in the node's space.
+    Instance(DefineId),
+}
+
+/// A node of the scene graph.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node {
+    /// The shape, group or instance.
+    pub content: NodeContent,
+    /// `parent_from_node`: where the node's space sits in its parent's.
+    pub transform: Transform,
+    /// The node's material; `None` inherits the parent's.
+    pub material: Option<MaterialId>,
+    /// An optional name, for messages.
+    pub name: Option<String>,
+}
+
+impl Node {
+    fn new(content: NodeContent) -> Self {
+        Self {
+            content,
+            transform: Transform::IDENTITY,
+            material: None,
+            name: None,
+        }
+    }
+
+    /// A shape node.
+    #[must_use]
+    pub fn shape(shape: Primitive) -> Self {
+        Self::new(NodeContent::Shape(shape))
+    }
+
+    /// A group of nodes.
+    #[must_use]
+    pub fn group(children: Vec<Node>) -> Self {
+        Self::new(NodeContent::Group(children))
+    }
+
+    /// An instance of a defined subtree.
+    #[must_use]
+    pub fn instance(define: DefineId) -> Self {
+        Self::new(NodeContent::Instance(define))
+    }
+
+    /// Sets the node's transform.
+    #[must_use]
+    pub fn with_transform(mut self, transform: Transform) -> Self {
+        self.transform = transform;
+        self
+    }
+
+    /// Sets the node's material.
+    #[must_use]
+    pub fn with_material(mut self, material: MaterialId) -> Self {
+        self.material = Some(material);
+        self
+    }
+}
+
+/// Everything a scene is made of, before it is compiled for rendering.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneGraph {
+    /// Image settings.
+    pub settings: RenderSettings,
+    /// The camera.
+    pub camera: Camera,
+    /// The colour of rays that hit nothing.
+    pub background: Rgb,
+    /// The scene's ambient light `C_ambient`.
+    pub ambient: Rgb,
+    /// The lights.
+    pub lights: Vec<Light>,
+    /// The material table; [`MaterialId::DEFAULT`] (index 0) is the default material.
+    pub materials: Vec<Material>,
+    /// Reusable subtrees, indexed by [`DefineId`].
+    pub defines: Vec<Node>,
+    /// The root nodes.
+    pub objects: Vec<Node>,
+}
+
+impl SceneGraph {
+    /// An empty scene seen by `camera`, with the format's defaults.
+    #[must_use]
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            settings: RenderSettings::default(),
+            camera,
+            background: Rgb::ZERO,
+            ambient: Rgb::ONE,
+            lights: Vec::new(),
+            materials: vec![Material::default()],
+            defines: Vec::new(),
+            objects: Vec::new(),
+        }
+    }
+
+    /// Adds a material and returns its id.
+    pub fn add_material(&mut self, material: Material) -> MaterialId {
+        self.materials.push(material);
+        MaterialId((self.materials.len() - 1) as u32)
+    }
+
+    /// Adds a reusable subtree and returns its id.
+    pub fn define(&mut self, node: Node) -> DefineId {
+        self.defines.push(node);
+        DefineId((self.defines.len() - 1) as u32)
+    }
+}

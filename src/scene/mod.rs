@@ -1,0 +1,236 @@
+//! Scenes: the graph a user describes ([`SceneGraph`]) and the compiled,
+//! render-ready [`Scene`] made from it.
+//!
+//! Compiling flattens groups into their parent's collection, composing the
+//! transforms down to each shape (`world_from_object = parent * own`), and turns
+//! every `define` that is instanced into one shared collection: instances hold a
+//! reference and a transform, never a copy of the geometry.
+
+mod aggregate;
+mod graph;
+
+pub use aggregate::{Aggregate, Instance, Intersection, Object};
+pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
+
+use crate::camera::Camera;
+use crate::geometry::Primitive;
+use crate::light::Light;
+use crate::material::{Material, MaterialId};
+use crate::math::{Aabb, Ray, Rgb, Transform};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// Why a scene graph cannot be compiled.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SceneError {
+    /// A define instances itself, directly or through others.
+    #[error("instance cycle: define {0} contains an instance of itself")]
+    InstanceCycle(u32),
+    /// An instance names a define that does not exist.
+    #[error("instance of define {0}, which does not exist")]
+    UnknownDefine(u32),
+    /// A node uses a material that is not in the table.
+    #[error("material {0} does not exist")]
+    UnknownMaterial(u32),
+    /// Groups and instances nest deeper than the renderer allows.
+    #[error("the scene graph nests more than {max} levels deep", max = Scene::MAX_NESTING)]
+    TooDeep,
+}
+
+/// Counts for a summary of what a scene holds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SceneSummary {
+    /// Shapes by kind, as rendered (an instanced define counts once per instance).
+    pub shapes: BTreeMap<&'static str, u64>,
+    /// Shapes stored (each shape of a define counts once).
+    pub stored_shapes: u64,
+    /// Instances of defines.
+    pub instances: u64,
+    /// Lights.
+    pub lights: usize,
+    /// World-space bounds of the bounded shapes; `None` if there are none.
+    pub bounds: Option<Aabb>,
+    /// How many unbounded shapes (planes) there are.
+    pub unbounded: u64,
+}
+
+/// A scene ready to render.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Image settings.
+    pub settings: RenderSettings,
+    /// The camera.
+    pub camera: Camera,
+    /// The colour of rays that hit nothing.
+    pub background: Rgb,
+    /// `C_ambient`.
+    pub ambient: Rgb,
+    /// The lights.
+    pub lights: Vec<Light>,
+    /// The material table.
+    pub materials: Vec<Material>,
+    root: Aggregate,
+    stored_shapes: u64,
+}
+
+impl Scene {
+    /// The deepest nesting of groups and instances accepted; traversal recurses
+    /// once per level of instancing.
+    pub const MAX_NESTING: usize = 256;
+
+    /// Compiles a scene graph.
+    pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
+        let mut compiler = Compiler {
+            graph: &graph,
+            defines: vec![DefineState::Unvisited; graph.defines.len()],
+            stored_shapes: 0,
+        };
+        let mut instances = Vec::new();
+        for node in &graph.objects {
+            compiler.flatten(node, &Transform::IDENTITY, None, 0, &mut instances)?;
+        }
+        let stored_shapes = compiler.stored_shapes;
+        let SceneGraph {
+            settings,
+            camera,
+            background,
+            ambient,
+            lights,
+            materials,
+            ..
+        } = graph;
+        Ok(Scene {
+            settings,
+            camera,
+            background,
+            ambient,
+            lights,
+            materials,
+            root: Aggregate::new(instances),
+            stored_shapes,
+        })
+    }
+
+    /// The nearest hit along the ray in `(0, t_max)`.
+    #[must_use]
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
+        self.root.intersect(ray, t_max)
+    }
+
+    /// The share of light passing along the ray over `(0, t_max)` (see
+    /// [`Aggregate::transmittance`]).
+    #[must_use]
+    #[inline]
+    pub fn transmittance(&self, ray: &Ray, t_max: f64) -> Rgb {
+        self.root.transmittance(ray, t_max, &self.materials, None)
+    }
+
+    /// The material of a hit.
+    #[must_use]
+    #[inline]
+    pub fn material(&self, id: Option<MaterialId>) -> &Material {
+        &self.materials[id.unwrap_or(MaterialId::DEFAULT).0 as usize]
+    }
+
+    /// What the scene holds.
+    #[must_use]
+    pub fn summary(&self) -> SceneSummary {
+        let counts = self.root.counts();
+        SceneSummary {
+            shapes: Primitive::KIND_NAMES
+                .iter()
+                .zip(counts.shapes)
+                .filter(|(_, n)| *n > 0)
+                .map(|(name, n)| (*name, n))
+                .collect(),
+            stored_shapes: self.stored_shapes,
+            instances: counts.instances,
+            lights: self.lights.len(),
+            bounds: (!self.root.bounds().is_empty()).then(|| self.root.bounds()),
+            unbounded: counts.unbounded,
+        }
+    }
+}
+
+#[derive(Clone)]
+enum DefineState {
+    Unvisited,
+    InProgress,
+    Done(Arc<Aggregate>),
+}
+
+struct Compiler<'g> {
+    graph: &'g SceneGraph,
+    defines: Vec<DefineState>,
+    stored_shapes: u64,
+}
+
+impl Compiler<'_> {
+    /// Appends the instances of `node` (and, for a group, its descendants) to `out`,
+    /// with `parent` the transform from the node's parent to the collection's space
+    /// and `inherited` the material of the nearest ancestor that set one.
+    fn flatten(
+        &mut self,
+        node: &Node,
+        parent: &Transform,
+        inherited: Option<MaterialId>,
+        depth: usize,
+        out: &mut Vec<Instance>,
+    ) -> Result<(), SceneError> {
+        if depth > Scene::MAX_NESTING {
+            return Err(SceneError::TooDeep);
+        }
+        let here = node.transform.then(parent);
+        let material = node.material.or(inherited);
+        if let Some(m) = material
+            && m.0 as usize >= self.graph.materials.len()
+        {
+            return Err(SceneError::UnknownMaterial(m.0));
+        }
+        let transform = (!here.is_identity()).then(|| Box::new(here));
+        match &node.content {
+            NodeContent::Shape(shape) => {
+                self.stored_shapes += 1;
+                out.push(Instance {
+                object: Object::Primitive(shape.clone()),
+                    transform,
+                    material,
+                });
+            }
+            NodeContent::Group(children) => {
+                for child in children {
+                    self.flatten(child, &here, material, depth + 1, out)?;
+                }
+            }
+            NodeContent::Instance(id) => {
+                let shared = self.define(*id, depth + 1)?;
+                out.push(Instance {
+                    object: Object::Aggregate(shared),
+                    transform,
+                    material,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The shared collection of a define, compiled on first use.
+    fn define(&mut self, id: DefineId, depth: usize) -> Result<Arc<Aggregate>, SceneError> {
+        let index = id.0 as usize;
+        match self.defines.get(index) {
+            None => Err(SceneError::UnknownDefine(id.0)),
+            Some(DefineState::InProgress) => Err(SceneError::InstanceCycle(id.0)),
+            Some(DefineState::Done(a)) => Ok(a.clone()),
+            Some(DefineState::Unvisited) => {
+                self.defines[index] = DefineState::InProgress;
+                let mut instances = Vec::new();
+                let node = &self.graph.defines[index];
+                self.flatten(node, &Transform::IDENTITY, None, depth, &mut instances)?;
+                let shared = Arc::new(Aggregate::new(instances));
+                self.defines[index] = DefineState::Done(shared.clone());
+                Ok(shared)
+            }
+        }
+    }
+}
