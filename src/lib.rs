@@ -37,6 +37,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod bvh;
 pub mod camera;
 pub mod format;
 pub mod geometry;

@@ -67,7 +67,7 @@ mod tests {
 
     #[test]
     fn every_sample_is_in_its_own_cell() {
-        for count in [2, 3, 4, 5, 9, 16, 17] {
+        for count in [2u32, 3, 4, 5, 9, 16, 17] {
             let rows = (f64::from(count).sqrt() as u32).max(1);
             let cols = count.div_ceil(rows);
             let mut cells = std::collections::HashSet::new();

@@ -113,8 +113,9 @@ impl Polyhedron {
             .iter()
             .flat_map(|&a| [a, -a])
             .collect();
-        // (0, ±1, ±φ) and its cyclic permutations: the icosahedron's vertices.
-        let icosahedral: Vec<DVec3> = cyclic_permutations(&signed_pairs(1.0, phi));
+        // (0, ±φ, ±1) and its cyclic permutations: the icosahedron's vertices,
+        // which point at the faces of the dodecahedron below.
+        let icosahedral: Vec<DVec3> = cyclic_permutations(&signed_pairs(phi, 1.0));
         // (±1, ±1, ±1) with (0, ±1/φ, ±φ) cyclic: the dodecahedron's vertices.
         let mut dodecahedral = cube_corners.clone();
         dodecahedral.extend(cyclic_permutations(&signed_pairs(1.0 / phi, phi)));

@@ -1,5 +1,6 @@
 //! Collections of placed objects and the ray queries over them.
 
+use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape, ShapeHit};
 use crate::material::{Material, MaterialId};
 use crate::math::{Aabb, DVec3, Ray, Rgb, Transform, hit_error};
@@ -57,6 +58,74 @@ enum Candidate<'a> {
 }
 
 impl Instance {
+    /// Whether the instance has finite bounds (it holds no plane).
+    #[must_use]
+    pub fn is_bounded(&self) -> bool {
+        match &self.object {
+            Object::Primitive(p) => p.bounds().is_some(),
+            Object::Aggregate(a) => !a.has_unbounded(),
+        }
+    }
+
+    /// Tests the instance against the ray; if it is hit nearer than `t_max`,
+    /// records the hit in `best` and returns its `t`, else returns `t_max`.
+    #[inline]
+    fn closer<'a>(&'a self, ray: &Ray, t_max: f64, best: &mut Option<Candidate<'a>>) -> f64 {
+        let local_ray = self.local_ray(ray);
+        match &self.object {
+            Object::Primitive(shape) => match shape.intersect(&local_ray, t_max) {
+                Some(hit) => {
+                    *best = Some(Candidate::Shape {
+                        instance: self,
+                        shape,
+                        local_ray,
+                        hit,
+                    });
+                    hit.t
+                }
+                None => t_max,
+            },
+            Object::Aggregate(inner) => match inner.intersect(&local_ray, t_max) {
+                Some(hit) => {
+                    let t = hit.t;
+                    *best = Some(Candidate::Nested { instance: self, hit });
+                    t
+                }
+                None => t_max,
+            },
+        }
+    }
+
+    /// Applies the instance's shadow filter if the ray passes it within
+    /// `(0, t_max)`; returns `true` if it blocks the light completely.
+    #[inline]
+    fn filter(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        materials: &[Material],
+        inherited: Option<MaterialId>,
+        passed: &mut Rgb,
+    ) -> bool {
+        let local_ray = self.local_ray(ray);
+        let material = self.material.or(inherited);
+        match &self.object {
+            Object::Primitive(shape) => {
+                if shape.occludes(&local_ray, t_max) {
+                    let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
+                    if !m.is_transparent() {
+                        return true;
+                    }
+                    *passed *= m.shadow_filter();
+                }
+            }
+            Object::Aggregate(inner) => {
+                *passed *= inner.transmittance(&local_ray, t_max, materials, material);
+            }
+        }
+        *passed == Rgb::ZERO
+    }
+
     #[inline]
     fn local_ray(&self, ray: &Ray) -> Ray {
         match &self.transform {
@@ -138,19 +207,21 @@ pub struct ShapeCounts {
     pub unbounded: u64,
 }
 
-/// A collection of instances in one space, queried by rays.
+/// A collection of instances in one space, queried by rays through a BVH; the
+/// unbounded members (planes) are kept aside and tested one by one.
 #[derive(Clone, Debug, Default)]
 pub struct Aggregate {
-    instances: Vec<Instance>,
-    bounds: Aabb,
+    /// The bounded members, in BVH order.
+    bounded: Vec<Instance>,
+    bvh: Bvh,
+    unbounded: Vec<Instance>,
     counts: ShapeCounts,
 }
 
 impl Aggregate {
-    /// A collection of the given instances.
+    /// A collection of the given instances (its BVH is built here).
     #[must_use]
     pub fn new(instances: Vec<Instance>) -> Self {
-        let bounds = instances.iter().fold(Aabb::EMPTY, |acc, i| acc.union(&i.bounds()));
         let mut counts = ShapeCounts::default();
         for instance in &instances {
             match &instance.object {
@@ -170,9 +241,19 @@ impl Aggregate {
                 }
             }
         }
+        let (bounded, unbounded): (Vec<Instance>, Vec<Instance>) =
+            instances.into_iter().partition(Instance::is_bounded);
+        let boxes: Vec<Aabb> = bounded.iter().map(Instance::bounds).collect();
+        let (bvh, order) = Bvh::build(&boxes);
+        let mut slots: Vec<Option<Instance>> = bounded.into_iter().map(Some).collect();
+        let bounded = order
+            .iter()
+            .map(|&i| slots[i as usize].take().expect("the BVH order is a permutation"))
+            .collect();
         Self {
-            instances,
-            bounds,
+            bounded,
+            bvh,
+            unbounded,
             counts,
         }
     }
@@ -183,16 +264,21 @@ impl Aggregate {
         self.counts
     }
 
-    /// The instances.
-    #[must_use]
-    pub fn instances(&self) -> &[Instance] {
-        &self.instances
+    /// The members, bounded ones first.
+    pub fn instances(&self) -> impl Iterator<Item = &Instance> {
+        self.bounded.iter().chain(&self.unbounded)
     }
 
     /// A box around the bounded members (unbounded ones such as planes are left out).
     #[must_use]
     pub fn bounds(&self) -> Aabb {
-        self.bounds
+        self.bvh.bounds()
+    }
+
+    /// Whether something in the collection, or in one nested in it, is unbounded.
+    #[must_use]
+    pub fn has_unbounded(&self) -> bool {
+        self.counts.unbounded > 0
     }
 
     /// The nearest hit with `t` in `(0, t_max)`.
@@ -200,35 +286,24 @@ impl Aggregate {
     pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
         let mut best: Option<Candidate> = None;
         let mut t_best = t_max;
-        for instance in &self.instances {
-            let local_ray = instance.local_ray(ray);
-            match &instance.object {
-                Object::Primitive(shape) => {
-                    if let Some(hit) = shape.intersect(&local_ray, t_best) {
-                        t_best = hit.t;
-                        best = Some(Candidate::Shape {
-                            instance,
-                            shape,
-                            local_ray,
-                            hit,
-                        });
-                    }
-                }
-                Object::Aggregate(inner) => {
-                    if let Some(hit) = inner.intersect(&local_ray, t_best) {
-                        t_best = hit.t;
-                        best = Some(Candidate::Nested { instance, hit });
-                    }
-                }
-            }
+        for instance in &self.unbounded {
+            t_best = instance.closer(ray, t_best, &mut best);
         }
+        let bounded = &self.bounded;
+        self.bvh.closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
+            for instance in &bounded[range] {
+                t = instance.closer(ray, t, &mut best);
+            }
+            t
+        });
         best.map(|c| c.finish(ray))
     }
 
     /// The share of light that passes along the ray over `(0, t_max)`: zero if an
     /// opaque object blocks it, otherwise the product of the filters
     /// (`transparency * color`) of the transparent objects it passes, each counted
-    /// once however often the ray crosses its surface.
+    /// once however often the ray crosses its surface. Stops at the first opaque
+    /// blocker.
     #[must_use]
     pub fn transmittance(
         &self,
@@ -238,27 +313,18 @@ impl Aggregate {
         inherited: Option<MaterialId>,
     ) -> Rgb {
         let mut passed = Rgb::ONE;
-        for instance in &self.instances {
-            let local_ray = instance.local_ray(ray);
-            let material = instance.material.or(inherited);
-            match &instance.object {
-                Object::Primitive(shape) => {
-                    if shape.occludes(&local_ray, t_max) {
-                        let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
-                        if !m.is_transparent() {
-                            return Rgb::ZERO;
-                        }
-                        passed *= m.shadow_filter();
-                    }
-                }
-                Object::Aggregate(inner) => {
-                    passed *= inner.transmittance(&local_ray, t_max, materials, material);
-                }
-            }
-            if passed == Rgb::ZERO {
-                return passed;
-            }
+        let mut blocked = self
+            .unbounded
+            .iter()
+            .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed));
+        if !blocked {
+            let bounded = &self.bounded;
+            blocked = self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+                bounded[range]
+                    .iter()
+                    .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed))
+            });
         }
-        passed
+        if blocked { Rgb::ZERO } else { passed }
     }
 }

@@ -198,6 +198,20 @@ impl Compiler<'_> {
                     material,
                 });
             }
+            // A moved group of several members gets its own collection in its
+            // own space: one transform for all of them, and a tighter BVH than
+            // their moved boxes would give. Other groups dissolve into ours.
+            NodeContent::Group(children) if transform.is_some() && children.len() > 1 => {
+                let mut members = Vec::with_capacity(children.len());
+                for child in children {
+                    self.flatten(child, &Transform::IDENTITY, None, depth + 1, &mut members)?;
+                }
+                out.push(Instance {
+                    object: Object::Aggregate(Arc::new(Aggregate::new(members))),
+                    transform,
+                    material,
+                });
+            }
             NodeContent::Group(children) => {
                 for child in children {
                     self.flatten(child, &here, material, depth + 1, out)?;

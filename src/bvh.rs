@@ -1,0 +1,505 @@
+//! A bounding volume hierarchy over anything with a box: built with the binned
+//! surface-area heuristic, flattened into 32-byte nodes in depth-first order,
+//! traversed nearest child first.
+//!
+//! The BVH knows items only by index and bounds. Its users keep their items in
+//! the order [`Bvh::build`] returns, so a leaf is a contiguous range of items.
+//!
+//! Node boxes are stored in `f32`, rounded outward from the `f64` geometry, which
+//! halves the memory traffic of traversal; the slab test itself runs in `f64` on
+//! the exactly widened values, with the far distance enlarged by a few ulps, so a
+//! ray can never miss a box that contains its hit.
+
+use crate::math::{Aabb, DVec3, Ray};
+use std::ops::Range;
+
+/// Items per leaf at most (unless they cannot be separated).
+const MAX_LEAF: usize = 4;
+/// SAH bins per axis.
+const BINS: usize = 16;
+/// Cost of visiting an interior node relative to testing one item.
+const TRAVERSAL_COST: f64 = 1.0;
+/// Subtrees above this many items are built on two threads.
+const PARALLEL_THRESHOLD: usize = 4096;
+/// Traversal keeps pending nodes on a fixed stack; the build keeps depth below it.
+const STACK_SIZE: usize = 64;
+
+/// A flattened node: a leaf holds `count > 0` items from `offset`; an interior
+/// node (`count == 0`) has its first child right after it and its second at `offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+struct BvhNode {
+    min: [f32; 3],
+    offset: u32,
+    max: [f32; 3],
+    count: u32,
+}
+
+/// A bounding volume hierarchy.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bvh {
+    nodes: Vec<BvhNode>,
+}
+
+/// A ray prepared for box tests.
+#[derive(Clone, Copy, Debug)]
+pub struct RayBoxTest {
+    origin: DVec3,
+    inv_dir: DVec3,
+}
+
+impl RayBoxTest {
+    /// Prepares `ray`.
+    #[must_use]
+    #[inline]
+    pub fn new(ray: &Ray) -> Self {
+        Self {
+            origin: ray.origin,
+            inv_dir: ray.direction.recip(),
+        }
+    }
+
+    /// The entry distance into the node's box if the ray meets it within `(0, t_max)`.
+    #[inline]
+    fn enter(&self, node: &BvhNode, t_max: f64) -> Option<f64> {
+        let min = DVec3::new(f64::from(node.min[0]), f64::from(node.min[1]), f64::from(node.min[2]));
+        let max = DVec3::new(f64::from(node.max[0]), f64::from(node.max[1]), f64::from(node.max[2]));
+        let t0 = (min - self.origin) * self.inv_dir;
+        let t1 = (max - self.origin) * self.inv_dir;
+        // f64::min/max drop a NaN operand (a ray lying exactly in a slab's plane),
+        // which leaves that axis unconstrained: conservative.
+        let near = t0.x.min(t1.x).max(t0.y.min(t1.y)).max(t0.z.min(t1.z)).max(0.0);
+        let far = t0.x.max(t1.x).min(t0.y.max(t1.y)).min(t0.z.max(t1.z)) * FAR_WIDENING;
+        (near <= far && near < t_max).then_some(near)
+    }
+}
+
+/// Enlarges the far slab distance by a few units of rounding (pbrt's 1 + 2γ₃).
+const FAR_WIDENING: f64 = 1.0 + 2.0 * 3.0 * f64::EPSILON * 0.5 / (1.0 - 3.0 * f64::EPSILON * 0.5);
+
+/// Rounds a coordinate to `f32` towards negative infinity.
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// Rounds a coordinate to `f32` towards positive infinity.
+fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+/// A node of the build tree, before flattening.
+enum BuildNode {
+    Leaf { bounds: Aabb, first: usize, count: usize },
+    Interior { bounds: Aabb, children: Box<[BuildNode; 2]> },
+}
+
+impl BuildNode {
+    fn size(&self) -> usize {
+        match self {
+            BuildNode::Leaf { .. } => 1,
+            BuildNode::Interior { children, .. } => 1 + children[0].size() + children[1].size(),
+        }
+    }
+}
+
+/// What the build needs of an item.
+#[derive(Clone, Copy)]
+struct BuildItem {
+    bounds: Aabb,
+    centroid: DVec3,
+    index: u32,
+}
+
+impl Bvh {
+    /// Builds a hierarchy over items with the given bounds (which must not be
+    /// empty). Returns it with the order in which the caller must store the
+    /// items: position `i` holds original item `order[i]`. The result depends only
+    /// on the input, never on thread timing.
+    #[must_use]
+    pub fn build(bounds: &[Aabb]) -> (Bvh, Vec<u32>) {
+        if bounds.is_empty() {
+            return (Bvh::default(), Vec::new());
+        }
+        let mut items: Vec<BuildItem> = bounds
+            .iter()
+            .enumerate()
+            .map(|(i, b)| BuildItem {
+                bounds: *b,
+                centroid: b.centroid(),
+                index: i as u32,
+            })
+            .collect();
+        let root = build_node(&mut items, 0, 0);
+        let mut nodes = Vec::with_capacity(root.size());
+        flatten(&root, &mut nodes);
+        let order = items.iter().map(|i| i.index).collect();
+        (Bvh { nodes }, order)
+    }
+
+    /// How many nodes the hierarchy has.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The bounds of everything, or the empty box.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, |n| {
+            Aabb::new(
+                DVec3::new(f64::from(n.min[0]), f64::from(n.min[1]), f64::from(n.min[2])),
+                DVec3::new(f64::from(n.max[0]), f64::from(n.max[1]), f64::from(n.max[2])),
+            )
+        })
+    }
+
+    /// Visits the leaves the ray may meet within `(0, t_max)`, nearest first as
+    /// far as the boxes tell. `leaf` tests the items of a range and returns the
+    /// new `t_max` (the nearest hit so far, which prunes the rest).
+    #[inline]
+    pub fn closest(&self, ray: &RayBoxTest, mut t_max: f64, mut leaf: impl FnMut(Range<usize>, f64) -> f64) -> f64 {
+        let Some(root) = self.nodes.first() else {
+            return t_max;
+        };
+        if ray.enter(root, t_max).is_none() {
+            return t_max;
+        }
+        let mut stack = [(0u32, 0.0f64); STACK_SIZE];
+        let mut depth = 0usize;
+        let mut index = 0usize;
+        loop {
+            let node = &self.nodes[index];
+            if node.count > 0 {
+                let first = node.offset as usize;
+                t_max = leaf(first..first + node.count as usize, t_max);
+            } else {
+                let (a, b) = (index + 1, node.offset as usize);
+                let ta = ray.enter(&self.nodes[a], t_max);
+                let tb = ray.enter(&self.nodes[b], t_max);
+                match (ta, tb) {
+                    (Some(ta), Some(tb)) => {
+                        let (near, far, t_far) = if ta <= tb { (a, b, tb) } else { (b, a, ta) };
+                        stack[depth] = (far as u32, t_far);
+                        depth += 1;
+                        index = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        index = a;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        index = b;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the next pending node that may still hold something nearer.
+            loop {
+                if depth == 0 {
+                    return t_max;
+                }
+                depth -= 1;
+                let (next, t_enter) = stack[depth];
+                if t_enter < t_max {
+                    index = next as usize;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Visits every leaf the ray may meet within `(0, t_max)` until `leaf`
+    /// returns `true` (stop): the any-hit traversal of shadow rays.
+    #[inline]
+    pub fn any(&self, ray: &RayBoxTest, t_max: f64, mut leaf: impl FnMut(Range<usize>) -> bool) -> bool {
+        let Some(root) = self.nodes.first() else {
+            return false;
+        };
+        if ray.enter(root, t_max).is_none() {
+            return false;
+        }
+        let mut stack = [0u32; STACK_SIZE];
+        let mut depth = 0usize;
+        let mut index = 0usize;
+        loop {
+            let node = &self.nodes[index];
+            if node.count > 0 {
+                let first = node.offset as usize;
+                if leaf(first..first + node.count as usize) {
+                    return true;
+                }
+            } else {
+                let (a, b) = (index + 1, node.offset as usize);
+                let hit_a = ray.enter(&self.nodes[a], t_max).is_some();
+                let hit_b = ray.enter(&self.nodes[b], t_max).is_some();
+                if hit_a && hit_b {
+                    stack[depth] = b as u32;
+                    depth += 1;
+                    index = a;
+                    continue;
+                } else if hit_a {
+                    index = a;
+                    continue;
+                } else if hit_b {
+                    index = b;
+                    continue;
+                }
+            }
+            if depth == 0 {
+                return false;
+            }
+            depth -= 1;
+            index = stack[depth] as usize;
+        }
+    }
+}
+
+fn bounds_of(items: &[BuildItem]) -> (Aabb, Aabb) {
+    items.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), i| {
+        (b.union(&i.bounds), c.including(i.centroid))
+    })
+}
+
+/// Builds the subtree over `items`, which start at `first` in the final order.
+fn build_node(items: &mut [BuildItem], first: usize, depth: usize) -> BuildNode {
+    let (bounds, centroids) = bounds_of(items);
+    let n = items.len();
+    let leaf = || BuildNode::Leaf { bounds, first, count: n };
+    if n == 1 {
+        return leaf();
+    }
+    // Past this depth the traversal stack could overflow: stop splitting.
+    if depth >= STACK_SIZE - 2 {
+        return leaf();
+    }
+    let split = match best_split(items, &bounds, &centroids) {
+        // Split where the SAH says it pays, or where it must (too many for a leaf).
+        Some((axis, bin, cost)) if cost < n as f64 || n > MAX_LEAF => {
+            partition_by_bin(items, axis, bin, &centroids)
+        }
+        None if n > MAX_LEAF => 0,
+        _ => return leaf(),
+    };
+    // Coincident centroids, or a lopsided tree growing deep, are split in half
+    // by count along the widest axis, which always terminates quickly.
+    let split = if split == 0 || split == n || depth >= STACK_SIZE / 2 {
+        let axis = largest_axis(&centroids);
+        items.sort_by(|a, b| a.centroid[axis].total_cmp(&b.centroid[axis]).then(a.index.cmp(&b.index)));
+        n / 2
+    } else {
+        split
+    };
+    let (left, right) = items.split_at_mut(split);
+    let (l, r) = if n > PARALLEL_THRESHOLD {
+        rayon::join(|| build_node(left, first, depth + 1), || build_node(right, first + split, depth + 1))
+    } else {
+        (build_node(left, first, depth + 1), build_node(right, first + split, depth + 1))
+    };
+    BuildNode::Interior {
+        bounds,
+        children: Box::new([l, r]),
+    }
+}
+
+fn largest_axis(b: &Aabb) -> usize {
+    let s = b.size();
+    if s.x >= s.y && s.x >= s.z {
+        0
+    } else if s.y >= s.z {
+        1
+    } else {
+        2
+    }
+}
+
+fn bin_of(c: f64, lo: f64, extent: f64) -> usize {
+    (((c - lo) / extent * BINS as f64) as usize).min(BINS - 1)
+}
+
+/// The axis and bin boundary with the lowest SAH cost (in units of one item
+/// test), over all three axes; `None` if the centroids coincide.
+fn best_split(items: &[BuildItem], bounds: &Aabb, centroids: &Aabb) -> Option<(usize, usize, f64)> {
+    let parent_area = bounds.surface_area().max(f64::MIN_POSITIVE);
+    let mut best: Option<(usize, usize, f64)> = None;
+    for axis in 0..3 {
+        let (lo, extent) = (centroids.min[axis], centroids.size()[axis]);
+        if extent <= 0.0 {
+            continue;
+        }
+        let mut bin_bounds = [Aabb::EMPTY; BINS];
+        let mut bin_counts = [0usize; BINS];
+        for item in items {
+            let b = bin_of(item.centroid[axis], lo, extent);
+            bin_bounds[b] = bin_bounds[b].union(&item.bounds);
+            bin_counts[b] += 1;
+        }
+        // Sweep from the right to get the right-hand costs, then from the left.
+        let mut right_area = [0.0; BINS];
+        let mut right_count = [0usize; BINS];
+        let (mut acc, mut count) = (Aabb::EMPTY, 0);
+        for b in (1..BINS).rev() {
+            acc = acc.union(&bin_bounds[b]);
+            count += bin_counts[b];
+            right_area[b] = acc.surface_area();
+            right_count[b] = count;
+        }
+        let (mut acc, mut count) = (Aabb::EMPTY, 0);
+        for b in 0..BINS - 1 {
+            acc = acc.union(&bin_bounds[b]);
+            count += bin_counts[b];
+            if count == 0 || right_count[b + 1] == 0 {
+                continue;
+            }
+            let cost = TRAVERSAL_COST
+                + (acc.surface_area() * count as f64 + right_area[b + 1] * right_count[b + 1] as f64) / parent_area;
+            if best.is_none_or(|(_, _, c)| cost < c) {
+                best = Some((axis, b + 1, cost));
+            }
+        }
+    }
+    best
+}
+
+/// Moves the items whose centroid falls below bin boundary `bin` on `axis` to the
+/// front (stably, so the build is deterministic) and returns how many there are.
+fn partition_by_bin(items: &mut [BuildItem], axis: usize, bin: usize, centroids: &Aabb) -> usize {
+    let (lo, extent) = (centroids.min[axis], centroids.size()[axis]);
+    let (left, right): (Vec<BuildItem>, Vec<BuildItem>) = items
+        .iter()
+        .partition(|i| bin_of(i.centroid[axis], lo, extent) < bin);
+    let split = left.len();
+    for (slot, item) in items.iter_mut().zip(left.into_iter().chain(right)) {
+        *slot = item;
+    }
+    split
+}
+
+fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
+    let to_node = |b: &Aabb, offset: u32, count: u32| BvhNode {
+        min: [round_down(b.min.x), round_down(b.min.y), round_down(b.min.z)],
+        offset,
+        max: [round_up(b.max.x), round_up(b.max.y), round_up(b.max.z)],
+        count,
+    };
+    match node {
+        BuildNode::Leaf { bounds, first, count } => out.push(to_node(bounds, *first as u32, *count as u32)),
+        BuildNode::Interior { bounds, children } => {
+            let at = out.len();
+            out.push(to_node(bounds, 0, 0));
+            flatten(&children[0], out);
+            out[at].offset = out.len() as u32;
+            flatten(&children[1], out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_boxes(centres: &[DVec3]) -> Vec<Aabb> {
+        centres
+            .iter()
+            .map(|c| Aabb::new(*c - DVec3::splat(0.4), *c + DVec3::splat(0.4)))
+            .collect()
+    }
+
+    /// The nearest box along the ray, found through the BVH and by brute force.
+    fn nearest_both_ways(boxes: &[Aabb], ray: &Ray) -> (Option<usize>, Option<usize>) {
+        let (bvh, order) = Bvh::build(boxes);
+        let stored: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
+        let hit = |b: &Aabb| crate::geometry::Cuboid::new(b.min, b.max);
+        use crate::geometry::Shape;
+        let mut best: Option<(f64, usize)> = None;
+        bvh.closest(&RayBoxTest::new(ray), f64::INFINITY, |range, t_max| {
+            let mut t_max = t_max;
+            for i in range {
+                if let Some(h) = hit(&stored[i]).intersect(ray, t_max) {
+                    t_max = h.t;
+                    best = Some((h.t, order[i] as usize));
+                }
+            }
+            t_max
+        });
+        let brute = boxes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| hit(b).intersect(ray, f64::INFINITY).map(|h| (h.t, i)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        (best.map(|b| b.1), brute.map(|b| b.1))
+    }
+
+    #[test]
+    fn finds_the_same_nearest_box_as_brute_force() {
+        let mut centres = Vec::new();
+        for x in 0..12 {
+            for y in 0..7 {
+                for z in 0..9 {
+                    let jitter = crate::sampling::mix((x * 100 + y * 10 + z) as u64) as f64 / u64::MAX as f64;
+                    centres.push(DVec3::new(x as f64 * 1.3, y as f64 * 1.1 + jitter, z as f64 * 1.7));
+                }
+            }
+        }
+        let boxes = unit_boxes(&centres);
+        for i in 0..200 {
+            let h = crate::sampling::mix(i);
+            let dir = DVec3::new(
+                (h & 0xff) as f64 / 255.0 + 0.1,
+                ((h >> 8) & 0xff) as f64 / 255.0 - 0.5,
+                ((h >> 16) & 0xff) as f64 / 255.0 + 0.05,
+            );
+            let ray = Ray::new(DVec3::new(-3.0, 3.0, -3.0), dir);
+            let (bvh, brute) = nearest_both_ways(&boxes, &ray);
+            assert_eq!(bvh, brute, "ray {i}");
+        }
+    }
+
+    #[test]
+    fn coincident_items_still_build_a_shallow_tree() {
+        let boxes = vec![Aabb::new(DVec3::ZERO, DVec3::ONE); 1000];
+        let (bvh, order) = Bvh::build(&boxes);
+        assert_eq!(order.len(), 1000);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..1000).collect::<Vec<u32>>());
+        assert!(bvh.node_count() < 1000);
+    }
+
+    #[test]
+    fn build_is_deterministic() {
+        let centres: Vec<DVec3> = (0..20_000)
+            .map(|i| {
+                let h = crate::sampling::mix(i);
+                DVec3::new((h & 0xffff) as f64, ((h >> 16) & 0xffff) as f64, ((h >> 32) & 0xffff) as f64)
+            })
+            .collect();
+        let boxes = unit_boxes(&centres);
+        assert_eq!(Bvh::build(&boxes), Bvh::build(&boxes));
+    }
+
+    #[test]
+    fn outward_rounding_contains_the_f64_box() {
+        for x in [0.1, -0.1, 1e-30, 3.0e7 + 0.3, -123.456] {
+            assert!(f64::from(round_down(x)) <= x);
+            assert!(f64::from(round_up(x)) >= x);
+        }
+    }
+
+    #[test]
+    fn any_hit_stops_when_told() {
+        let boxes = unit_boxes(&[DVec3::ZERO, DVec3::new(0.0, 0.0, 2.0), DVec3::new(0.0, 0.0, 4.0)]);
+        let (bvh, _) = Bvh::build(&boxes);
+        let ray = RayBoxTest::new(&Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z));
+        let mut visited = 0;
+        assert!(bvh.any(&ray, f64::INFINITY, |r| {
+            visited += r.len();
+            true
+        }));
+        assert!(visited >= 1);
+        assert!(!bvh.any(&ray, 1.0, |_| true), "nothing within t < 1");
+    }
+}

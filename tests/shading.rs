@@ -1,0 +1,138 @@
+//! The Phong model, shadows, reflection and refraction against values derived
+//! by hand from the formulas of the scene format (seed §3.4).
+
+mod common;
+use common::{assert_rgb, render_yaml};
+
+/// A wall `z = 0` facing a camera at `z = -5`; the centre pixel of a 3×3 image
+/// looks straight at the origin. `extra` adds lights, materials and objects.
+fn wall_scene(material: &str, lights: &str, extra_objects: &str, max_depth: u32) -> String {
+    format!(
+        r#"
+image: {{ width: 3, height: 3, max_depth: {max_depth} }}
+background: [0.2, 0.3, 0.4]
+camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], fov: 10 }}
+lights: {lights}
+objects:
+  - plane: {{ normal: [0, 0, -1], point: [0, 0, 0] }}
+    material: {material}
+{extra_objects}
+"#
+    )
+}
+
+const LIGHT_AT_EYE: &str = "[ { point: { position: [0, 0, -5] } } ]";
+/// A directional light reaching the origin at 60° from the wall's normal, in the x-z plane.
+const LIGHT_AT_60: &str = "[ { directional: { direction: [-0.8660254037844386, 0, 0.5] } } ]";
+
+#[test]
+fn default_material_facing_light_and_eye_is_1_9() {
+    // ambient 0.1 + diffuse 0.9 * cos 0 + specular 0.9 * 1^200 = 1.9 (unclamped).
+    let frame = render_yaml(&wall_scene("{}", LIGHT_AT_EYE, "", 5));
+    assert_rgb(frame.pixel(1, 1), [1.9, 1.9, 1.9], 1e-6);
+}
+
+#[test]
+fn light_at_sixty_degrees() {
+    // n·l = cos 60° = 0.5; the viewer is on the normal so r = n and r·l = 0.5.
+    // Red channel: 0.5 * 0.1 + 0.5 * 0.9 * 0.5 + 0.9 * 0.5^1 = 0.725;
+    // green and blue: 0.1 + 0.45 + 0.45 = 1.0.
+    let frame = render_yaml(&wall_scene("{ color: [0.5, 1, 1], shininess: 1 }", LIGHT_AT_60, "", 5));
+    assert_rgb(frame.pixel(1, 1), [0.725, 1.0, 1.0], 1e-6);
+}
+
+#[test]
+fn shininess_narrows_the_highlight() {
+    // 0.9 * 0.5^10 = 0.000878906...
+    let frame = render_yaml(&wall_scene("{ shininess: 10 }", LIGHT_AT_60, "", 5));
+    assert_rgb(frame.pixel(1, 1), [0.55 + 0.9 * 0.5f64.powi(10); 3], 1e-6);
+}
+
+#[test]
+fn light_behind_the_surface_contributes_nothing() {
+    let frame = render_yaml(&wall_scene("{}", "[ { point: { position: [0, 0, 5] } } ]", "", 5));
+    assert_rgb(frame.pixel(1, 1), [0.1, 0.1, 0.1], 1e-6);
+}
+
+#[test]
+fn opaque_blocker_casts_a_shadow() {
+    // A sphere on the way from the origin to the 60° light, out of the camera's view.
+    let blocker = "  - sphere: { center: [2.598076211353316, 0, -1.5], radius: 0.5 }";
+    let frame = render_yaml(&wall_scene("{ shininess: 1 }", LIGHT_AT_60, blocker, 5));
+    assert_rgb(frame.pixel(1, 1), [0.1, 0.1, 0.1], 1e-6);
+}
+
+#[test]
+fn transparent_blocker_filters_the_light_once() {
+    // The filter is transparency * color = 0.5 * [1, 0.5, 0.25], applied once for
+    // the object although the shadow ray crosses its surface twice:
+    // 0.1 + (0.45 + 0.45) * filter.
+    let blocker = "  - sphere: { center: [2.598076211353316, 0, -1.5], radius: 0.5 }\n    material: { color: [1, 0.5, 0.25], transparency: 0.5 }";
+    let frame = render_yaml(&wall_scene("{ shininess: 1 }", LIGHT_AT_60, blocker, 5));
+    assert_rgb(frame.pixel(1, 1), [0.55, 0.325, 0.2125], 1e-6);
+}
+
+#[test]
+fn mirror_adds_what_it_reflects() {
+    // The reflected ray goes back past the camera into the background.
+    let frame = render_yaml(&wall_scene("{ reflective: 1 }", LIGHT_AT_EYE, "", 5));
+    assert_rgb(frame.pixel(1, 1), [2.1, 2.2, 2.3], 1e-6);
+    // With no bounces allowed the mirror shows only its local colour.
+    let frame = render_yaml(&wall_scene("{ reflective: 1 }", LIGHT_AT_EYE, "", 0));
+    assert_rgb(frame.pixel(1, 1), [1.9, 1.9, 1.9], 1e-6);
+}
+
+/// A slab of glass between the camera and the background, seen straight on.
+fn glass_slab(fresnel: bool, max_depth: u32) -> String {
+    format!(
+        r#"
+image: {{ width: 3, height: 3, max_depth: {max_depth} }}
+background: [0.2, 0.3, 0.4]
+camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], fov: 10 }}
+objects:
+  - box: {{ min: [-2, -2, -0.5], max: [2, 2, 0.5] }}
+    material: {{ ambient: 0, diffuse: 0, specular: 0, transparency: 1, reflective: 1, ior: 1.5, fresnel: {fresnel} }}
+"#
+    )
+}
+
+#[test]
+fn glass_passes_the_background_straight_through() {
+    // Without Fresnel both terms have full weight: the reflections of each face
+    // go back out to the background (bg) and so does the transmitted ray.
+    // Front face: bg (reflected) + back face; back face seen from inside: its
+    // reflection hits the front face from inside at the depth limit (0) and its
+    // transmission reaches bg. So 2 * bg at max_depth 2.
+    let frame = render_yaml(&glass_slab(false, 2));
+    assert_rgb(frame.pixel(1, 1), [0.4, 0.6, 0.8], 1e-6);
+}
+
+#[test]
+fn fresnel_weights_reflection_and_refraction() {
+    // At normal incidence R = ((1.5 - 1) / (1.5 + 1))^2 = 0.04 at both faces.
+    // Front: 0.04 * bg + 0.96 * back; back: 0.04 * 0 (depth limit) + 0.96 * bg.
+    let frame = render_yaml(&glass_slab(true, 2));
+    let k = 0.04 + 0.96 * 0.96;
+    assert_rgb(frame.pixel(1, 1), [0.2 * k, 0.3 * k, 0.4 * k], 1e-6);
+}
+
+#[test]
+fn total_internal_reflection_drops_the_refracted_term() {
+    // The camera sits inside a slab of glass and looks up at its top face. At 60°
+    // from the face's normal (beyond the critical angle asin(1/1.5) = 41.8°) the
+    // ray cannot leave, and with no reflective term nothing comes back.
+    let scene = r#"
+image: { width: 1, height: 1, max_depth: 1 }
+background: 1
+camera: { position: [0, 0, 0], look_at: [0, 1, 1.7320508075688772], fov: 1 }
+objects:
+  - box: { min: [-10, -10, -1], max: [10, 1, 10] }
+    material: { ambient: 0, diffuse: 0, specular: 0, transparency: 1, ior: 1.5 }
+"#;
+    let frame = render_yaml(scene);
+    assert_rgb(frame.pixel(0, 0), [0.0, 0.0, 0.0], 1e-6);
+    // The same view at 30° from the face's normal does get out.
+    let scene = scene.replace("[0, 1, 1.7320508075688772]", "[0, 1.7320508075688772, 1]");
+    let frame = render_yaml(&scene);
+    assert!(frame.pixel(0, 0)[0] > 0.9);
+}
