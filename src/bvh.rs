@@ -62,13 +62,25 @@ impl RayBoxTest {
     /// The entry distance into the node's box if the ray meets it within `(0, t_max)`.
     #[inline]
     fn enter(&self, node: &BvhNode, t_max: f64) -> Option<f64> {
-        let min = DVec3::new(f64::from(node.min[0]), f64::from(node.min[1]), f64::from(node.min[2]));
-        let max = DVec3::new(f64::from(node.max[0]), f64::from(node.max[1]), f64::from(node.max[2]));
+        let min = DVec3::new(
+            f64::from(node.min[0]),
+            f64::from(node.min[1]),
+            f64::from(node.min[2]),
+        );
+        let max = DVec3::new(
+            f64::from(node.max[0]),
+            f64::from(node.max[1]),
+            f64::from(node.max[2]),
+        );
         let t0 = (min - self.origin) * self.inv_dir;
         let t1 = (max - self.origin) * self.inv_dir;
         // f64::min/max drop a NaN operand (a ray lying exactly in a slab's plane),
         // which leaves that axis unconstrained: conservative.
-        let near = t0.x.min(t1.x).max(t0.y.min(t1.y)).max(t0.z.min(t1.z)).max(0.0);
+        let near =
+            t0.x.min(t1.x)
+                .max(t0.y.min(t1.y))
+                .max(t0.z.min(t1.z))
+                .max(0.0);
         let far = t0.x.max(t1.x).min(t0.y.max(t1.y)).min(t0.z.max(t1.z)) * FAR_WIDENING;
         (near <= far && near < t_max).then_some(near)
     }
@@ -91,8 +103,15 @@ fn round_up(x: f64) -> f32 {
 
 /// A node of the build tree, before flattening.
 enum BuildNode {
-    Leaf { bounds: Aabb, first: usize, count: usize },
-    Interior { bounds: Aabb, children: Box<[BuildNode; 2]> },
+    Leaf {
+        bounds: Aabb,
+        first: usize,
+        count: usize,
+    },
+    Interior {
+        bounds: Aabb,
+        children: Box<[BuildNode; 2]>,
+    },
 }
 
 impl BuildNode {
@@ -149,8 +168,16 @@ impl Bvh {
     pub fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, |n| {
             Aabb::new(
-                DVec3::new(f64::from(n.min[0]), f64::from(n.min[1]), f64::from(n.min[2])),
-                DVec3::new(f64::from(n.max[0]), f64::from(n.max[1]), f64::from(n.max[2])),
+                DVec3::new(
+                    f64::from(n.min[0]),
+                    f64::from(n.min[1]),
+                    f64::from(n.min[2]),
+                ),
+                DVec3::new(
+                    f64::from(n.max[0]),
+                    f64::from(n.max[1]),
+                    f64::from(n.max[2]),
+                ),
             )
         })
     }
@@ -159,7 +186,12 @@ impl Bvh {
     /// far as the boxes tell. `leaf` tests the items of a range and returns the
     /// new `t_max` (the nearest hit so far, which prunes the rest).
     #[inline]
-    pub fn closest(&self, ray: &RayBoxTest, mut t_max: f64, mut leaf: impl FnMut(Range<usize>, f64) -> f64) -> f64 {
+    pub fn closest(
+        &self,
+        ray: &RayBoxTest,
+        mut t_max: f64,
+        mut leaf: impl FnMut(Range<usize>, f64) -> f64,
+    ) -> f64 {
         let Some(root) = self.nodes.first() else {
             return t_max;
         };
@@ -215,7 +247,12 @@ impl Bvh {
     /// Visits every leaf the ray may meet within `(0, t_max)` until `leaf`
     /// returns `true` (stop): the any-hit traversal of shadow rays.
     #[inline]
-    pub fn any(&self, ray: &RayBoxTest, t_max: f64, mut leaf: impl FnMut(Range<usize>) -> bool) -> bool {
+    pub fn any(
+        &self,
+        ray: &RayBoxTest,
+        t_max: f64,
+        mut leaf: impl FnMut(Range<usize>) -> bool,
+    ) -> bool {
         let Some(root) = self.nodes.first() else {
             return false;
         };
@@ -268,7 +305,11 @@ fn bounds_of(items: &[BuildItem]) -> (Aabb, Aabb) {
 fn build_node(items: &mut [BuildItem], first: usize, depth: usize) -> BuildNode {
     let (bounds, centroids) = bounds_of(items);
     let n = items.len();
-    let leaf = || BuildNode::Leaf { bounds, first, count: n };
+    let leaf = || BuildNode::Leaf {
+        bounds,
+        first,
+        count: n,
+    };
     if n == 1 {
         return leaf();
     }
@@ -288,16 +329,26 @@ fn build_node(items: &mut [BuildItem], first: usize, depth: usize) -> BuildNode 
     // by count along the widest axis, which always terminates quickly.
     let split = if split == 0 || split == n || depth >= STACK_SIZE / 2 {
         let axis = largest_axis(&centroids);
-        items.sort_by(|a, b| a.centroid[axis].total_cmp(&b.centroid[axis]).then(a.index.cmp(&b.index)));
+        items.sort_by(|a, b| {
+            a.centroid[axis]
+                .total_cmp(&b.centroid[axis])
+                .then(a.index.cmp(&b.index))
+        });
         n / 2
     } else {
         split
     };
     let (left, right) = items.split_at_mut(split);
     let (l, r) = if n > PARALLEL_THRESHOLD {
-        rayon::join(|| build_node(left, first, depth + 1), || build_node(right, first + split, depth + 1))
+        rayon::join(
+            || build_node(left, first, depth + 1),
+            || build_node(right, first + split, depth + 1),
+        )
     } else {
-        (build_node(left, first, depth + 1), build_node(right, first + split, depth + 1))
+        (
+            build_node(left, first, depth + 1),
+            build_node(right, first + split, depth + 1),
+        )
     };
     BuildNode::Interior {
         bounds,
@@ -355,7 +406,9 @@ fn best_split(items: &[BuildItem], bounds: &Aabb, centroids: &Aabb) -> Option<(u
                 continue;
             }
             let cost = TRAVERSAL_COST
-                + (acc.surface_area() * count as f64 + right_area[b + 1] * right_count[b + 1] as f64) / parent_area;
+                + (acc.surface_area() * count as f64
+                    + right_area[b + 1] * right_count[b + 1] as f64)
+                    / parent_area;
             if best.is_none_or(|(_, _, c)| cost < c) {
                 best = Some((axis, b + 1, cost));
             }
@@ -380,13 +433,21 @@ fn partition_by_bin(items: &mut [BuildItem], axis: usize, bin: usize, centroids:
 
 fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
     let to_node = |b: &Aabb, offset: u32, count: u32| BvhNode {
-        min: [round_down(b.min.x), round_down(b.min.y), round_down(b.min.z)],
+        min: [
+            round_down(b.min.x),
+            round_down(b.min.y),
+            round_down(b.min.z),
+        ],
         offset,
         max: [round_up(b.max.x), round_up(b.max.y), round_up(b.max.z)],
         count,
     };
     match node {
-        BuildNode::Leaf { bounds, first, count } => out.push(to_node(bounds, *first as u32, *count as u32)),
+        BuildNode::Leaf {
+            bounds,
+            first,
+            count,
+        } => out.push(to_node(bounds, *first as u32, *count as u32)),
         BuildNode::Interior { bounds, children } => {
             let at = out.len();
             out.push(to_node(bounds, 0, 0));
@@ -439,8 +500,13 @@ mod tests {
         for x in 0..12 {
             for y in 0..7 {
                 for z in 0..9 {
-                    let jitter = crate::sampling::mix((x * 100 + y * 10 + z) as u64) as f64 / u64::MAX as f64;
-                    centres.push(DVec3::new(x as f64 * 1.3, y as f64 * 1.1 + jitter, z as f64 * 1.7));
+                    let jitter = crate::sampling::mix((x * 100 + y * 10 + z) as u64) as f64
+                        / u64::MAX as f64;
+                    centres.push(DVec3::new(
+                        x as f64 * 1.3,
+                        y as f64 * 1.1 + jitter,
+                        z as f64 * 1.7,
+                    ));
                 }
             }
         }
@@ -474,7 +540,11 @@ mod tests {
         let centres: Vec<DVec3> = (0..20_000)
             .map(|i| {
                 let h = crate::sampling::mix(i);
-                DVec3::new((h & 0xffff) as f64, ((h >> 16) & 0xffff) as f64, ((h >> 32) & 0xffff) as f64)
+                DVec3::new(
+                    (h & 0xffff) as f64,
+                    ((h >> 16) & 0xffff) as f64,
+                    ((h >> 32) & 0xffff) as f64,
+                )
             })
             .collect();
         let boxes = unit_boxes(&centres);
@@ -491,7 +561,11 @@ mod tests {
 
     #[test]
     fn any_hit_stops_when_told() {
-        let boxes = unit_boxes(&[DVec3::ZERO, DVec3::new(0.0, 0.0, 2.0), DVec3::new(0.0, 0.0, 4.0)]);
+        let boxes = unit_boxes(&[
+            DVec3::ZERO,
+            DVec3::new(0.0, 0.0, 2.0),
+            DVec3::new(0.0, 0.0, 4.0),
+        ]);
         let (bvh, _) = Bvh::build(&boxes);
         let ray = RayBoxTest::new(&Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z));
         let mut visited = 0;

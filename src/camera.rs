@@ -123,9 +123,14 @@ mod tests {
     #[test]
     fn top_left_is_up_and_left() {
         // Looking down -z with y up, right is +x (right-handed).
-        let cam = Camera::look_at(DVec3::ZERO, -DVec3::Z, DVec3::Y, Projection::Perspective {
-            fov_y: 90f64.to_radians(),
-        })
+        let cam = Camera::look_at(
+            DVec3::ZERO,
+            -DVec3::Z,
+            DVec3::Y,
+            Projection::Perspective {
+                fov_y: 90f64.to_radians(),
+            },
+        )
         .unwrap();
         let ray = cam.ray(0.0, 0.0, 2, 2);
         assert!(ray.direction.x < 0.0 && ray.direction.y > 0.0);
@@ -135,9 +140,12 @@ mod tests {
 
     #[test]
     fn orthographic_rays_are_parallel() {
-        let cam = Camera::look_at(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y, Projection::Orthographic {
-            view_height: 4.0,
-        })
+        let cam = Camera::look_at(
+            DVec3::new(0.0, 0.0, 5.0),
+            DVec3::ZERO,
+            DVec3::Y,
+            Projection::Orthographic { view_height: 4.0 },
+        )
         .unwrap();
         let a = cam.ray(0.0, 0.0, 10, 10);
         let b = cam.ray(10.0, 10.0, 10, 10);
@@ -149,7 +157,13 @@ mod tests {
     #[test]
     fn degenerate_views_are_refused() {
         let p = Projection::Perspective { fov_y: 1.0 };
-        assert_eq!(Camera::look_at(DVec3::ONE, DVec3::ONE, DVec3::Y, p), Err(CameraError::NoDirection));
-        assert_eq!(Camera::look_at(DVec3::ZERO, DVec3::Y, DVec3::Y, p), Err(CameraError::UpParallel));
+        assert_eq!(
+            Camera::look_at(DVec3::ONE, DVec3::ONE, DVec3::Y, p),
+            Err(CameraError::NoDirection)
+        );
+        assert_eq!(
+            Camera::look_at(DVec3::ZERO, DVec3::Y, DVec3::Y, p),
+            Err(CameraError::UpParallel)
+        );
     }
 }

@@ -17,7 +17,8 @@ pub fn mix(mut x: u64) -> u64 {
 #[must_use]
 #[inline]
 fn hash(x: u32, y: u32, sample: u32, dimension: u32) -> u64 {
-    let key = (u64::from(x) << 32 | u64::from(y)) ^ mix(u64::from(sample) << 8 | u64::from(dimension));
+    let key =
+        (u64::from(x) << 32 | u64::from(y)) ^ mix(u64::from(sample) << 8 | u64::from(dimension));
     mix(key.wrapping_add(0x9e37_79b9_7f4a_7c15))
 }
 
@@ -75,7 +76,10 @@ mod tests {
                 let (u, v) = pixel_offset(7, 9, i, count);
                 assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
                 let cell = ((v * f64::from(rows)) as u32, (u * f64::from(cols)) as u32);
-                assert!(cells.insert(cell), "count {count}: two samples share cell {cell:?}");
+                assert!(
+                    cells.insert(cell),
+                    "count {count}: two samples share cell {cell:?}"
+                );
             }
         }
     }

@@ -8,7 +8,7 @@ const CAMERA: &str = "camera: { position: [0, 2, -8], look_at: [0, 1, 0] }\n";
 fn error_of(yaml: &str) -> LoadError {
     match format::load_str(yaml, "scene.yaml") {
         Ok(_) => panic!("the scene loaded, but should fail:\n{yaml}"),
-        Err(e) => e,
+        Err(e) => *e,
     }
 }
 
@@ -19,8 +19,15 @@ fn check(yaml: &str, line: u32, column: u32, path: &str, message: &str, suggesti
     let e = error_of(yaml);
     let place = e.location.map(|l| (l.line, l.column));
     assert_eq!(place, Some((line, column)), "place of: {e}");
-    assert_eq!(e.path.as_deref(), (!path.is_empty()).then_some(path), "path of: {e}");
-    assert!(e.message.contains(message), "message of: {e}\nexpected to contain: {message}");
+    assert_eq!(
+        e.path.as_deref(),
+        (!path.is_empty()).then_some(path),
+        "path of: {e}"
+    );
+    assert!(
+        e.message.contains(message),
+        "message of: {e}\nexpected to contain: {message}"
+    );
     assert_eq!(e.suggestion.as_deref(), suggestion, "suggestion of: {e}");
     assert_eq!(e.file, "scene.yaml");
     let shown = e.to_string();
@@ -43,222 +50,414 @@ macro_rules! error_kind {
 error_kind!(
     unknown_key_suggests_the_nearest,
     format!("{CAMERA}objects:\n  - sphere: {{ center: [0, 1, 0], radiu: 1 }}\n"),
-    3, 34, "objects[0].sphere", "unknown key `radiu`", Some("radius")
+    3,
+    34,
+    "objects[0].sphere",
+    "unknown key `radiu`",
+    Some("radius")
 );
 error_kind!(
     unknown_top_level_key,
     format!("{CAMERA}objects: []\nligths: []\n"),
-    3, 1, "(top level)", "unknown key `ligths`", Some("lights")
+    3,
+    1,
+    "(top level)",
+    "unknown key `ligths`",
+    Some("lights")
 );
 error_kind!(
     misspelt_shape_kind,
     format!("{CAMERA}objects:\n  - sphre: {{}}\n"),
-    3, 5, "objects[0]", "unknown key `sphre`", Some("sphere")
+    3,
+    5,
+    "objects[0]",
+    "unknown key `sphre`",
+    Some("sphere")
 );
 error_kind!(
     unknown_light_kind,
     format!("{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 1, 0] }}\n"),
-    4, 5, "lights[0]", "unknown kind `spot`, expected `point` or `directional`", None
+    4,
+    5,
+    "lights[0]",
+    "unknown kind `spot`, expected `point` or `directional`",
+    None
 );
 error_kind!(
     misspelt_light_kind,
     format!("{CAMERA}objects: []\nlights:\n  - pont: {{ position: [0, 1, 0] }}\n"),
-    4, 5, "lights[0]", "unknown kind `pont`", Some("point")
+    4,
+    5,
+    "lights[0]",
+    "unknown kind `pont`",
+    Some("point")
 );
 error_kind!(
     missing_required_key,
     "camera: { position: [0, 2, -8] }\nobjects: []\n",
-    1, 9, "camera", "missing key `look_at`", None
+    1,
+    9,
+    "camera",
+    "missing key `look_at`",
+    None
 );
 error_kind!(
     missing_objects,
     format!("{CAMERA}lights: []\n"),
-    1, 1, "(top level)", "missing key `objects`", None
+    1,
+    1,
+    "(top level)",
+    "missing key `objects`",
+    None
 );
 error_kind!(
     wrong_type,
     format!("{CAMERA}objects:\n  - sphere: {{ radius: big }}\n"),
-    3, 23, "objects[0].sphere.radius", "expected a number, found", None
+    3,
+    23,
+    "objects[0].sphere.radius",
+    "expected a number, found",
+    None
 );
 error_kind!(
     vector_of_wrong_length,
     format!("{CAMERA}objects:\n  - sphere: {{ center: [0, 1] }}\n"),
-    3, 23, "objects[0].sphere.center", "expected a vector of 3 numbers [x, y, z], found a list of 2", None
+    3,
+    23,
+    "objects[0].sphere.center",
+    "expected a vector of 3 numbers [x, y, z], found a list of 2",
+    None
 );
 error_kind!(
     vector_too_long,
     format!("{CAMERA}objects:\n  - sphere: {{ center: [0, 1, 2, 3] }}\n"),
-    3, 23, "objects[0].sphere.center", "found a list of 4", None
+    3,
+    23,
+    "objects[0].sphere.center",
+    "found a list of 4",
+    None
 );
 error_kind!(
     not_a_number_is_refused,
     format!("{CAMERA}objects:\n  - sphere: {{ radius: .nan }}\n"),
-    3, 23, "objects[0].sphere.radius", "numbers must be finite", None
+    3,
+    23,
+    "objects[0].sphere.radius",
+    "numbers must be finite",
+    None
 );
 error_kind!(
     infinity_is_refused,
     format!("{CAMERA}objects:\n  - box: {{ max: [1, .inf, 1] }}\n"),
-    3, 21, "objects[0].box.max[1]", "numbers must be finite", None
+    3,
+    21,
+    "objects[0].box.max[1]",
+    "numbers must be finite",
+    None
 );
 error_kind!(
     duplicate_key,
     format!("{CAMERA}objects: []\nobjects: []\n"),
-    3, 1, "", "the key `objects` is given twice", None
+    3,
+    1,
+    "",
+    "the key `objects` is given twice",
+    None
 );
 error_kind!(
     yaml_syntax_error,
     format!("{CAMERA}objects: [\n"),
-    2, 10, "", "unclosed bracket", None
+    2,
+    10,
+    "",
+    "unclosed bracket",
+    None
 );
 error_kind!(
     negative_radius,
     format!("{CAMERA}objects:\n  - sphere: {{ radius: -1 }}\n"),
-    3, 23, "objects[0].sphere.radius", "the radius must be positive, found -1", None
+    3,
+    23,
+    "objects[0].sphere.radius",
+    "the radius must be positive, found -1",
+    None
 );
 error_kind!(
     zero_radii,
     format!("{CAMERA}objects:\n  - ellipsoid: {{ radii: [1, 0, 1] }}\n"),
-    3, 25, "objects[0].ellipsoid.radii", "the radii must be positive", None
+    3,
+    25,
+    "objects[0].ellipsoid.radii",
+    "the radii must be positive",
+    None
 );
 error_kind!(
     empty_box,
     format!("{CAMERA}objects:\n  - box: {{ min: [0, 0, 0], max: [1, 0, 1] }}\n"),
-    3, 10, "objects[0].box", "the box is empty", None
+    3,
+    10,
+    "objects[0].box",
+    "the box is empty",
+    None
 );
 error_kind!(
     zero_plane_normal,
     format!("{CAMERA}objects:\n  - plane: {{ normal: [0, 0, 0] }}\n"),
-    3, 22, "objects[0].plane.normal", "must not be zero", None
+    3,
+    22,
+    "objects[0].plane.normal",
+    "must not be zero",
+    None
 );
 error_kind!(
     zero_plane_equation,
     format!("{CAMERA}objects:\n  - plane: {{ equation: [0, 0, 0, 1] }}\n"),
-    3, 24, "objects[0].plane.equation", "must not be zero", None
+    3,
+    24,
+    "objects[0].plane.equation",
+    "must not be zero",
+    None
 );
 error_kind!(
     singular_scale,
-    format!("{CAMERA}objects:\n  - sphere: {{}}\n    transform:\n      - translate: [1, 0, 0]\n      - scale: [1, 0, 1]\n"),
-    6, 9, "objects[0].transform[1]", "singular", None
+    format!(
+        "{CAMERA}objects:\n  - sphere: {{}}\n    transform:\n      - translate: [1, 0, 0]\n      - scale: [1, 0, 1]\n"
+    ),
+    6,
+    9,
+    "objects[0].transform[1]",
+    "singular",
+    None
 );
 error_kind!(
     singular_matrix,
-    format!("{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ matrix: [1,0,0,0, 0,1,0,0, 1,1,0,0, 0,0,0,1] }}]\n"),
-    4, 17, "objects[0].transform[0]", "singular", None
+    format!(
+        "{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ matrix: [1,0,0,0, 0,1,0,0, 1,1,0,0, 0,0,0,1] }}]\n"
+    ),
+    4,
+    17,
+    "objects[0].transform[0]",
+    "singular",
+    None
 );
 error_kind!(
     projective_matrix,
-    format!("{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1] }}]\n"),
-    4, 17, "objects[0].transform[0]", "projective", None
+    format!(
+        "{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1] }}]\n"
+    ),
+    4,
+    17,
+    "objects[0].transform[0]",
+    "projective",
+    None
 );
 error_kind!(
     zero_rotation_axis,
-    format!("{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ rotate: {{ axis: [0, 0, 0], angle: 30 }} }}]\n"),
-    4, 17, "objects[0].transform[0]", "singular", None
+    format!(
+        "{CAMERA}objects:\n  - sphere: {{}}\n    transform: [{{ rotate: {{ axis: [0, 0, 0], angle: 30 }} }}]\n"
+    ),
+    4,
+    17,
+    "objects[0].transform[0]",
+    "singular",
+    None
 );
 error_kind!(
     unknown_material_suggests_the_nearest,
-    format!("{CAMERA}materials: {{ red: {{ color: [1, 0, 0] }}, green: {{}} }}\nobjects:\n  - sphere: {{}}\n    material: rde\n"),
-    5, 15, "objects[0].material", "unknown material `rde`", Some("red")
+    format!(
+        "{CAMERA}materials: {{ red: {{ color: [1, 0, 0] }}, green: {{}} }}\nobjects:\n  - sphere: {{}}\n    material: rde\n"
+    ),
+    5,
+    15,
+    "objects[0].material",
+    "unknown material `rde`",
+    Some("red")
 );
 error_kind!(
     unknown_define,
     format!("{CAMERA}define: {{ tree: {{ sphere: {{}} }} }}\nobjects:\n  - instance: tre\n"),
-    4, 15, "objects[0].instance", "unknown define `tre`", Some("tree")
+    4,
+    15,
+    "objects[0].instance",
+    "unknown define `tre`",
+    Some("tree")
 );
 error_kind!(
     instance_cycle,
-    format!("{CAMERA}define:\n  a: {{ instance: b }}\n  b: {{ group: [ {{ instance: a }} ] }}\nobjects:\n  - instance: a\n"),
-    4, 6, "define.b", "instance cycle: a -> b -> a", None
+    format!(
+        "{CAMERA}define:\n  a: {{ instance: b }}\n  b: {{ group: [ {{ instance: a }} ] }}\nobjects:\n  - instance: a\n"
+    ),
+    4,
+    6,
+    "define.b",
+    "instance cycle: a -> b -> a",
+    None
 );
 error_kind!(
     instance_of_itself,
-    format!("{CAMERA}define:\n  loop: {{ group: [ {{ sphere: {{}} }}, {{ instance: loop }} ] }}\nobjects: []\n"),
-    3, 9, "define.loop", "instance cycle: loop -> loop", None
+    format!(
+        "{CAMERA}define:\n  loop: {{ group: [ {{ sphere: {{}} }}, {{ instance: loop }} ] }}\nobjects: []\n"
+    ),
+    3,
+    9,
+    "define.loop",
+    "instance cycle: loop -> loop",
+    None
 );
 error_kind!(
     empty_polyhedron,
-    format!("{CAMERA}objects:\n  - polyhedron: {{ planes: [[1,0,0,1], [-1,0,0,1], [0,1,0,-1], [0,-1,0,-1], [0,0,1,-1], [0,0,-1,-1]] }}\n"),
-    3, 27, "objects[0].polyhedron.planes", "empty", None
+    format!(
+        "{CAMERA}objects:\n  - polyhedron: {{ planes: [[1,0,0,1], [-1,0,0,1], [0,1,0,-1], [0,-1,0,-1], [0,0,1,-1], [0,0,-1,-1]] }}\n"
+    ),
+    3,
+    27,
+    "objects[0].polyhedron.planes",
+    "empty",
+    None
 );
 error_kind!(
     unbounded_polyhedron,
     format!("{CAMERA}objects:\n  - polyhedron: {{ planes: [[1,0,0,0], [0,1,0,0], [0,0,1,0]] }}\n"),
-    3, 27, "objects[0].polyhedron.planes", "bounded", None
+    3,
+    27,
+    "objects[0].polyhedron.planes",
+    "bounded",
+    None
 );
 error_kind!(
     unknown_regular_solid,
     format!("{CAMERA}objects:\n  - polyhedron: {{ regular: dodekahedron }}\n"),
-    3, 28, "objects[0].polyhedron.regular", "unknown kind `dodekahedron`", Some("dodecahedron")
+    3,
+    28,
+    "objects[0].polyhedron.regular",
+    "unknown kind `dodekahedron`",
+    Some("dodecahedron")
 );
 error_kind!(
     node_with_two_kinds,
     format!("{CAMERA}objects:\n  - sphere: {{}}\n    box: {{}}\n"),
-    3, 5, "objects[0]", "has both `sphere` and `box`", None
+    3,
+    5,
+    "objects[0]",
+    "has both `sphere` and `box`",
+    None
 );
 error_kind!(
     node_without_a_kind,
     format!("{CAMERA}objects:\n  - material: {{}}\n"),
-    3, 5, "objects[0]", "a node needs one of", None
+    3,
+    5,
+    "objects[0]",
+    "a node needs one of",
+    None
 );
 error_kind!(
     camera_looking_at_itself,
     "camera: { position: [1, 2, 3], look_at: [1, 2, 3] }\nobjects: []\n",
-    1, 41, "camera.look_at", "position equals look_at", None
+    1,
+    41,
+    "camera.look_at",
+    "position equals look_at",
+    None
 );
 error_kind!(
     camera_up_parallel_to_view,
     "camera: { position: [0, 0, 0], look_at: [0, 5, 0], up: [0, 2, 0] }\nobjects: []\n",
-    1, 56, "camera.up", "parallel", None
+    1,
+    56,
+    "camera.up",
+    "parallel",
+    None
 );
 error_kind!(
     field_of_view_out_of_range,
     "camera: { position: [0, 0, 0], look_at: [0, 0, 1], fov: 180 }\nobjects: []\n",
-    1, 57, "camera.fov", "between 0 and 180", None
+    1,
+    57,
+    "camera.fov",
+    "between 0 and 180",
+    None
 );
 error_kind!(
     orthographic_without_height,
     "camera: { position: [0, 0, 0], look_at: [0, 0, 1], projection: orthographic }\nobjects: []\n",
-    1, 9, "camera", "needs `view_height`", None
+    1,
+    9,
+    "camera",
+    "needs `view_height`",
+    None
 );
 error_kind!(
     unknown_projection,
     "camera: { position: [0, 0, 0], look_at: [0, 0, 1], projection: orthografic }\nobjects: []\n",
-    1, 64, "camera.projection", "unknown kind `orthografic`", Some("orthographic")
+    1,
+    64,
+    "camera.projection",
+    "unknown kind `orthografic`",
+    Some("orthographic")
 );
 error_kind!(
     zero_image_width,
     format!("{CAMERA}image: {{ width: 0 }}\nobjects: []\n"),
-    2, 17, "image.width", "from 1 to", None
+    2,
+    17,
+    "image.width",
+    "from 1 to",
+    None
 );
 error_kind!(
     negative_sample_count,
     format!("{CAMERA}image: {{ samples: -4 }}\nobjects: []\n"),
-    2, 19, "image.samples", "a whole number", None
+    2,
+    19,
+    "image.samples",
+    "a whole number",
+    None
 );
 error_kind!(
     reflectivity_above_one,
     format!("{CAMERA}objects:\n  - sphere: {{}}\n    material: {{ reflective: 1.5 }}\n"),
-    4, 29, "objects[0].material.reflective", "from 0 to 1", None
+    4,
+    29,
+    "objects[0].material.reflective",
+    "from 0 to 1",
+    None
 );
 error_kind!(
     negative_colour,
     format!("{CAMERA}background: [0, -1, 0]\nobjects: []\n"),
-    2, 13, "background", "must not be negative", None
+    2,
+    13,
+    "background",
+    "must not be negative",
+    None
 );
 error_kind!(
     bad_hex_colour,
     format!("{CAMERA}background: \"#12345\"\nobjects: []\n"),
-    2, 13, "background", "hex colour", None
+    2,
+    13,
+    "background",
+    "hex colour",
+    None
 );
 error_kind!(
     zero_light_direction,
     format!("{CAMERA}objects: []\nlights:\n  - directional: {{ direction: [0, 0, 0] }}\n"),
-    4, 31, "lights[0].directional.direction", "must not be zero", None
+    4,
+    31,
+    "lights[0].directional.direction",
+    "must not be zero",
+    None
 );
 error_kind!(
     integer_mapping_key,
     format!("{CAMERA}objects:\n  - sphere: {{ 0: 1 }}\n"),
-    3, 15, "objects[0].sphere", "keys must be names", None
+    3,
+    15,
+    "objects[0].sphere",
+    "keys must be names",
+    None
 );
 
 #[test]
@@ -291,7 +490,12 @@ fn file_level_errors_name_the_file() {
 
     let wrong_kind = dir.path().join("scene.txt");
     std::fs::write(&wrong_kind, CAMERA).unwrap();
-    assert!(format::load(&wrong_kind).unwrap_err().message.contains("unknown scene format"));
+    assert!(
+        format::load(&wrong_kind)
+            .unwrap_err()
+            .message
+            .contains("unknown scene format")
+    );
 }
 
 #[test]
@@ -310,7 +514,11 @@ fn alias_bombs_are_refused_quickly() {
 
 #[test]
 fn deep_nesting_is_refused_without_overflowing_the_stack() {
-    let yaml = format!("{CAMERA}objects: {}{}\n", "[".repeat(100_000), "]".repeat(100_000));
+    let yaml = format!(
+        "{CAMERA}objects: {}{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
     let e = error_of(&yaml);
     assert!(e.message.contains("deep"), "{e}");
 }

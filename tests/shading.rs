@@ -37,7 +37,12 @@ fn light_at_sixty_degrees() {
     // n·l = cos 60° = 0.5; the viewer is on the normal so r = n and r·l = 0.5.
     // Red channel: 0.5 * 0.1 + 0.5 * 0.9 * 0.5 + 0.9 * 0.5^1 = 0.725;
     // green and blue: 0.1 + 0.45 + 0.45 = 1.0.
-    let frame = render_yaml(&wall_scene("{ color: [0.5, 1, 1], shininess: 1 }", LIGHT_AT_60, "", 5));
+    let frame = render_yaml(&wall_scene(
+        "{ color: [0.5, 1, 1], shininess: 1 }",
+        LIGHT_AT_60,
+        "",
+        5,
+    ));
     assert_rgb(frame.pixel(1, 1), [0.725, 1.0, 1.0], 1e-6);
 }
 
@@ -50,7 +55,12 @@ fn shininess_narrows_the_highlight() {
 
 #[test]
 fn light_behind_the_surface_contributes_nothing() {
-    let frame = render_yaml(&wall_scene("{}", "[ { point: { position: [0, 0, 5] } } ]", "", 5));
+    let frame = render_yaml(&wall_scene(
+        "{}",
+        "[ { point: { position: [0, 0, 5] } } ]",
+        "",
+        5,
+    ));
     assert_rgb(frame.pixel(1, 1), [0.1, 0.1, 0.1], 1e-6);
 }
 

@@ -99,14 +99,19 @@ fn compile(graph: SceneGraph, scene: &Path) -> Result<Scene, String> {
 }
 
 fn default_output(scene: &Path) -> PathBuf {
-    let stem = scene.file_stem().map_or_else(|| "render".into(), |s| s.to_os_string());
+    let stem = scene
+        .file_stem()
+        .map_or_else(|| "render".into(), |s| s.to_os_string());
     let mut name = PathBuf::from(stem);
     name.set_extension("png");
     name
 }
 
 fn run_render(args: &RenderArgs) -> Result<(), String> {
-    let output = args.output.clone().unwrap_or_else(|| default_output(&args.scene));
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.scene));
     // Refuse a bad output before spending time on the render.
     let output_format = OutputFormat::from_path(&output).map_err(|e| format!("error: {e}"))?;
     let aovs = args.aov.unwrap_or_default();
@@ -155,7 +160,11 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
     let summary = scene.summary();
     let s = scene.settings;
     let total: u64 = summary.shapes.values().sum();
-    let kinds: Vec<String> = summary.shapes.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    let kinds: Vec<String> = summary
+        .shapes
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect();
     println!("{}: ok", scene_path.display());
     println!(
         "  image:   {}x{}, {} sample{} per pixel, max depth {}",
@@ -167,7 +176,11 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
     );
     println!(
         "  objects: {total} shapes ({}), {} stored, {} instances",
-        if kinds.is_empty() { "none".into() } else { kinds.join(", ") },
+        if kinds.is_empty() {
+            "none".into()
+        } else {
+            kinds.join(", ")
+        },
         summary.stored_shapes,
         summary.instances
     );
@@ -187,7 +200,9 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
                 String::new()
             }
         ),
-        None if summary.unbounded > 0 => println!("  bounds:  unbounded only ({} planes)", summary.unbounded),
+        None if summary.unbounded > 0 => {
+            println!("  bounds:  unbounded only ({} planes)", summary.unbounded)
+        }
         None => println!("  bounds:  empty scene"),
     }
     Ok(())

@@ -346,10 +346,12 @@ impl<'de, const N: usize> Visitor<'de> for NumbersVisitor<N> {
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Numbers<N>, A::Error> {
         let mut out = [0.0; N];
         for (i, slot) in out.iter_mut().enumerate() {
-            *slot = seq
-                .next_element::<Number>()?
-                .map(|n| n.0)
-                .ok_or_else(|| de::Error::custom(format!("expected {}, found a list of {i}", Self::describe())))?;
+            *slot = seq.next_element::<Number>()?.map(|n| n.0).ok_or_else(|| {
+                de::Error::custom(format!(
+                    "expected {}, found a list of {i}",
+                    Self::describe()
+                ))
+            })?;
         }
         if let Some(extra) = seq.size_hint().filter(|n| *n > 0) {
             return Err(de::Error::custom(format!(

@@ -36,7 +36,15 @@ pub const MAX_IMAGE_SIDE: u32 = 65_536;
 pub const MAX_SAMPLES: u32 = 65_536;
 
 /// The keys of a node that say what it is.
-const NODE_KINDS: [&str; 7] = ["sphere", "plane", "box", "ellipsoid", "polyhedron", "group", "instance"];
+const NODE_KINDS: [&str; 7] = [
+    "sphere",
+    "plane",
+    "box",
+    "ellipsoid",
+    "polyhedron",
+    "group",
+    "instance",
+];
 
 /// Validates the file and composes its scene graph.
 pub(crate) fn build(file: &ast::SceneFile) -> Result<SceneGraph> {
@@ -69,7 +77,9 @@ pub(crate) fn build(file: &ast::SceneFile) -> Result<SceneGraph> {
         builder.material_names.insert(name.clone(), id);
     }
     for (i, name) in file.define.keys().enumerate() {
-        builder.define_names.insert(name.clone(), DefineId(i as u32));
+        builder
+            .define_names
+            .insert(name.clone(), DefineId(i as u32));
     }
     check_instance_cycles(file, &builder.define_names)?;
     let define_path = root.key("define");
@@ -94,7 +104,13 @@ struct Builder {
 impl Builder {
     fn node(&mut self, def: &ast::NodeDef, path: &Path, depth: usize) -> Result<Node> {
         if depth > Scene::MAX_NESTING {
-            return fail(path, format!("groups and instances nest more than {} levels deep", Scene::MAX_NESTING));
+            return fail(
+                path,
+                format!(
+                    "groups and instances nest more than {} levels deep",
+                    Scene::MAX_NESTING
+                ),
+            );
         }
         let given: Vec<&str> = [
             def.sphere.is_some(),
@@ -113,10 +129,7 @@ impl Builder {
             [] => {
                 return fail(
                     path,
-                    format!(
-                        "a node needs one of {}",
-                        super::error::one_of(&NODE_KINDS)
-                    ),
+                    format!("a node needs one of {}", super::error::one_of(&NODE_KINDS)),
                 );
             }
             [_] => {}
@@ -144,7 +157,10 @@ impl Builder {
             transform = placement.then(&transform);
             NodeContent::Shape(Primitive::Sphere(Sphere::new(DVec3::ZERO, 1.0)))
         } else if let Some(p) = &def.polyhedron {
-            NodeContent::Shape(Primitive::Polyhedron(polyhedron(p, &path.key("polyhedron"))?))
+            NodeContent::Shape(Primitive::Polyhedron(polyhedron(
+                p,
+                &path.key("polyhedron"),
+            )?))
         } else if let Some(children) = &def.group {
             let group_path = path.key("group");
             let mut nodes = Vec::with_capacity(children.len());
@@ -217,7 +233,10 @@ fn check_instance_cycles(file: &ast::SceneFile, ids: &BTreeMap<String, DefineId>
         .map(|def| {
             let mut used = Vec::new();
             instances(def, &mut used);
-            used.iter().filter_map(|n| ids.get(n)).map(|id| id.0 as usize).collect()
+            used.iter()
+                .filter_map(|n| ids.get(n))
+                .map(|id| id.0 as usize)
+                .collect()
         })
         .collect();
     // Iterative depth-first search: 0 = unvisited, 1 = on the stack, 2 = done.
@@ -243,7 +262,10 @@ fn check_instance_cycles(file: &ast::SceneFile, ids: &BTreeMap<String, DefineId>
                 }
                 1 => {
                     let from = stack.iter().position(|(n, _)| *n == target).unwrap_or(0);
-                    let mut chain: Vec<&str> = stack[from..].iter().map(|(n, _)| names[*n].as_str()).collect();
+                    let mut chain: Vec<&str> = stack[from..]
+                        .iter()
+                        .map(|(n, _)| names[*n].as_str())
+                        .collect();
                     chain.push(names[target]);
                     let root = Path::Root;
                     let define = root.key("define");
@@ -280,7 +302,10 @@ fn unit_interval(n: Option<Number>, default: f64, path: &Path) -> Result<f64> {
 fn color(c: &ColorDef, path: &Path) -> Result<Rgb> {
     let rgb = Rgb::from_array(c.0);
     if rgb.min_element() < 0.0 {
-        return fail(path, format!("colour components must not be negative, found {:?}", c.0));
+        return fail(
+            path,
+            format!("colour components must not be negative, found {:?}", c.0),
+        );
     }
     Ok(rgb)
 }
@@ -292,7 +317,10 @@ fn optional_color(c: &Option<ColorDef>, default: Rgb, path: &Path) -> Result<Rgb
 fn count(c: Option<Count>, default: u32, min: u32, max: u32, path: &Path) -> Result<u32> {
     let v = c.map_or(default, |c| c.0);
     if v < min || v > max {
-        return fail(path, format!("expected a whole number from {min} to {max}, found {v}"));
+        return fail(
+            path,
+            format!("expected a whole number from {min} to {max}, found {v}"),
+        );
     }
     Ok(v)
 }
@@ -301,9 +329,27 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
     let d = RenderSettings::default();
     Ok(RenderSettings {
         width: count(image.width, d.width, 1, MAX_IMAGE_SIDE, &path.key("width"))?,
-        height: count(image.height, d.height, 1, MAX_IMAGE_SIDE, &path.key("height"))?,
-        samples: count(image.samples, d.samples, 1, MAX_SAMPLES, &path.key("samples"))?,
-        max_depth: count(image.max_depth, d.max_depth, 0, 1_000, &path.key("max_depth"))?,
+        height: count(
+            image.height,
+            d.height,
+            1,
+            MAX_IMAGE_SIDE,
+            &path.key("height"),
+        )?,
+        samples: count(
+            image.samples,
+            d.samples,
+            1,
+            MAX_SAMPLES,
+            &path.key("samples"),
+        )?,
+        max_depth: count(
+            image.max_depth,
+            d.max_depth,
+            0,
+            1_000,
+            &path.key("max_depth"),
+        )?,
     })
 }
 
@@ -312,7 +358,10 @@ fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
         ast::ProjectionDef::Perspective => {
             let fov = def.fov.map_or(60.0, |n| n.0);
             if !(fov > 0.0 && fov < 180.0) {
-                return fail(&path.key("fov"), format!("the field of view must be between 0 and 180 degrees, found {fov}"));
+                return fail(
+                    &path.key("fov"),
+                    format!("the field of view must be between 0 and 180 degrees, found {fov}"),
+                );
             }
             Projection::Perspective {
                 fov_y: fov.to_radians(),
@@ -320,7 +369,10 @@ fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
         }
         ast::ProjectionDef::Orthographic => {
             let Some(h) = def.view_height else {
-                return fail(path, "an orthographic camera needs `view_height`, the visible height in world units");
+                return fail(
+                    path,
+                    "an orthographic camera needs `view_height`, the visible height in world units",
+                );
             };
             Projection::Orthographic {
                 view_height: positive(h, &path.key("view_height"), "view_height")?,
@@ -353,7 +405,10 @@ fn light(def: &ast::LightDef, path: &Path) -> Result<Light> {
         ),
         ast::LightDef::Directional(d) => {
             let Some(direction) = vec3(&d.direction).try_normalize() else {
-                return fail(&path.key("directional").key("direction"), "the direction must not be zero");
+                return fail(
+                    &path.key("directional").key("direction"),
+                    "the direction must not be zero",
+                );
             };
             (
                 LightKind::Directional { direction },
@@ -376,7 +431,12 @@ fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
     let shininess = match def.shininess {
         None => d.shininess,
         Some(Number(s)) if s >= 0.0 => s,
-        Some(Number(s)) => return fail(&path.key("shininess"), format!("shininess must not be negative, found {s}")),
+        Some(Number(s)) => {
+            return fail(
+                &path.key("shininess"),
+                format!("shininess must not be negative, found {s}"),
+            );
+        }
     };
     let ior = match def.ior {
         None => d.ior,
@@ -401,7 +461,9 @@ fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {
         let op_path = path.index(i);
         let step = match op {
             ast::TransformDef::Translate(v) => Ok(Transform::translation(vec3(v))),
-            ast::TransformDef::Scale(ast::ScaleDef::Uniform(s)) => Transform::scaling(DVec3::splat(*s)),
+            ast::TransformDef::Scale(ast::ScaleDef::Uniform(s)) => {
+                Transform::scaling(DVec3::splat(*s))
+            }
             ast::TransformDef::Scale(ast::ScaleDef::PerAxis(v)) => Transform::scaling(vec3(v)),
             ast::TransformDef::Rotate(ast::RotateDef::Euler(v)) => {
                 let [x, y, z] = v.0.map(f64::to_radians);
@@ -412,7 +474,9 @@ fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {
             ast::TransformDef::Rotate(ast::RotateDef::AxisAngle(aa)) => {
                 Transform::rotation_axis(vec3(&aa.axis), aa.angle.0.to_radians())
             }
-            ast::TransformDef::Matrix(m) => Transform::from_matrix(DMat4::from_cols_array(&m.0).transpose()),
+            ast::TransformDef::Matrix(m) => {
+                Transform::from_matrix(DMat4::from_cols_array(&m.0).transpose())
+            }
         };
         let step = step.map_err(|e| BuildError {
             path: op_path.segments(),
@@ -440,7 +504,10 @@ fn ellipsoid(def: &ast::EllipsoidDef, path: &Path) -> Result<Transform> {
     let center = def.center.as_ref().map_or(DVec3::ZERO, vec3);
     let radii = def.radii.as_ref().map_or(DVec3::ONE, vec3);
     if radii.min_element() <= 0.0 {
-        return fail(&path.key("radii"), format!("the radii must be positive, found {:?}", radii.to_array()));
+        return fail(
+            &path.key("radii"),
+            format!("the radii must be positive, found {:?}", radii.to_array()),
+        );
     }
     let scale = Transform::scaling(radii).map_err(|e| BuildError {
         path: path.key("radii").segments(),
@@ -475,7 +542,10 @@ fn plane(def: &ast::PlaneDef, path: &Path) -> Result<Plane> {
         (Some(e), None, None) => {
             let [a, b, c, d] = e.0;
             if a == 0.0 && b == 0.0 && c == 0.0 {
-                return fail(&path.key("equation"), "the plane's normal (A, B, C) must not be zero");
+                return fail(
+                    &path.key("equation"),
+                    "the plane's normal (A, B, C) must not be zero",
+                );
             }
             Ok(Plane::from_equation(a, b, c, d))
         }
@@ -491,7 +561,10 @@ fn plane(def: &ast::PlaneDef, path: &Path) -> Result<Plane> {
 
 fn polyhedron(def: &ast::PolyhedronDef, path: &Path) -> Result<Polyhedron> {
     match (&def.planes, def.regular) {
-        (Some(_), Some(_)) => fail(path, "give the polyhedron either `planes` or `regular`, not both"),
+        (Some(_), Some(_)) => fail(
+            path,
+            "give the polyhedron either `planes` or `regular`, not both",
+        ),
         (None, None) => fail(path, "a polyhedron needs `planes` or `regular`"),
         (None, Some(r)) => Ok(Polyhedron::regular(match r {
             ast::RegularDef::Tetrahedron => RegularSolid::Tetrahedron,
@@ -504,7 +577,9 @@ fn polyhedron(def: &ast::PolyhedronDef, path: &Path) -> Result<Polyhedron> {
             let raw: Vec<[f64; 4]> = planes.iter().map(|p| p.0).collect();
             Polyhedron::from_planes(&raw).map_err(|e| {
                 let at = match e {
-                    crate::geometry::PolyhedronError::ZeroNormal(i) => path.key("planes").index(i).segments(),
+                    crate::geometry::PolyhedronError::ZeroNormal(i) => {
+                        path.key("planes").index(i).segments()
+                    }
                     _ => path.key("planes").segments(),
                 };
                 BuildError {

@@ -8,8 +8,7 @@ use super::error::{NodeError, one_of};
 use super::path::Path;
 use super::tree::{Node, Value};
 use serde::de::{
-    self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess,
-    VariantAccess, Visitor,
+    self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, VariantAccess, Visitor,
 };
 
 /// Decodes the whole tree into `T`.
@@ -31,7 +30,10 @@ impl<'de> NodeDeserializer<'de, '_> {
     }
 
     fn unexpected(&self, expected: &str) -> NodeError {
-        NodeError::new(format!("expected {expected}, found {}", self.node.value.describe()))
+        NodeError::new(format!(
+            "expected {expected}, found {}",
+            self.node.value.describe()
+        ))
     }
 
     fn any<V: Visitor<'de>>(&self, visitor: V) -> Result<V::Value, NodeError> {
@@ -88,7 +90,11 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
         self.locate(self.sequence(visitor, "a list"))
     }
 
-    fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, visitor: V) -> Result<V::Value, NodeError> {
+    fn deserialize_tuple<V: Visitor<'de>>(
+        self,
+        len: usize,
+        visitor: V,
+    ) -> Result<V::Value, NodeError> {
         self.locate(self.sequence(visitor, &format!("a list of {len}")))
     }
 
@@ -195,20 +201,28 @@ struct Items<'de, 'p> {
 
 impl<'de, 'p> Items<'de, 'p> {
     fn new(items: &'de [Node], path: &'p Path<'p>) -> Self {
-        Items { items, next: 0, path }
+        Items {
+            items,
+            next: 0,
+            path,
+        }
     }
 }
 
 impl<'de> SeqAccess<'de> for Items<'de, '_> {
     type Error = NodeError;
 
-    fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>, NodeError> {
+    fn next_element_seed<T: DeserializeSeed<'de>>(
+        &mut self,
+        seed: T,
+    ) -> Result<Option<T::Value>, NodeError> {
         let Some(node) = self.items.get(self.next) else {
             return Ok(None);
         };
         let path = self.path.index(self.next);
         self.next += 1;
-        seed.deserialize(NodeDeserializer { node, path: &path }).map(Some)
+        seed.deserialize(NodeDeserializer { node, path: &path })
+            .map(Some)
     }
 
     fn size_hint(&self) -> Option<usize> {
@@ -224,18 +238,29 @@ struct Entries<'de, 'p> {
 
 impl<'de, 'p> Entries<'de, 'p> {
     fn new(entries: &'de [(Node, Node)], path: &'p Path<'p>) -> Self {
-        Entries { entries, next: 0, path }
+        Entries {
+            entries,
+            next: 0,
+            path,
+        }
     }
 }
 
 impl<'de> MapAccess<'de> for Entries<'de, '_> {
     type Error = NodeError;
 
-    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, NodeError> {
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, NodeError> {
         let Some((key, _)) = self.entries.get(self.next) else {
             return Ok(None);
         };
-        seed.deserialize(KeyDeserializer { key, path: self.path }).map(Some)
+        seed.deserialize(KeyDeserializer {
+            key,
+            path: self.path,
+        })
+        .map(Some)
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, NodeError> {
@@ -265,7 +290,10 @@ impl<'de, 'p> EnumAccess<'de> for Variant<'de, 'p> {
     type Error = NodeError;
     type Variant = VariantValue<'de, 'p>;
 
-    fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Result<(V::Value, Self::Variant), NodeError> {
+    fn variant_seed<V: DeserializeSeed<'de>>(
+        self,
+        seed: V,
+    ) -> Result<(V::Value, Self::Variant), NodeError> {
         let tag = seed.deserialize(KeyDeserializer {
             key: self.key,
             path: self.path,
@@ -315,7 +343,10 @@ impl<'de> VariantAccess<'de> for VariantValue<'de, '_> {
 
     fn unit_variant(self) -> Result<(), NodeError> {
         match self.value {
-            None | Some(Node { value: Value::Null, .. }) => Ok(()),
+            None
+            | Some(Node {
+                value: Value::Null, ..
+            }) => Ok(()),
             Some(node) => {
                 let path = self.parent.key(self.name);
                 Err(NodeError::new(format!(

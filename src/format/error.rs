@@ -23,15 +23,15 @@ pub struct LoadError {
 
 impl LoadError {
     /// An error about the file as a whole (unreadable, not UTF-8, ...).
-    pub(crate) fn file(file: &str, message: impl Into<String>) -> Self {
-        LoadError {
+    pub(crate) fn file(file: &str, message: impl Into<String>) -> Box<Self> {
+        Box::new(LoadError {
             file: file.to_owned(),
             location: None,
             path: None,
             message: message.into(),
             suggestion: None,
             source_line: None,
-        }
+        })
     }
 
     /// The offending line with a caret under the column, for a terminal.
@@ -47,7 +47,10 @@ impl LoadError {
         let first = column.saturating_sub(WINDOW);
         let chars: Vec<char> = line.chars().collect();
         let last = (column + WINDOW).min(chars.len());
-        let shown: String = chars.get(first..last).map(|c| c.iter().collect()).unwrap_or_default();
+        let shown: String = chars
+            .get(first..last)
+            .map(|c| c.iter().collect())
+            .unwrap_or_default();
         let lead = if first > 0 { "..." } else { "" };
         let tail = if last < chars.len() { "..." } else { "" };
         let caret_at: String = chars
@@ -117,19 +120,19 @@ impl NodeError {
         self
     }
 
-    pub fn into_load_error(self, file: &str, source: &str) -> LoadError {
+    pub fn into_load_error(self, file: &str, source: &str) -> Box<LoadError> {
         let source_line = self
             .location
             .and_then(|l| source.lines().nth(l.line.saturating_sub(1) as usize))
             .map(|s| s.trim_end().to_owned());
-        LoadError {
+        Box::new(LoadError {
             file: file.to_owned(),
             location: self.location,
             path: self.path,
             message: self.message,
             suggestion: self.suggestion,
             source_line,
-        }
+        })
     }
 }
 
@@ -162,7 +165,10 @@ impl serde::de::Error for NodeError {
         NodeError::new(format!("expected {expected}, found {unexpected}"))
     }
 
-    fn invalid_value(unexpected: serde::de::Unexpected, expected: &dyn serde::de::Expected) -> Self {
+    fn invalid_value(
+        unexpected: serde::de::Unexpected,
+        expected: &dyn serde::de::Expected,
+    ) -> Self {
         NodeError::new(format!("expected {expected}, found {unexpected}"))
     }
 
@@ -171,13 +177,19 @@ impl serde::de::Error for NodeError {
     }
 
     fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
-        NodeError::new(format!("unknown kind `{variant}`, expected {}", one_of(expected)))
-            .with_suggestion(super::path::closest(variant, expected.iter().copied()))
+        NodeError::new(format!(
+            "unknown kind `{variant}`, expected {}",
+            one_of(expected)
+        ))
+        .with_suggestion(super::path::closest(variant, expected.iter().copied()))
     }
 
     fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
-        NodeError::new(format!("unknown key `{field}`, expected {}", one_of(expected)))
-            .with_suggestion(super::path::closest(field, expected.iter().copied()))
+        NodeError::new(format!(
+            "unknown key `{field}`, expected {}",
+            one_of(expected)
+        ))
+        .with_suggestion(super::path::closest(field, expected.iter().copied()))
     }
 
     fn missing_field(field: &'static str) -> Self {

@@ -29,11 +29,14 @@ pub const SCENE_EXTENSIONS: [&str; 3] = ["yaml", "yml", "json"];
 pub const MAX_YAML_DEPTH: usize = 600;
 
 /// Reads and validates the scene file at `path`.
-pub fn load(path: &FsPath) -> Result<SceneGraph, LoadError> {
+pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
     let shown = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
     if meta.is_dir() {
-        return Err(LoadError::file(&shown, "this is a directory, not a scene file"));
+        return Err(LoadError::file(
+            &shown,
+            "this is a directory, not a scene file",
+        ));
     }
     let ext = path
         .extension()
@@ -53,7 +56,10 @@ pub fn load(path: &FsPath) -> Result<SceneGraph, LoadError> {
             let valid = &bytes[..e.valid_up_to()];
             let line = valid.iter().filter(|b| **b == b'\n').count() + 1;
             let line_start = valid.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
-            let column = String::from_utf8_lossy(&valid[line_start..]).chars().count() + 1;
+            let column = String::from_utf8_lossy(&valid[line_start..])
+                .chars()
+                .count()
+                + 1;
             let mut err = LoadError::file(&shown, "the file is not valid UTF-8 text");
             err.location = Some(Location {
                 line: line as u32,
@@ -74,7 +80,7 @@ fn io_message(e: &std::io::Error) -> String {
 }
 
 /// Validates a scene given as text; `file` names it in errors.
-pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, LoadError> {
+pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
     if text.trim().is_empty() {
         return Err(LoadError::file(
             file,
@@ -95,7 +101,7 @@ pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, LoadError> {
     })
 }
 
-fn parse_tree(text: &str, file: &str) -> Result<tree::Node, LoadError> {
+fn parse_tree(text: &str, file: &str) -> Result<tree::Node, Box<LoadError>> {
     let mut budget = serde_saphyr::budget::Budget::default();
     budget.max_depth = MAX_YAML_DEPTH;
     // Generous for real scenes (a node takes a few bytes at least), tight for
@@ -124,7 +130,9 @@ fn yaml_message(e: &serde_saphyr::Error) -> String {
     use serde_saphyr::budget::BudgetBreach;
     // Look through the wrappers that only add context.
     let mut e = e;
-    while let serde_saphyr::Error::AliasError { error, .. } | serde_saphyr::Error::WithSnippet { error, .. } = e {
+    while let serde_saphyr::Error::AliasError { error, .. }
+    | serde_saphyr::Error::WithSnippet { error, .. } = e
+    {
         e = error;
     }
     match e {
@@ -135,9 +143,9 @@ fn yaml_message(e: &serde_saphyr::Error) -> String {
             "a key is given twice in this mapping".into()
         }
         serde_saphyr::Error::Budget { breach, .. } => match breach {
-            BudgetBreach::Depth { .. } => format!(
-                "the file nests more than {MAX_YAML_DEPTH} levels deep"
-            ),
+            BudgetBreach::Depth { .. } => {
+                format!("the file nests more than {MAX_YAML_DEPTH} levels deep")
+            }
             BudgetBreach::Aliases { .. } | BudgetBreach::Anchors { .. } => {
                 "the file uses too many YAML anchors or aliases".into()
             }

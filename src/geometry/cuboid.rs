@@ -75,7 +75,11 @@ impl Shape for Cuboid {
         let on_max = hit.face % 2 == 1;
         let mut point = ray.at(hit.t);
         // Snap the coordinate across the face exactly onto it.
-        point[axis] = if on_max { self.max[axis] } else { self.min[axis] };
+        point[axis] = if on_max {
+            self.max[axis]
+        } else {
+            self.min[axis]
+        };
         let mut normal = DVec3::ZERO;
         normal[axis] = if on_max { 1.0 } else { -1.0 };
         SurfacePoint { point, normal }
@@ -127,8 +131,20 @@ mod tests {
     #[test]
     fn parallel_rays_inside_and_outside_the_slab() {
         let b = unit();
-        assert!(b.intersect(&Ray::new(DVec3::new(0.5, 0.5, -3.0), DVec3::Z), f64::INFINITY).is_some());
-        assert!(b.intersect(&Ray::new(DVec3::new(1.5, 0.5, -3.0), DVec3::Z), f64::INFINITY).is_none());
+        assert!(
+            b.intersect(
+                &Ray::new(DVec3::new(0.5, 0.5, -3.0), DVec3::Z),
+                f64::INFINITY
+            )
+            .is_some()
+        );
+        assert!(
+            b.intersect(
+                &Ray::new(DVec3::new(1.5, 0.5, -3.0), DVec3::Z),
+                f64::INFINITY
+            )
+            .is_none()
+        );
     }
 
     #[test]

@@ -82,7 +82,13 @@ mod tests {
     #[test]
     fn parallel_and_behind_miss() {
         let p = Plane::through(DVec3::ZERO, DVec3::Y);
-        assert!(p.intersect(&Ray::new(DVec3::Y, DVec3::X), f64::INFINITY).is_none());
-        assert!(p.intersect(&Ray::new(DVec3::Y, DVec3::Y), f64::INFINITY).is_none());
+        assert!(
+            p.intersect(&Ray::new(DVec3::Y, DVec3::X), f64::INFINITY)
+                .is_none()
+        );
+        assert!(
+            p.intersect(&Ray::new(DVec3::Y, DVec3::Y), f64::INFINITY)
+                .is_none()
+        );
     }
 }

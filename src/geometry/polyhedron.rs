@@ -232,7 +232,10 @@ fn has_direction_to_infinity(normals: &[DVec3]) -> bool {
     let spans_space = normals.iter().enumerate().any(|(i, a)| {
         normals[i + 1..].iter().enumerate().any(|(j, b)| {
             let ab = a.cross(*b);
-            ab.length() > 1e-12 && normals[i + j + 2..].iter().any(|c| ab.dot(*c).abs() > 1e-12)
+            ab.length() > 1e-12
+                && normals[i + j + 2..]
+                    .iter()
+                    .any(|c| ab.dot(*c).abs() > 1e-12)
         })
     });
     if !spans_space {
@@ -254,7 +257,10 @@ fn has_direction_to_infinity(normals: &[DVec3]) -> bool {
 
 /// The corners: the meeting points of three planes that lie inside all others.
 fn vertices(normals: &[DVec3], offsets: &[f64]) -> Vec<DVec3> {
-    let scale = offsets.iter().fold(0.0f64, |m, d| m.max(d.abs())).max(f64::MIN_POSITIVE);
+    let scale = offsets
+        .iter()
+        .fold(0.0f64, |m, d| m.max(d.abs()))
+        .max(f64::MIN_POSITIVE);
     let tolerance = 1e-9 * scale;
     let n = normals.len();
     let mut found = Vec::new();
@@ -301,7 +307,11 @@ mod tests {
             assert_eq!(p.plane_count(), faces, "{solid:?}");
             let vs = vertices(&p.normals, &p.offsets);
             for v in vs {
-                assert!((v.length() - 1.0).abs() < 1e-9, "{solid:?}: vertex at {}", v.length());
+                assert!(
+                    (v.length() - 1.0).abs() < 1e-9,
+                    "{solid:?}: vertex at {}",
+                    v.length()
+                );
             }
         }
     }
@@ -358,11 +368,21 @@ mod tests {
     #[test]
     fn invalid_half_space_sets_are_refused() {
         // Three planes of a corner: unbounded.
-        let corner = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
-        assert_eq!(Polyhedron::from_planes(&corner), Err(PolyhedronError::Unbounded));
+        let corner = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ];
+        assert_eq!(
+            Polyhedron::from_planes(&corner),
+            Err(PolyhedronError::Unbounded)
+        );
         // A slab: the normals do not span space.
         let slab = [[0.0, 1.0, 0.0, -1.0], [0.0, -1.0, 0.0, -1.0]];
-        assert_eq!(Polyhedron::from_planes(&slab), Err(PolyhedronError::Unbounded));
+        assert_eq!(
+            Polyhedron::from_planes(&slab),
+            Err(PolyhedronError::Unbounded)
+        );
         // Contradictory: x <= -1 and x >= 1 and a bounded rest.
         let mut empty = vec![
             [1.0, 0.0, 0.0, 1.0],
@@ -378,6 +398,9 @@ mod tests {
         empty[1] = [-1.0, 0.0, 0.0, 0.0];
         assert_eq!(Polyhedron::from_planes(&empty), Err(PolyhedronError::Flat));
         empty[0] = [0.0, 0.0, 0.0, 1.0];
-        assert_eq!(Polyhedron::from_planes(&empty), Err(PolyhedronError::ZeroNormal(0)));
+        assert_eq!(
+            Polyhedron::from_planes(&empty),
+            Err(PolyhedronError::ZeroNormal(0))
+        );
     }
 }

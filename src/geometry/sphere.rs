@@ -91,16 +91,28 @@ mod tests {
 
         let inside = Ray::new(DVec3::new(0.0, 0.0, 5.0), DVec3::new(0.0, 2.0, 0.0));
         let hit = s.intersect(&inside, f64::INFINITY).unwrap();
-        assert!((hit.t - 0.5).abs() < 1e-12, "unnormalised direction keeps t");
+        assert!(
+            (hit.t - 0.5).abs() < 1e-12,
+            "unnormalised direction keeps t"
+        );
         assert!((s.surface(&inside, &hit).normal - DVec3::Y).length() < 1e-12);
     }
 
     #[test]
     fn misses_behind_beyond_and_beside() {
         let s = Sphere::new(DVec3::new(0.0, 0.0, 5.0), 1.0);
-        assert!(s.intersect(&Ray::new(DVec3::ZERO, -DVec3::Z), f64::INFINITY).is_none());
+        assert!(
+            s.intersect(&Ray::new(DVec3::ZERO, -DVec3::Z), f64::INFINITY)
+                .is_none()
+        );
         assert!(s.intersect(&Ray::new(DVec3::ZERO, DVec3::Z), 3.9).is_none());
-        assert!(s.intersect(&Ray::new(DVec3::new(1.01, 0.0, 0.0), DVec3::Z), f64::INFINITY).is_none());
+        assert!(
+            s.intersect(
+                &Ray::new(DVec3::new(1.01, 0.0, 0.0), DVec3::Z),
+                f64::INFINITY
+            )
+            .is_none()
+        );
     }
 
     #[test]

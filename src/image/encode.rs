@@ -87,11 +87,16 @@ pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let temp = tempfile::Builder::new()
-        .prefix(".strahl-")
-        .suffix(".partial")
-        .tempfile_in(dir)
-        .map_err(io)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".strahl-").suffix(".partial");
+    // Temporary files are private by default; a picture gets the usual
+    // permissions (read-write for the owner, readable for others, less the umask).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let temp = builder.tempfile_in(dir).map_err(io)?;
     {
         let mut out = BufWriter::new(temp.as_file());
         match format {
@@ -109,7 +114,12 @@ pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
 fn write_png(frame: &Frame, out: &mut impl Write, shown: &str) -> Result<(), ImageError> {
     use image::ImageEncoder;
     image::codecs::png::PngEncoder::new(out)
-        .write_image(&frame.to_srgb8(), frame.width, frame.height, image::ExtendedColorType::Rgb8)
+        .write_image(
+            &frame.to_srgb8(),
+            frame.width,
+            frame.height,
+            image::ExtendedColorType::Rgb8,
+        )
         .map_err(|e| ImageError::Encode {
             path: shown.to_owned(),
             message: e.to_string(),
@@ -121,7 +131,11 @@ fn write_ppm(frame: &Frame, out: &mut impl Write) -> std::io::Result<()> {
     out.write_all(&frame.to_srgb8())
 }
 
-fn write_exr(frame: &Frame, out: &mut (impl Write + std::io::Seek), shown: &str) -> Result<(), ImageError> {
+fn write_exr(
+    frame: &Frame,
+    out: &mut (impl Write + std::io::Seek),
+    shown: &str,
+) -> Result<(), ImageError> {
     use exr::prelude::*;
     let plane = |values: Vec<f32>| FlatSamples::F32(values);
     let component = |pixels: &[[f32; 3]], i: usize| plane(pixels.iter().map(|p| p[i]).collect());

@@ -100,7 +100,14 @@ impl<'s> Whitted<'s> {
     }
 
     /// The colour leaving the hit towards the ray's origin.
-    fn shade(&self, ray: &Ray, hit: &Intersection, depth: u32, medium: &Medium, counts: &mut RayCounts) -> Rgb {
+    fn shade(
+        &self,
+        ray: &Ray,
+        hit: &Intersection,
+        depth: u32,
+        medium: &Medium,
+        counts: &mut RayCounts,
+    ) -> Rgb {
         let m = self.scene.material(hit.material);
         let n = facing(hit.normal, ray.direction);
         let view = -ray.direction;
@@ -117,12 +124,23 @@ impl<'s> Whitted<'s> {
         // Entering when travelling against the outward normal.
         let entering = hit.normal.dot(ray.direction) < 0.0;
         let (eta_from, eta_to, beyond) = if entering {
-            (medium.ior, m.ior, Medium { ior: m.ior, outside: Some(medium) })
+            (
+                medium.ior,
+                m.ior,
+                Medium {
+                    ior: m.ior,
+                    outside: Some(medium),
+                },
+            )
         } else {
             // Leaving into the medium the ray came from; a ray that starts inside
             // an object (the camera in glass) leaves it into air.
             let outer = medium.outside.copied().unwrap_or(Medium::AIR);
-            let from = if medium.outside.is_some() { medium.ior } else { m.ior };
+            let from = if medium.outside.is_some() {
+                medium.ior
+            } else {
+                m.ior
+            };
             (from, outer.ior, outer)
         };
         let cos_i = n.dot(view).clamp(0.0, 1.0);
@@ -154,7 +172,14 @@ impl<'s> Whitted<'s> {
 
     /// The Phong terms at the hit: ambient, and diffuse plus specular from every
     /// light the point sees (`n` faces the viewer, `view` points to the viewer).
-    fn local(&self, hit: &Intersection, n: DVec3, view: DVec3, m: &Material, counts: &mut RayCounts) -> Rgb {
+    fn local(
+        &self,
+        hit: &Intersection,
+        n: DVec3,
+        view: DVec3,
+        m: &Material,
+        counts: &mut RayCounts,
+    ) -> Rgb {
         let scene = self.scene;
         let mut color = m.color * m.ambient * scene.ambient;
         for light in &scene.lights {
@@ -169,7 +194,10 @@ impl<'s> Whitted<'s> {
             counts.shadow += 1;
             let (shadow_ray, t_max) = match sample.position {
                 Some(p) => (spawn_ray_to(hit.point, hit.normal, hit.error, p), 1.0),
-                None => (spawn_ray(hit.point, hit.normal, hit.error, l), f64::INFINITY),
+                None => (
+                    spawn_ray(hit.point, hit.normal, hit.error, l),
+                    f64::INFINITY,
+                ),
             };
             let passed = scene.transmittance(&shadow_ray, t_max);
             if passed == Rgb::ZERO {
@@ -190,5 +218,9 @@ impl<'s> Whitted<'s> {
 /// The normal turned to face against the ray's direction (towards its origin).
 #[inline]
 fn facing(normal: DVec3, direction: DVec3) -> DVec3 {
-    if normal.dot(direction) > 0.0 { -normal } else { normal }
+    if normal.dot(direction) > 0.0 {
+        -normal
+    } else {
+        normal
+    }
 }

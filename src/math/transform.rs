@@ -213,7 +213,10 @@ impl Transform {
     #[must_use]
     #[inline]
     pub fn apply_ray(&self, ray: &Ray) -> Ray {
-        Ray::new(self.apply_point(ray.origin), self.apply_vector(ray.direction))
+        Ray::new(
+            self.apply_point(ray.origin),
+            self.apply_vector(ray.direction),
+        )
     }
 
     /// A box containing the image of `b` (exact for the box's corners).
@@ -286,9 +289,18 @@ mod tests {
     #[test]
     fn right_hand_rule_rotations() {
         let q = std::f64::consts::FRAC_PI_2;
-        assert!(close(Transform::rotation_y(q).apply_vector(DVec3::Z), DVec3::X));
-        assert!(close(Transform::rotation_x(q).apply_vector(DVec3::Y), DVec3::Z));
-        assert!(close(Transform::rotation_z(q).apply_vector(DVec3::X), DVec3::Y));
+        assert!(close(
+            Transform::rotation_y(q).apply_vector(DVec3::Z),
+            DVec3::X
+        ));
+        assert!(close(
+            Transform::rotation_x(q).apply_vector(DVec3::Y),
+            DVec3::Z
+        ));
+        assert!(close(
+            Transform::rotation_z(q).apply_vector(DVec3::X),
+            DVec3::Y
+        ));
     }
 
     #[test]
@@ -321,10 +333,16 @@ mod tests {
     fn bad_matrices_are_refused() {
         let mut projective = DMat4::IDENTITY;
         projective.x_axis.w = 0.5;
-        assert_eq!(Transform::from_matrix(projective), Err(TransformError::Projective));
+        assert_eq!(
+            Transform::from_matrix(projective),
+            Err(TransformError::Projective)
+        );
         let flat = DMat4::from_scale(DVec3::new(1.0, 0.0, 1.0));
         assert_eq!(Transform::from_matrix(flat), Err(TransformError::Singular));
-        assert_eq!(Transform::scaling(DVec3::new(1.0, 0.0, 2.0)), Err(TransformError::Singular));
+        assert_eq!(
+            Transform::scaling(DVec3::new(1.0, 0.0, 2.0)),
+            Err(TransformError::Singular)
+        );
         let mut nan = DMat4::IDENTITY;
         nan.y_axis.y = f64::NAN;
         assert_eq!(Transform::from_matrix(nan), Err(TransformError::NotFinite));

@@ -88,7 +88,10 @@ impl Instance {
             Object::Aggregate(inner) => match inner.intersect(&local_ray, t_max) {
                 Some(hit) => {
                     let t = hit.t;
-                    *best = Some(Candidate::Nested { instance: self, hit });
+                    *best = Some(Candidate::Nested {
+                        instance: self,
+                        hit,
+                    });
                     t
                 }
                 None => t_max,
@@ -201,7 +204,7 @@ impl Candidate<'_> {
 pub struct ShapeCounts {
     /// Shapes by kind, in the order of [`Primitive::KIND_NAMES`].
     pub shapes: [u64; Primitive::KIND_NAMES.len()],
-    /// Instances of shared collections.
+    /// Instances of shared collections (uses of a `define`).
     pub instances: u64,
     /// Unbounded shapes (planes).
     pub unbounded: u64,
@@ -216,12 +219,24 @@ pub struct Aggregate {
     bvh: Bvh,
     unbounded: Vec<Instance>,
     counts: ShapeCounts,
+    shared: bool,
 }
 
 impl Aggregate {
     /// A collection of the given instances (its BVH is built here).
     #[must_use]
     pub fn new(instances: Vec<Instance>) -> Self {
+        Self::build(instances, false)
+    }
+
+    /// The collection of a `define`, to be shared by its instances (counted as
+    /// instances in [`ShapeCounts`]).
+    #[must_use]
+    pub fn shared(instances: Vec<Instance>) -> Self {
+        Self::build(instances, true)
+    }
+
+    fn build(instances: Vec<Instance>, shared: bool) -> Self {
         let mut counts = ShapeCounts::default();
         for instance in &instances {
             match &instance.object {
@@ -236,7 +251,10 @@ impl Aggregate {
                     for (total, n) in counts.shapes.iter_mut().zip(inner.shapes) {
                         *total = total.saturating_add(n);
                     }
-                    counts.instances = counts.instances.saturating_add(inner.instances).saturating_add(1);
+                    counts.instances = counts.instances.saturating_add(inner.instances);
+                    if a.shared {
+                        counts.instances = counts.instances.saturating_add(1);
+                    }
                     counts.unbounded = counts.unbounded.saturating_add(inner.unbounded);
                 }
             }
@@ -248,13 +266,18 @@ impl Aggregate {
         let mut slots: Vec<Option<Instance>> = bounded.into_iter().map(Some).collect();
         let bounded = order
             .iter()
-            .map(|&i| slots[i as usize].take().expect("the BVH order is a permutation"))
+            .map(|&i| {
+                slots[i as usize]
+                    .take()
+                    .expect("the BVH order is a permutation")
+            })
             .collect();
         Self {
             bounded,
             bvh,
             unbounded,
             counts,
+            shared,
         }
     }
 
@@ -290,12 +313,13 @@ impl Aggregate {
             t_best = instance.closer(ray, t_best, &mut best);
         }
         let bounded = &self.bounded;
-        self.bvh.closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
-            for instance in &bounded[range] {
-                t = instance.closer(ray, t, &mut best);
-            }
-            t
-        });
+        self.bvh
+            .closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
+                for instance in &bounded[range] {
+                    t = instance.closer(ray, t, &mut best);
+                }
+                t
+            });
         best.map(|c| c.finish(ray))
     }
 

@@ -9,7 +9,7 @@
 mod aggregate;
 mod graph;
 
-pub use aggregate::{Aggregate, Instance, Intersection, Object};
+pub use aggregate::{Aggregate, Instance, Intersection, Object, ShapeCounts};
 pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
 
 use crate::camera::Camera;
@@ -193,7 +193,7 @@ impl Compiler<'_> {
             NodeContent::Shape(shape) => {
                 self.stored_shapes += 1;
                 out.push(Instance {
-                object: Object::Primitive(shape.clone()),
+                    object: Object::Primitive(shape.clone()),
                     transform,
                     material,
                 });
@@ -241,7 +241,7 @@ impl Compiler<'_> {
                 let mut instances = Vec::new();
                 let node = &self.graph.defines[index];
                 self.flatten(node, &Transform::IDENTITY, None, depth, &mut instances)?;
-                let shared = Arc::new(Aggregate::new(instances));
+                let shared = Arc::new(Aggregate::shared(instances));
                 self.defines[index] = DefineState::Done(shared.clone());
                 Ok(shared)
             }

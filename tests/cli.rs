@@ -1,0 +1,260 @@
+//! The `strahl` program end to end: arguments, outputs, exit codes, errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn strahl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn temp() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const SEED: &str = "scenes/seed.yaml";
+const SMALL: [&str; 4] = ["--width", "32", "--height", "24"];
+
+fn render_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["render", SEED, "-o", out];
+    args.extend(SMALL);
+    args.extend(extra);
+    args
+}
+
+#[test]
+fn renders_a_png_and_reports_what_it_did() {
+    let dir = temp();
+    let out = dir.path().join("seed.png");
+    let result = strahl(&render_args(path_str(&out), &["--samples", "2"]));
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (32, 24));
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains("rendered 32x24 (2 spp)"), "{stderr}");
+    assert!(stderr.contains("rays/s"), "{stderr}");
+    // Nothing else is left in the folder (the temporary file was renamed).
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[cfg(unix)]
+#[test]
+fn pictures_get_ordinary_file_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = temp();
+    let out = dir.path().join("seed.png");
+    assert!(
+        strahl(&render_args(path_str(&out), &["-q"]))
+            .status
+            .success()
+    );
+    // The same mode as any file created here (the temporary file it was written
+    // to is private, but the picture must not be).
+    let ordinary = dir.path().join("ordinary");
+    std::fs::write(&ordinary, b"x").unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&out), mode(&ordinary));
+}
+
+#[test]
+fn quiet_prints_nothing() {
+    let dir = temp();
+    let out = dir.path().join("seed.png");
+    let result = strahl(&render_args(path_str(&out), &["--quiet"]));
+    assert!(result.status.success());
+    assert!(result.stderr.is_empty() && result.stdout.is_empty());
+}
+
+#[test]
+fn exr_carries_the_aovs_unclamped() {
+    let dir = temp();
+    let out = dir.path().join("seed.exr");
+    let result = strahl(&render_args(
+        path_str(&out),
+        &["--aov", "normal,depth,albedo", "-q"],
+    ));
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    let image = exr::prelude::read_first_flat_layer_from_file(&out).unwrap();
+    let names: Vec<String> = image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    for name in [
+        "R", "G", "B", "N.X", "N.Y", "N.Z", "Z", "albedo.R", "albedo.G", "albedo.B",
+    ] {
+        assert!(
+            names.iter().any(|n| n == name),
+            "missing {name} in {names:?}"
+        );
+    }
+    // The top row sees only the background: depth is infinite there.
+    let z = image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == "Z")
+        .unwrap();
+    let first = z.sample_data.value_by_flat_index(0).to_f32();
+    assert!(first.is_infinite(), "{first}");
+}
+
+#[test]
+fn ppm_output_has_its_header() {
+    let dir = temp();
+    let out = dir.path().join("seed.ppm");
+    assert!(
+        strahl(&render_args(path_str(&out), &["-q"]))
+            .status
+            .success()
+    );
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.starts_with(b"P6\n32 24\n255\n"));
+    assert_eq!(bytes.len(), "P6\n32 24\n255\n".len() + 32 * 24 * 3);
+}
+
+#[test]
+fn the_picture_is_the_same_for_one_and_two_threads() {
+    let dir = temp();
+    let a = dir.path().join("a.exr");
+    let b = dir.path().join("b.exr");
+    assert!(
+        strahl(&render_args(path_str(&a), &["--threads", "1", "-q"]))
+            .status
+            .success()
+    );
+    assert!(
+        strahl(&render_args(path_str(&b), &["--threads", "2", "-q"]))
+            .status
+            .success()
+    );
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn a_failed_render_leaves_the_existing_picture_alone() {
+    let dir = temp();
+    let scene = dir.path().join("bad.yaml");
+    std::fs::write(&scene, "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: 0 }\n").unwrap();
+    let out = dir.path().join("keep.png");
+    std::fs::write(&out, b"precious").unwrap();
+    let result = strahl(&["render", path_str(&scene), "-o", path_str(&out)]);
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = text(&result.stderr);
+    assert!(
+        stderr.contains("bad.yaml:3:23: objects[0].sphere.radius: the radius must be positive"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("^"), "a caret under the column: {stderr}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+}
+
+#[test]
+fn bad_outputs_are_refused_before_rendering() {
+    let dir = temp();
+    let out = dir.path().join("seed.jpg");
+    let result = strahl(&render_args(path_str(&out), &[]));
+    assert_eq!(result.status.code(), Some(1));
+    assert!(text(&result.stderr).contains("unknown image format"));
+    let png = dir.path().join("seed.png");
+    let result = strahl(&render_args(path_str(&png), &["--aov", "depth"]));
+    assert_eq!(result.status.code(), Some(1));
+    assert!(text(&result.stderr).contains("--aov needs an .exr output"));
+    let missing_dir = dir.path().join("no/such/dir/out.png");
+    let result = strahl(&render_args(path_str(&missing_dir), &["-q"]));
+    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}
+
+#[test]
+fn bad_arguments_are_usage_errors() {
+    let result = strahl(&["render", SEED, "--width", "0"]);
+    assert_eq!(result.status.code(), Some(2));
+    let result = strahl(&["render", SEED, "--aov", "normals"]);
+    assert_eq!(result.status.code(), Some(2));
+    assert!(text(&result.stderr).contains("did you mean `normal`"));
+    let result = strahl(&["rendr", SEED]);
+    assert_eq!(result.status.code(), Some(2));
+}
+
+#[test]
+fn help_is_everywhere() {
+    for args in [
+        vec!["--help"],
+        vec!["render", "--help"],
+        vec!["check", "--help"],
+    ] {
+        let result = strahl(&args);
+        assert!(result.status.success());
+        assert!(text(&result.stdout).contains("Usage"), "{args:?}");
+    }
+}
+
+#[test]
+fn check_summarises_without_rendering() {
+    let result = strahl(&["check", "scenes/sphereflake.yaml"]);
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    let out = text(&result.stdout);
+    assert!(
+        out.contains("7382 shapes (1 plane, 7381 sphere), 6 stored, 7381 instances"),
+        "{out}"
+    );
+    assert!(out.contains("lights:  2"), "{out}");
+    assert!(out.contains("bounds:"), "{out}");
+}
+
+#[test]
+fn check_reports_errors_with_their_place() {
+    let dir = temp();
+    let scene = dir.path().join("typo.yaml");
+    std::fs::write(
+        &scene,
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobject: []\n",
+    )
+    .unwrap();
+    let result = strahl(&["check", path_str(&scene)]);
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains("typo.yaml:2:1"), "{stderr}");
+    assert!(stderr.contains("did you mean `objects`?"), "{stderr}");
+}
+
+#[test]
+fn default_output_is_named_after_the_scene() {
+    let dir = temp();
+    let scene: PathBuf = [env!("CARGO_MANIFEST_DIR"), SEED].iter().collect();
+    let result = Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args([
+            "render",
+            path_str(&scene),
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "-q",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    assert!(dir.path().join("seed.png").exists());
+}
