@@ -13,15 +13,15 @@ camera:
   fov: 50
 lights:
   - point: { position: [-5, 8, -6], color: [1, 1, 1] }
-  - point: { position: [6, 6, -3], diffuse: [0.5, 0.5, 0.6], specular: [0.2, 0.2, 0.2] }
+  - point: { position: [6, 6, -3], color: [0.35, 0.35, 0.42] }
 materials:
   floor:  { color: [0.75, 0.75, 0.7], diffuse: 0.8, specular: 0.1, shininess: 20 }
   red:    { color: [0.8, 0.15, 0.1], specular: 0.6, shininess: 80 }
   gold:   { color: "#d4a017", specular: 0.8, shininess: 120 }
   teal:   { color: [0.1, 0.55, 0.5], specular: 0.5, shininess: 60 }
   mirror: { color: [0.1, 0.1, 0.1], diffuse: 0.1, specular: 0.9, shininess: 400, reflective: 0.85 }
-  glass:  { color: [0.95, 0.97, 1.0], ambient: 0, diffuse: 0.05, specular: 0.9, shininess: 300,
-            reflective: 0.1, transparency: 0.9, ior: 1.5 }
+  glass:  { color: [0.95, 0.97, 1.0], ambient: 0, diffuse: 0, specular: 0.9, shininess: 300,
+            reflective: 0.1, transparency: 1, ior: 1.5 }
 objects:
   - plane: { normal: [0, 1, 0], point: [0, 0, 0] }
     material: floor

@@ -18,11 +18,12 @@ const MAX_LEAF: usize = 4;
 /// SAH bins per axis.
 const BINS: usize = 16;
 /// Cost of visiting an interior node relative to testing one item.
-const TRAVERSAL_COST: f64 = 1.0;
+const TRAVERSAL_COST: f64 = 0.3;
 /// Subtrees above this many items are built on two threads.
 const PARALLEL_THRESHOLD: usize = 4096;
-/// Traversal keeps pending nodes on a fixed stack; the build keeps depth below it.
-const STACK_SIZE: usize = 64;
+/// Traversal keeps pending nodes on a fixed stack; the build keeps the depth
+/// below it. (Small on purpose: the stack is zeroed for every ray.)
+const STACK_SIZE: usize = 48;
 
 /// A flattened node: a leaf holds `count > 0` items from `offset`; an interior
 /// node (`count == 0`) has its first child right after it and its second at `offset`.
@@ -41,49 +42,82 @@ pub struct Bvh {
     nodes: Vec<BvhNode>,
 }
 
-/// A ray prepared for box tests.
+/// A ray prepared for box tests: the reciprocal direction and, per axis,
+/// whether the ray travels towards negative coordinates (so the near and far
+/// planes of every slab are known without comparing).
 #[derive(Clone, Copy, Debug)]
 pub struct RayBoxTest {
     origin: DVec3,
     inv_dir: DVec3,
+    negative: [bool; 3],
 }
+
+/// Stands in for 1/0: large enough that any real distance times it is beyond
+/// every scene, finite so that 0 × it is 0 (a ray lying in a slab's plane stays
+/// inside that slab) instead of NaN.
+const HUGE_INVERSE: f64 = 1e300;
 
 impl RayBoxTest {
     /// Prepares `ray`.
     #[must_use]
     #[inline]
     pub fn new(ray: &Ray) -> Self {
+        let inv = |d: f64| {
+            if d == 0.0 {
+                HUGE_INVERSE.copysign(d)
+            } else {
+                1.0 / d
+            }
+        };
+        let d = ray.direction;
+        let inv_dir = DVec3::new(inv(d.x), inv(d.y), inv(d.z));
         Self {
             origin: ray.origin,
-            inv_dir: ray.direction.recip(),
+            inv_dir,
+            negative: [inv_dir.x < 0.0, inv_dir.y < 0.0, inv_dir.z < 0.0],
         }
     }
 
     /// The entry distance into the node's box if the ray meets it within `(0, t_max)`.
     #[inline]
     fn enter(&self, node: &BvhNode, t_max: f64) -> Option<f64> {
-        let min = DVec3::new(
-            f64::from(node.min[0]),
-            f64::from(node.min[1]),
-            f64::from(node.min[2]),
-        );
-        let max = DVec3::new(
-            f64::from(node.max[0]),
-            f64::from(node.max[1]),
-            f64::from(node.max[2]),
-        );
-        let t0 = (min - self.origin) * self.inv_dir;
-        let t1 = (max - self.origin) * self.inv_dir;
-        // f64::min/max drop a NaN operand (a ray lying exactly in a slab's plane),
-        // which leaves that axis unconstrained: conservative.
-        let near =
-            t0.x.min(t1.x)
-                .max(t0.y.min(t1.y))
-                .max(t0.z.min(t1.z))
-                .max(0.0);
-        let far = t0.x.max(t1.x).min(t0.y.max(t1.y)).min(t0.z.max(t1.z)) * FAR_WIDENING;
+        let slab = |axis: usize| {
+            let (near, far) = if self.negative[axis] {
+                (node.max[axis], node.min[axis])
+            } else {
+                (node.min[axis], node.max[axis])
+            };
+            let o = self.origin[axis];
+            let inv = self.inv_dir[axis];
+            ((f64::from(near) - o) * inv, (f64::from(far) - o) * inv)
+        };
+        let (nx, fx) = slab(0);
+        let (ny, fy) = slab(1);
+        let (nz, fz) = slab(2);
+        // Plain comparisons (no NaN can arise above) compile to single min/max
+        // instructions.
+        let max = |a: f64, b: f64| if a > b { a } else { b };
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let near = max(max(nx, ny), max(nz, 0.0));
+        let far = min(min(fx, fy), fz) * FAR_WIDENING;
         (near <= far && near < t_max).then_some(near)
     }
+}
+
+/// A pending node and its entry distance in one word: the index above, the
+/// distance rounded down to `f32` below (rounding down can only visit a node
+/// that could have been skipped, never skip one that must be visited).
+#[inline]
+fn pack_pending(index: usize, t_enter: f64) -> u64 {
+    ((index as u64) << 32) | u64::from(round_down(t_enter).to_bits())
+}
+
+#[inline]
+fn unpack_pending(word: u64) -> (usize, f64) {
+    (
+        (word >> 32) as usize,
+        f64::from(f32::from_bits(word as u32)),
+    )
 }
 
 /// Enlarges the far slab distance by a few units of rounding (pbrt's 1 + 2γ₃).
@@ -198,7 +232,9 @@ impl Bvh {
         if ray.enter(root, t_max).is_none() {
             return t_max;
         }
-        let mut stack = [(0u32, 0.0f64); STACK_SIZE];
+        // Pending nodes with their entry distance, packed into one word each
+        // (a plain array of integers is zeroed with a few vector stores).
+        let mut stack = [0u64; STACK_SIZE];
         let mut depth = 0usize;
         let mut index = 0usize;
         loop {
@@ -213,7 +249,7 @@ impl Bvh {
                 match (ta, tb) {
                     (Some(ta), Some(tb)) => {
                         let (near, far, t_far) = if ta <= tb { (a, b, tb) } else { (b, a, ta) };
-                        stack[depth] = (far as u32, t_far);
+                        stack[depth] = pack_pending(far, t_far);
                         depth += 1;
                         index = near;
                         continue;
@@ -235,9 +271,9 @@ impl Bvh {
                     return t_max;
                 }
                 depth -= 1;
-                let (next, t_enter) = stack[depth];
+                let (next, t_enter) = unpack_pending(stack[depth]);
                 if t_enter < t_max {
-                    index = next as usize;
+                    index = next;
                     break;
                 }
             }

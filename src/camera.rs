@@ -71,6 +71,18 @@ impl Camera {
         self.position
     }
 
+    /// The unit view direction.
+    #[must_use]
+    pub fn forward(&self) -> DVec3 {
+        self.forward
+    }
+
+    /// The unit upward direction of the image (perpendicular to the view).
+    #[must_use]
+    pub fn up(&self) -> DVec3 {
+        self.up
+    }
+
     /// The projection.
     #[must_use]
     pub fn projection(&self) -> Projection {

@@ -55,6 +55,20 @@ impl Material {
         self.transparency > 0.0
     }
 
+    /// `x^shininess` for the specular term: by repeated squaring when the
+    /// exponent is a whole number (the usual case, and several times faster
+    /// than the general power), by the general power otherwise.
+    #[must_use]
+    #[inline]
+    pub fn specular_power(&self, x: f64) -> f64 {
+        let n = self.shininess;
+        if n.fract() == 0.0 && n <= f64::from(i32::MAX) {
+            x.powi(n as i32)
+        } else {
+            x.powf(n)
+        }
+    }
+
     /// The share of a light that passes through one object of this material.
     #[must_use]
     #[inline]

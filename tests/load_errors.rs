@@ -167,10 +167,10 @@ error_kind!(
 error_kind!(
     yaml_syntax_error,
     format!("{CAMERA}objects: [\n"),
-    2,
-    10,
+    3,
+    1,
     "",
-    "unclosed bracket",
+    "(in the list that starts at line 2, column 10)",
     None
 );
 error_kind!(

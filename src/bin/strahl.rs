@@ -155,6 +155,7 @@ fn run_render(args: &RenderArgs) -> Result<(), String> {
 }
 
 fn run_check(scene_path: &Path) -> Result<(), String> {
+    use std::fmt::Write as _;
     let graph = load(scene_path)?;
     let scene = compile(graph, scene_path)?;
     let summary = scene.summary();
@@ -165,8 +166,10 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
         .iter()
         .map(|(k, n)| format!("{n} {k}"))
         .collect();
-    println!("{}: ok", scene_path.display());
-    println!(
+    let mut out = String::new();
+    let _ = writeln!(out, "{}: ok", scene_path.display());
+    let _ = writeln!(
+        out,
         "  image:   {}x{}, {} sample{} per pixel, max depth {}",
         s.width,
         s.height,
@@ -174,7 +177,8 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
         if s.samples == 1 { "" } else { "s" },
         s.max_depth
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  objects: {total} shapes ({}), {} stored, {} instances",
         if kinds.is_empty() {
             "none".into()
@@ -184,26 +188,26 @@ fn run_check(scene_path: &Path) -> Result<(), String> {
         summary.stored_shapes,
         summary.instances
     );
-    println!("  lights:  {}", summary.lights);
-    match summary.bounds {
-        Some(b) => println!(
-            "  bounds:  [{:.4}, {:.4}, {:.4}] to [{:.4}, {:.4}, {:.4}]{}",
-            b.min.x,
-            b.min.y,
-            b.min.z,
-            b.max.x,
-            b.max.y,
-            b.max.z,
-            if summary.unbounded > 0 {
-                format!(" and {} unbounded", summary.unbounded)
-            } else {
-                String::new()
-            }
+    let _ = writeln!(out, "  lights:  {}", summary.lights);
+    let unbounded = if summary.unbounded > 0 {
+        format!(" and {} unbounded", summary.unbounded)
+    } else {
+        String::new()
+    };
+    let _ = match summary.bounds {
+        Some(b) => writeln!(
+            out,
+            "  bounds:  [{:.4}, {:.4}, {:.4}] to [{:.4}, {:.4}, {:.4}]{unbounded}",
+            b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
         ),
-        None if summary.unbounded > 0 => {
-            println!("  bounds:  unbounded only ({} planes)", summary.unbounded)
-        }
-        None => println!("  bounds:  empty scene"),
-    }
+        None if summary.unbounded > 0 => writeln!(
+            out,
+            "  bounds:  unbounded only ({} planes)",
+            summary.unbounded
+        ),
+        None => writeln!(out, "  bounds:  empty scene"),
+    };
+    // A reader that stops early (`strahl check x | head -1`) is not an error.
+    let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
     Ok(())
 }

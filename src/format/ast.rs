@@ -19,9 +19,25 @@ pub struct SceneFile {
     pub lights: Vec<LightDef>,
     #[serde(default)]
     pub materials: BTreeMap<String, MaterialDef>,
+    /// Decoded one entry at a time by `build`, so a large scene never holds
+    /// all of its nodes twice; the field makes the decoder accept the key.
     #[serde(default)]
-    pub define: BTreeMap<String, NodeDef>,
-    pub objects: Vec<NodeDef>,
+    #[allow(dead_code)]
+    pub define: Deferred,
+    /// Decoded one entry at a time by `build`; the field makes the key required.
+    #[allow(dead_code)]
+    pub objects: Deferred,
+}
+
+/// A value that is accepted here and decoded later, piece by piece, straight
+/// from the tree.
+#[derive(Debug, Default)]
+pub struct Deferred;
+
+impl<'de> Deserialize<'de> for Deferred {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_ignored_any(de::IgnoredAny).map(|_| Deferred)
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -3,7 +3,10 @@
 //! value they reject; the loader turns the path into a line and column.
 
 use super::ast::{self, ColorDef, Count, Number, Numbers};
-use super::path::{Path, Segment, closest};
+use super::de::decode;
+use super::error::NodeError;
+use super::path::{Path, Segment, closest, format_segments};
+use super::tree::{NodeRef, Value};
 use crate::camera::{Camera, Projection};
 use crate::geometry::{Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
 use crate::light::{Light, LightKind};
@@ -12,22 +15,49 @@ use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
 use std::collections::BTreeMap;
 
-/// A value the scene cannot use, with the path to it.
+/// Why a value cannot be used: invalid, with the path to it (the loader finds
+/// its place in the tree), or already placed by the decoder.
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct BuildError {
-    pub path: Vec<Segment>,
-    pub message: String,
-    pub suggestion: Option<String>,
+pub(crate) enum BuildError {
+    Invalid {
+        path: Vec<Segment>,
+        message: String,
+        suggestion: Option<String>,
+    },
+    Decode(NodeError),
+}
+
+impl BuildError {
+    fn invalid(path: &Path, message: impl Into<String>) -> Self {
+        BuildError::Invalid {
+            path: path.segments(),
+            message: message.into(),
+            suggestion: None,
+        }
+    }
+
+    /// Places the error in the file by looking its path up in the tree.
+    fn located(self, root: NodeRef) -> NodeError {
+        match self {
+            BuildError::Decode(e) => e,
+            BuildError::Invalid {
+                path,
+                message,
+                suggestion,
+            } => NodeError {
+                message,
+                suggestion,
+                location: Some(root.find(&path).location()),
+                path: Some(format_segments(&path)),
+            },
+        }
+    }
 }
 
 type Result<T> = std::result::Result<T, BuildError>;
 
 fn fail<T>(path: &Path, message: impl Into<String>) -> Result<T> {
-    Err(BuildError {
-        path: path.segments(),
-        message: message.into(),
-        suggestion: None,
-    })
+    Err(BuildError::invalid(path, message))
 }
 
 /// The largest image side accepted.
@@ -46,21 +76,29 @@ const NODE_KINDS: [&str; 7] = [
     "instance",
 ];
 
-/// Validates the file and composes its scene graph.
-pub(crate) fn build(file: &ast::SceneFile) -> Result<SceneGraph> {
-    let root = Path::Root;
-    let camera = camera(&file.camera, &root.key("camera"))?;
+/// Validates the file and composes its scene graph. `root` is the file's tree:
+/// `define` and `objects` are decoded from it one entry at a time.
+pub(crate) fn build(
+    file: &ast::SceneFile,
+    root: NodeRef,
+) -> std::result::Result<SceneGraph, NodeError> {
+    build_graph(file, root).map_err(|e| e.located(root))
+}
+
+fn build_graph(file: &ast::SceneFile, root: NodeRef) -> Result<SceneGraph> {
+    let top = Path::Root;
+    let camera = camera(&file.camera, &top.key("camera"))?;
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
-        graph.settings = settings(image, &root.key("image"))?;
+        graph.settings = settings(image, &top.key("image"))?;
     }
     if let Some(c) = &file.background {
-        graph.background = color(c, &root.key("background"))?;
+        graph.background = color(c, &top.key("background"))?;
     }
     if let Some(c) = &file.ambient {
-        graph.ambient = color(c, &root.key("ambient"))?;
+        graph.ambient = color(c, &top.key("ambient"))?;
     }
-    let lights_path = root.key("lights");
+    let lights_path = top.key("lights");
     for (i, light_def) in file.lights.iter().enumerate() {
         graph.lights.push(light(light_def, &lights_path.index(i))?);
     }
@@ -70,29 +108,83 @@ pub(crate) fn build(file: &ast::SceneFile) -> Result<SceneGraph> {
         material_names: BTreeMap::new(),
         define_names: BTreeMap::new(),
     };
-    let materials_path = root.key("materials");
+    let materials_path = top.key("materials");
     for (name, def) in &file.materials {
         let m = material(def, &materials_path.key(name))?;
         let id = builder.graph.add_material(m);
         builder.material_names.insert(name.clone(), id);
     }
-    for (i, name) in file.define.keys().enumerate() {
+
+    // Names first, so that defines can instance each other in any order.
+    let define_path = top.key("define");
+    let defines = match top_level(root, "define") {
+        None => Vec::new(),
+        Some(node) => named_entries(node, &define_path)?,
+    };
+    for (i, (name, _)) in defines.iter().enumerate() {
         builder
             .define_names
-            .insert(name.clone(), DefineId(i as u32));
+            .insert((*name).to_owned(), DefineId(i as u32));
     }
-    check_instance_cycles(file, &builder.define_names)?;
-    let define_path = root.key("define");
-    for (name, def) in &file.define {
-        let node = builder.node(def, &define_path.key(name), 1)?;
-        builder.graph.define(node);
+    for (name, node) in &defines {
+        let path = define_path.key(name);
+        let def: ast::NodeDef = decode(*node, &path).map_err(BuildError::Decode)?;
+        let built = builder.node(&def, &path, 1)?;
+        builder.graph.define(built);
     }
-    let objects_path = root.key("objects");
-    for (i, def) in file.objects.iter().enumerate() {
-        let node = builder.node(def, &objects_path.index(i), 1)?;
-        builder.graph.objects.push(node);
+    check_instance_cycles(&builder.graph, &defines, &define_path)?;
+
+    let objects_path = top.key("objects");
+    let objects =
+        top_level(root, "objects").expect("the decoder checked that `objects` is present");
+    let Value::Seq(items) = objects.value() else {
+        return fail(
+            &objects_path,
+            format!("expected a list of nodes, found {}", objects.describe()),
+        );
+    };
+    builder.graph.objects.reserve(items.len());
+    for i in 0..items.len() {
+        let path = objects_path.index(i);
+        let item = items.get(i).expect("index in range");
+        let def: ast::NodeDef = decode(item, &path).map_err(BuildError::Decode)?;
+        let built = builder.node(&def, &path, 1)?;
+        builder.graph.objects.push(built);
     }
     Ok(builder.graph)
+}
+
+/// The value of a top-level key.
+fn top_level<'t>(root: NodeRef<'t>, key: &str) -> Option<NodeRef<'t>> {
+    match root.value() {
+        Value::Map(entries) => entries.find(key),
+        _ => None,
+    }
+}
+
+/// The entries of a mapping from names to values, in file order.
+fn named_entries<'t>(node: NodeRef<'t>, path: &Path) -> Result<Vec<(&'t str, NodeRef<'t>)>> {
+    let Value::Map(entries) = node.value() else {
+        return fail(
+            path,
+            format!(
+                "expected a mapping from names to nodes, found {}",
+                node.describe()
+            ),
+        );
+    };
+    (0..entries.len())
+        .map(|i| {
+            let (key, value) = entries.get(i).expect("index in range");
+            match key.value() {
+                Value::Str(name) => Ok((name, value)),
+                _ => Err(BuildError::Decode(
+                    NodeError::new(format!("names must be text, found {}", key.describe()))
+                        .at(key.location(), || path.to_string()),
+                )),
+            }
+        })
+        .collect()
 }
 
 struct Builder {
@@ -208,7 +300,7 @@ fn lookup<T: Copy>(names: &BTreeMap<String, T>, name: &str, what: &str, path: &P
         let list: Vec<&str> = names.keys().map(String::as_str).collect();
         format!("known: {}", super::error::one_of(&list))
     };
-    Err(BuildError {
+    Err(BuildError::Invalid {
         path: path.segments(),
         message: format!("unknown {what} `{name}` ({known})"),
         suggestion: closest(name, names.keys().map(String::as_str)).map(str::to_owned),
@@ -217,31 +309,31 @@ fn lookup<T: Copy>(names: &BTreeMap<String, T>, name: &str, what: &str, path: &P
 
 /// Refuses a define that instances itself, directly or through other defines,
 /// naming the chain.
-fn check_instance_cycles(file: &ast::SceneFile, ids: &BTreeMap<String, DefineId>) -> Result<()> {
-    fn instances(node: &ast::NodeDef, out: &mut Vec<String>) {
-        if let Some(name) = &node.instance {
-            out.push(name.clone());
-        }
-        for child in node.group.iter().flatten() {
-            instances(child, out);
+fn check_instance_cycles(
+    graph: &SceneGraph,
+    defines: &[(&str, NodeRef)],
+    define_path: &Path,
+) -> Result<()> {
+    fn instances(node: &Node, out: &mut Vec<usize>) {
+        match &node.content {
+            NodeContent::Instance(id) => out.push(id.0 as usize),
+            NodeContent::Group(children) => children.iter().for_each(|c| instances(c, out)),
+            NodeContent::Shape(_) => {}
         }
     }
-    let names: Vec<&String> = file.define.keys().collect();
-    let uses: Vec<Vec<usize>> = file
-        .define
-        .values()
+    let uses: Vec<Vec<usize>> = graph
+        .defines
+        .iter()
         .map(|def| {
             let mut used = Vec::new();
             instances(def, &mut used);
-            used.iter()
-                .filter_map(|n| ids.get(n))
-                .map(|id| id.0 as usize)
-                .collect()
+            used
         })
         .collect();
+    let name = |i: usize| defines[i].0;
     // Iterative depth-first search: 0 = unvisited, 1 = on the stack, 2 = done.
-    let mut state = vec![0u8; names.len()];
-    for start in 0..names.len() {
+    let mut state = vec![0u8; uses.len()];
+    for start in 0..uses.len() {
         if state[start] != 0 {
             continue;
         }
@@ -262,15 +354,13 @@ fn check_instance_cycles(file: &ast::SceneFile, ids: &BTreeMap<String, DefineId>
                 }
                 1 => {
                     let from = stack.iter().position(|(n, _)| *n == target).unwrap_or(0);
-                    let mut chain: Vec<&str> = stack[from..]
-                        .iter()
-                        .map(|(n, _)| names[*n].as_str())
-                        .collect();
-                    chain.push(names[target]);
-                    let root = Path::Root;
-                    let define = root.key("define");
-                    let at = define.key(names[node]);
-                    return fail(&at, format!("instance cycle: {}", chain.join(" -> ")));
+                    let mut chain: Vec<&str> =
+                        stack[from..].iter().map(|(n, _)| name(*n)).collect();
+                    chain.push(name(target));
+                    return fail(
+                        &define_path.key(name(node)),
+                        format!("instance cycle: {}", chain.join(" -> ")),
+                    );
                 }
                 _ => {}
             }
@@ -386,11 +476,7 @@ fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
             crate::camera::CameraError::UpParallel if def.up.is_some() => path.key("up"),
             crate::camera::CameraError::UpParallel => path.key("look_at"),
         };
-        BuildError {
-            path: at.segments(),
-            message: e.to_string(),
-            suggestion: None,
-        }
+        BuildError::invalid(&at, e.to_string())
     })
 }
 
@@ -478,11 +564,7 @@ fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {
                 Transform::from_matrix(DMat4::from_cols_array(&m.0).transpose())
             }
         };
-        let step = step.map_err(|e| BuildError {
-            path: op_path.segments(),
-            message: e.to_string(),
-            suggestion: None,
-        })?;
+        let step = step.map_err(|e| BuildError::invalid(&op_path, e.to_string()))?;
         t = t.then(&step);
         if !t.matrix().is_finite() || !t.inverse_matrix().is_finite() {
             return fail(&op_path, "the transform overflows the range of numbers");
@@ -509,11 +591,8 @@ fn ellipsoid(def: &ast::EllipsoidDef, path: &Path) -> Result<Transform> {
             format!("the radii must be positive, found {:?}", radii.to_array()),
         );
     }
-    let scale = Transform::scaling(radii).map_err(|e| BuildError {
-        path: path.key("radii").segments(),
-        message: e.to_string(),
-        suggestion: None,
-    })?;
+    let scale = Transform::scaling(radii)
+        .map_err(|e| BuildError::invalid(&path.key("radii"), e.to_string()))?;
     Ok(scale.then(&Transform::translation(center)))
 }
 
@@ -576,16 +655,12 @@ fn polyhedron(def: &ast::PolyhedronDef, path: &Path) -> Result<Polyhedron> {
         (Some(planes), None) => {
             let raw: Vec<[f64; 4]> = planes.iter().map(|p| p.0).collect();
             Polyhedron::from_planes(&raw).map_err(|e| {
-                let at = match e {
+                let planes = path.key("planes");
+                match e {
                     crate::geometry::PolyhedronError::ZeroNormal(i) => {
-                        path.key("planes").index(i).segments()
+                        BuildError::invalid(&planes.index(i), e.to_string())
                     }
-                    _ => path.key("planes").segments(),
-                };
-                BuildError {
-                    path: at,
-                    message: e.to_string(),
-                    suggestion: None,
+                    _ => BuildError::invalid(&planes, e.to_string()),
                 }
             })
         }

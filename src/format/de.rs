@@ -6,57 +6,56 @@
 
 use super::error::{NodeError, one_of};
 use super::path::Path;
-use super::tree::{Node, Value};
+use super::tree::{Entries, Items, NodeRef, Value};
 use serde::de::{
     self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, VariantAccess, Visitor,
 };
 
-/// Decodes the whole tree into `T`.
-pub(crate) fn decode<'de, T: de::Deserialize<'de>>(root: &'de Node) -> Result<T, NodeError> {
-    T::deserialize(NodeDeserializer {
-        node: root,
-        path: &Path::Root,
-    })
+/// Decodes the node at `path` into `T`.
+pub(crate) fn decode<'de, T: de::Deserialize<'de>>(
+    node: NodeRef<'de>,
+    path: &Path,
+) -> Result<T, NodeError> {
+    T::deserialize(NodeDeserializer { node, path })
 }
 
 struct NodeDeserializer<'de, 'p> {
-    node: &'de Node,
+    node: NodeRef<'de>,
     path: &'p Path<'p>,
 }
 
 impl<'de> NodeDeserializer<'de, '_> {
     fn locate<T>(&self, result: Result<T, NodeError>) -> Result<T, NodeError> {
-        result.map_err(|e| e.at(self.node.location, || self.path.to_string()))
+        result.map_err(|e| e.at(self.node.location(), || self.path.to_string()))
     }
 
     fn unexpected(&self, expected: &str) -> NodeError {
         NodeError::new(format!(
             "expected {expected}, found {}",
-            self.node.value.describe()
+            self.node.describe()
         ))
     }
 
     fn any<V: Visitor<'de>>(&self, visitor: V) -> Result<V::Value, NodeError> {
-        match &self.node.value {
+        match self.node.value() {
             Value::Null => visitor.visit_unit(),
-            Value::Bool(b) => visitor.visit_bool(*b),
-            Value::Int(i) => visitor.visit_i64(*i),
-            Value::UInt(u) => visitor.visit_u64(*u),
-            Value::Float(f) if f.is_finite() => visitor.visit_f64(*f),
+            Value::Bool(b) => visitor.visit_bool(b),
+            Value::Int(i) => visitor.visit_i64(i),
+            Value::Float(f) if f.is_finite() => visitor.visit_f64(f),
             Value::Float(_) => Err(NodeError::new(
                 "numbers must be finite (NaN and infinity are not allowed)",
             )),
             Value::Str(s) => visitor.visit_borrowed_str(s),
-            Value::Seq(items) => visitor.visit_seq(Items::new(items, self.path)),
-            Value::Map(entries) => visitor.visit_map(Entries::new(entries, self.path)),
+            Value::Seq(items) => visitor.visit_seq(ItemAccess::new(items, self.path)),
+            Value::Map(entries) => visitor.visit_map(EntryAccess::new(entries, self.path)),
         }
     }
 
     fn sequence<V: Visitor<'de>>(&self, visitor: V, expected: &str) -> Result<V::Value, NodeError> {
-        let Value::Seq(items) = &self.node.value else {
+        let Value::Seq(items) = self.node.value() else {
             return Err(self.unexpected(expected));
         };
-        let mut access = Items::new(items, self.path);
+        let mut access = ItemAccess::new(items, self.path);
         let value = visitor.visit_seq(&mut access)?;
         if access.next < items.len() {
             return Err(NodeError::new(format!(
@@ -76,7 +75,7 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
     }
 
     fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, NodeError> {
-        let result = match self.node.value {
+        let result = match self.node.value() {
             Value::Null => visitor.visit_none(),
             _ => visitor.visit_some(NodeDeserializer {
                 node: self.node,
@@ -108,8 +107,8 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
     }
 
     fn deserialize_map<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, NodeError> {
-        let result = match &self.node.value {
-            Value::Map(entries) => visitor.visit_map(Entries::new(entries, self.path)),
+        let result = match self.node.value() {
+            Value::Map(entries) => visitor.visit_map(EntryAccess::new(entries, self.path)),
             _ => Err(self.unexpected("a mapping (`key: value` lines or `{ ... }`)")),
         };
         self.locate(result)
@@ -121,10 +120,10 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
         fields: &'static [&'static str],
         visitor: V,
     ) -> Result<V::Value, NodeError> {
-        let result = match &self.node.value {
-            Value::Map(entries) => visitor.visit_map(Entries::new(entries, self.path)),
+        let result = match self.node.value() {
+            Value::Map(entries) => visitor.visit_map(EntryAccess::new(entries, self.path)),
             // `sphere:` with nothing after it means "all defaults".
-            Value::Null => visitor.visit_map(Entries::new(&[], self.path)),
+            Value::Null => visitor.visit_map(EntryAccess::empty(self.path)),
             _ => Err(self.unexpected(&format!("a mapping with the keys {}", one_of(fields)))),
         };
         self.locate(result)
@@ -136,17 +135,20 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
         variants: &'static [&'static str],
         visitor: V,
     ) -> Result<V::Value, NodeError> {
-        let result = match &self.node.value {
+        let result = match self.node.value() {
             Value::Str(_) => visitor.visit_enum(Variant {
                 key: self.node,
                 value: None,
                 path: self.path,
             }),
-            Value::Map(entries) if entries.len() == 1 => visitor.visit_enum(Variant {
-                key: &entries[0].0,
-                value: Some(&entries[0].1),
-                path: self.path,
-            }),
+            Value::Map(entries) if entries.len() == 1 => {
+                let (key, value) = entries.get(0).expect("one entry");
+                visitor.visit_enum(Variant {
+                    key,
+                    value: Some(value),
+                    path: self.path,
+                })
+            }
             _ => Err(self.unexpected(&format!(
                 "a single key naming the kind: {}",
                 one_of(variants)
@@ -168,7 +170,7 @@ impl<'de> Deserializer<'de> for NodeDeserializer<'de, '_> {
 /// Mapping keys: only strings are accepted (an integer key would otherwise pass
 /// as a field index in serde's derive).
 struct KeyDeserializer<'de, 'p> {
-    key: &'de Node,
+    key: NodeRef<'de>,
     path: &'p Path<'p>,
 }
 
@@ -176,14 +178,14 @@ impl<'de> Deserializer<'de> for KeyDeserializer<'de, '_> {
     type Error = NodeError;
 
     fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, NodeError> {
-        let result = match &self.key.value {
+        let result = match self.key.value() {
             Value::Str(s) => visitor.visit_borrowed_str(s),
-            other => Err(NodeError::new(format!(
+            _ => Err(NodeError::new(format!(
                 "keys must be names, found {}",
-                other.describe()
+                self.key.describe()
             ))),
         };
-        result.map_err(|e| e.at(self.key.location, || self.path.to_string()))
+        result.map_err(|e| e.at(self.key.location(), || self.path.to_string()))
     }
 
     serde::forward_to_deserialize_any! {
@@ -193,15 +195,15 @@ impl<'de> Deserializer<'de> for KeyDeserializer<'de, '_> {
     }
 }
 
-struct Items<'de, 'p> {
-    items: &'de [Node],
+struct ItemAccess<'de, 'p> {
+    items: Items<'de>,
     next: usize,
     path: &'p Path<'p>,
 }
 
-impl<'de, 'p> Items<'de, 'p> {
-    fn new(items: &'de [Node], path: &'p Path<'p>) -> Self {
-        Items {
+impl<'de, 'p> ItemAccess<'de, 'p> {
+    fn new(items: Items<'de>, path: &'p Path<'p>) -> Self {
+        ItemAccess {
             items,
             next: 0,
             path,
@@ -209,7 +211,7 @@ impl<'de, 'p> Items<'de, 'p> {
     }
 }
 
-impl<'de> SeqAccess<'de> for Items<'de, '_> {
+impl<'de> SeqAccess<'de> for ItemAccess<'de, '_> {
     type Error = NodeError;
 
     fn next_element_seed<T: DeserializeSeed<'de>>(
@@ -230,30 +232,42 @@ impl<'de> SeqAccess<'de> for Items<'de, '_> {
     }
 }
 
-struct Entries<'de, 'p> {
-    entries: &'de [(Node, Node)],
+struct EntryAccess<'de, 'p> {
+    entries: Option<Entries<'de>>,
     next: usize,
     path: &'p Path<'p>,
 }
 
-impl<'de, 'p> Entries<'de, 'p> {
-    fn new(entries: &'de [(Node, Node)], path: &'p Path<'p>) -> Self {
-        Entries {
-            entries,
+impl<'de, 'p> EntryAccess<'de, 'p> {
+    fn new(entries: Entries<'de>, path: &'p Path<'p>) -> Self {
+        EntryAccess {
+            entries: Some(entries),
             next: 0,
             path,
         }
     }
+
+    fn empty(path: &'p Path<'p>) -> Self {
+        EntryAccess {
+            entries: None,
+            next: 0,
+            path,
+        }
+    }
+
+    fn entry(&self) -> Option<(NodeRef<'de>, NodeRef<'de>)> {
+        self.entries?.get(self.next)
+    }
 }
 
-impl<'de> MapAccess<'de> for Entries<'de, '_> {
+impl<'de> MapAccess<'de> for EntryAccess<'de, '_> {
     type Error = NodeError;
 
     fn next_key_seed<K: DeserializeSeed<'de>>(
         &mut self,
         seed: K,
     ) -> Result<Option<K::Value>, NodeError> {
-        let Some((key, _)) = self.entries.get(self.next) else {
+        let Some((key, _)) = self.entry() else {
             return Ok(None);
         };
         seed.deserialize(KeyDeserializer {
@@ -264,10 +278,10 @@ impl<'de> MapAccess<'de> for Entries<'de, '_> {
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, NodeError> {
-        let (key, node) = &self.entries[self.next];
+        let (key, node) = self.entry().expect("serde asks for a value after its key");
         self.next += 1;
-        let name = match &key.value {
-            Value::Str(s) => s.as_str(),
+        let name = match key.value() {
+            Value::Str(s) => s,
             _ => "?",
         };
         let path = self.path.key(name);
@@ -275,14 +289,14 @@ impl<'de> MapAccess<'de> for Entries<'de, '_> {
     }
 
     fn size_hint(&self) -> Option<usize> {
-        Some(self.entries.len() - self.next)
+        Some(self.entries.map_or(0, |e| e.len()) - self.next)
     }
 }
 
 /// An enum written as `kind: {...}` (a one-key mapping) or as a bare `kind`.
 struct Variant<'de, 'p> {
-    key: &'de Node,
-    value: Option<&'de Node>,
+    key: NodeRef<'de>,
+    value: Option<NodeRef<'de>>,
     path: &'p Path<'p>,
 }
 
@@ -298,8 +312,8 @@ impl<'de, 'p> EnumAccess<'de> for Variant<'de, 'p> {
             key: self.key,
             path: self.path,
         })?;
-        let name = match &self.key.value {
-            Value::Str(s) => s.as_str(),
+        let name = match self.key.value() {
+            Value::Str(s) => s,
             _ => "?",
         };
         Ok((
@@ -315,9 +329,9 @@ impl<'de, 'p> EnumAccess<'de> for Variant<'de, 'p> {
 }
 
 struct VariantValue<'de, 'p> {
-    key: &'de Node,
+    key: NodeRef<'de>,
     name: &'de str,
-    value: Option<&'de Node>,
+    value: Option<NodeRef<'de>>,
     parent: &'p Path<'p>,
 }
 
@@ -333,7 +347,7 @@ impl<'de> VariantValue<'de, '_> {
                 "`{}` needs settings: write `{}: {{ ... }}`",
                 self.name, self.name
             ))
-            .at(self.key.location, || path.to_string())),
+            .at(self.key.location(), || path.to_string())),
         }
     }
 }
@@ -343,18 +357,16 @@ impl<'de> VariantAccess<'de> for VariantValue<'de, '_> {
 
     fn unit_variant(self) -> Result<(), NodeError> {
         match self.value {
-            None
-            | Some(Node {
-                value: Value::Null, ..
-            }) => Ok(()),
+            None => Ok(()),
+            Some(node) if matches!(node.value(), Value::Null) => Ok(()),
             Some(node) => {
                 let path = self.parent.key(self.name);
                 Err(NodeError::new(format!(
                     "`{}` takes no settings, found {}",
                     self.name,
-                    node.value.describe()
+                    node.describe()
                 ))
-                .at(node.location, || path.to_string()))
+                .at(node.location(), || path.to_string()))
             }
         }
     }

@@ -111,11 +111,12 @@ impl NodeError {
         self
     }
 
-    /// Attaches a place unless a deeper one is already known.
+    /// Attaches a place unless a deeper one is already known. An empty path
+    /// (an error in the YAML syntax, before any scene path exists) is left out.
     pub fn at(mut self, location: Location, path: impl FnOnce() -> String) -> Self {
         if self.location.is_none() {
             self.location = Some(location);
-            self.path = Some(path());
+            self.path = Some(path()).filter(|p| !p.is_empty());
         }
         self
     }

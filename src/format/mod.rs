@@ -17,16 +17,13 @@ mod tree;
 pub use build::{MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use error::LoadError;
 pub use path::closest;
-pub use tree::Location;
+pub use tree::{Location, TreeLimits};
 
 use crate::scene::SceneGraph;
 use std::path::Path as FsPath;
 
 /// The extensions read as scenes.
 pub const SCENE_EXTENSIONS: [&str; 3] = ["yaml", "yml", "json"];
-
-/// The most nested YAML levels accepted (each group level takes two).
-pub const MAX_YAML_DEPTH: usize = 600;
 
 /// Reads and validates the scene file at `path`.
 pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
@@ -87,85 +84,9 @@ pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
             "the file is empty: a scene needs at least `camera` and `objects`",
         ));
     }
-    let root = parse_tree(text, file)?;
-    let ast: ast::SceneFile = de::decode(&root).map_err(|e| e.into_load_error(file, text))?;
-    build::build(&ast).map_err(|e| {
-        let node = root.find(&e.path);
-        error::NodeError {
-            message: e.message,
-            suggestion: e.suggestion,
-            location: Some(node.location),
-            path: Some(path::format_segments(&e.path)),
-        }
-        .into_load_error(file, text)
-    })
-}
-
-fn parse_tree(text: &str, file: &str) -> Result<tree::Node, Box<LoadError>> {
-    let mut budget = serde_saphyr::budget::Budget::default();
-    budget.max_depth = MAX_YAML_DEPTH;
-    // Generous for real scenes (a node takes a few bytes at least), tight for
-    // alias bombs, whose expansion is out of all proportion to their text.
-    budget.max_nodes = text.len().saturating_mul(2).max(10_000);
-    budget.max_events = text.len().saturating_mul(4).max(10_000);
-    let options = serde_saphyr::options! {
-        budget: Some(budget),
-        non_finite_float_policy: serde_saphyr::NonFiniteFloatPolicy::PassThrough,
-        with_snippet: false,
-    };
-    serde_saphyr::from_str_with_options::<tree::Node>(text, options).map_err(|e| {
-        let location = e.location().map(Location::from).filter(|l| l.line > 0);
-        error::NodeError {
-            message: yaml_message(&e),
-            suggestion: None,
-            location,
-            path: None,
-        }
-        .into_load_error(file, text)
-    })
-}
-
-/// A user-facing message for an error of the YAML reader.
-fn yaml_message(e: &serde_saphyr::Error) -> String {
-    use serde_saphyr::budget::BudgetBreach;
-    // Look through the wrappers that only add context.
-    let mut e = e;
-    while let serde_saphyr::Error::AliasError { error, .. }
-    | serde_saphyr::Error::WithSnippet { error, .. } = e
-    {
-        e = error;
-    }
-    match e {
-        serde_saphyr::Error::DuplicateMappingKey { key: Some(key), .. } => {
-            format!("the key `{key}` is given twice in this mapping")
-        }
-        serde_saphyr::Error::DuplicateMappingKey { key: None, .. } => {
-            "a key is given twice in this mapping".into()
-        }
-        serde_saphyr::Error::Budget { breach, .. } => match breach {
-            BudgetBreach::Depth { .. } => {
-                format!("the file nests more than {MAX_YAML_DEPTH} levels deep")
-            }
-            BudgetBreach::Aliases { .. } | BudgetBreach::Anchors { .. } => {
-                "the file uses too many YAML anchors or aliases".into()
-            }
-            BudgetBreach::Nodes { .. } | BudgetBreach::Events { .. } => {
-                "the file expands to far more values than its size explains \
-                 (YAML aliases that multiply, an \"alias bomb\"?)"
-                    .into()
-            }
-            other => format!("the file exceeds a limit of the YAML reader: {other:?}"),
-        },
-        other => {
-            // The reader appends "at line L, column C", which the location already says.
-            let text = other.to_string();
-            let first = text.lines().next().unwrap_or(&text).trim();
-            let first = first.rfind(" at line ").map_or(first, |cut| &first[..cut]);
-            if first.contains("recursion limit") {
-                format!("{first}: the file nests too deeply")
-            } else {
-                first.to_owned()
-            }
-        }
-    }
+    let located = |e: error::NodeError| e.into_load_error(file, text);
+    let tree = tree::Tree::parse(text, tree::TreeLimits::default()).map_err(located)?;
+    let root = tree.root();
+    let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
+    build::build(&ast, root).map_err(located)
 }

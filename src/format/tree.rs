@@ -1,14 +1,18 @@
 //! The scene file as a tree of YAML nodes, each with its line and column.
 //!
-//! serde-saphyr does the YAML work (syntax, anchors and aliases, duplicate keys,
-//! resource budgets) and hands each node over with its position. The tree is then
-//! decoded into the plain serde types of `ast` by `de`, which knows where every
-//! value came from and can say so in an error; the build step looks positions up
-//! here by the scene path of the value it rejects.
+//! saphyr-parser reads the YAML syntax and hands over events; this module
+//! assembles them into a compact arena (one `Vec` of nodes, children by index),
+//! types the scalars by YAML 1.2's core schema, refuses duplicate keys, tags it
+//! does not know and documents that nest too deeply, and resolves aliases to the
+//! node they name (shared, not copied). The tree is then decoded into the plain
+//! serde types of `ast` by `de`, which knows where every value came from; the
+//! build step looks positions up here by the scene path of a value it rejects.
 
+use super::error::NodeError;
 use super::path::Segment;
-use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
-use std::fmt;
+use saphyr_parser::{Event, Parser, ScalarStyle, Span};
+use std::borrow::Cow;
+use std::collections::{HashMap, HashSet};
 
 /// A 1-based line and column in the scene file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -19,72 +23,194 @@ pub struct Location {
     pub column: u32,
 }
 
-impl From<serde_saphyr::Location> for Location {
-    fn from(l: serde_saphyr::Location) -> Self {
+impl Location {
+    fn of(span: &Span) -> Location {
         Location {
-            line: u32::try_from(l.line()).unwrap_or(u32::MAX),
-            column: u32::try_from(l.column()).unwrap_or(u32::MAX),
+            line: u32::try_from(span.start.line()).unwrap_or(u32::MAX),
+            column: u32::try_from(span.start.col() + 1).unwrap_or(u32::MAX),
         }
     }
 }
 
-/// A YAML node with its position.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Node {
-    /// Where the node starts.
-    pub location: Location,
-    /// What the node holds.
-    pub value: Value,
+/// How far the reader lets a document nest, and how far aliases may multiply it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TreeLimits {
+    /// The most nested levels of sequences and mappings.
+    pub max_depth: usize,
+    /// The most nodes the document may stand for once every alias is expanded,
+    /// as a multiple of the nodes it stores (and at least 1 000 000).
+    pub alias_expansion: u64,
 }
 
-/// The content of a node, as YAML's core schema types it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
+impl Default for TreeLimits {
+    fn default() -> Self {
+        TreeLimits {
+            max_depth: 512,
+            alias_expansion: 8,
+        }
+    }
+}
+
+/// A node's content. Containers refer to their children through
+/// `Tree::children`: a sequence by `len` indices from `first`, a mapping by
+/// `len` (key, value) pairs of indices from `first`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Raw {
+    Null,
+    Bool(bool),
+    Int(i64),
+    Float(f64),
+    Str(u32),
+    Seq { first: u32, len: u32 },
+    Map { first: u32, len: u32 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Slot {
+    location: Location,
+    raw: Raw,
+}
+
+/// A parsed document.
+#[derive(Debug)]
+pub struct Tree<'a> {
+    nodes: Vec<Slot>,
+    children: Vec<u32>,
+    strings: Vec<Cow<'a, str>>,
+    root: u32,
+}
+
+/// A node of a [`Tree`]: cheap to copy.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeRef<'t> {
+    tree: &'t Tree<'t>,
+    index: u32,
+}
+
+/// What a node holds.
+#[derive(Clone, Copy, Debug)]
+pub enum Value<'t> {
     /// `null`, `~` or nothing.
     Null,
     /// `true` or `false`.
     Bool(bool),
     /// An integer that fits in `i64`.
     Int(i64),
-    /// A non-negative integer above `i64::MAX`.
-    UInt(u64),
-    /// A floating-point number (possibly NaN or infinite: `de` refuses those).
+    /// A floating-point number, possibly NaN or infinite (`de` refuses those).
     Float(f64),
     /// A string.
-    Str(String),
+    Str(&'t str),
     /// A sequence.
-    Seq(Vec<Node>),
-    /// A mapping, in file order; keys are nodes so their positions are known.
-    Map(Vec<(Node, Node)>),
+    Seq(Items<'t>),
+    /// A mapping in file order.
+    Map(Entries<'t>),
 }
 
-impl Value {
-    /// How the value is described in an error ("a string", "a list", ...).
+/// The items of a sequence.
+#[derive(Clone, Copy, Debug)]
+pub struct Items<'t> {
+    tree: &'t Tree<'t>,
+    indices: &'t [u32],
+}
+
+/// The entries of a mapping, as (key, value).
+#[derive(Clone, Copy, Debug)]
+pub struct Entries<'t> {
+    tree: &'t Tree<'t>,
+    indices: &'t [u32],
+}
+
+impl<'t> Items<'t> {
+    /// How many items.
+    pub fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// The item at `i`.
+    pub fn get(&self, i: usize) -> Option<NodeRef<'t>> {
+        self.indices.get(i).map(|&index| NodeRef {
+            tree: self.tree,
+            index,
+        })
+    }
+}
+
+impl<'t> Entries<'t> {
+    /// How many entries.
+    pub fn len(&self) -> usize {
+        self.indices.len() / 2
+    }
+
+    /// The entry at `i`.
+    pub fn get(&self, i: usize) -> Option<(NodeRef<'t>, NodeRef<'t>)> {
+        let pair = self.indices.get(2 * i..2 * i + 2)?;
+        Some((
+            NodeRef {
+                tree: self.tree,
+                index: pair[0],
+            },
+            NodeRef {
+                tree: self.tree,
+                index: pair[1],
+            },
+        ))
+    }
+
+    /// The value of the entry whose key is the string `key`.
+    pub fn find(&self, key: &str) -> Option<NodeRef<'t>> {
+        (0..self.len())
+            .filter_map(|i| self.get(i))
+            .find(|(k, _)| matches!(k.value(), Value::Str(s) if s == key))
+            .map(|(_, v)| v)
+    }
+}
+
+impl<'t> NodeRef<'t> {
+    /// Where the node starts.
+    pub fn location(&self) -> Location {
+        self.tree.nodes[self.index as usize].location
+    }
+
+    /// What the node holds.
+    pub fn value(&self) -> Value<'t> {
+        let tree = self.tree;
+        match tree.nodes[self.index as usize].raw {
+            Raw::Null => Value::Null,
+            Raw::Bool(b) => Value::Bool(b),
+            Raw::Int(i) => Value::Int(i),
+            Raw::Float(f) => Value::Float(f),
+            Raw::Str(s) => Value::Str(&tree.strings[s as usize]),
+            Raw::Seq { first, len } => Value::Seq(Items {
+                tree,
+                indices: &tree.children[first as usize..(first + len) as usize],
+            }),
+            Raw::Map { first, len } => Value::Map(Entries {
+                tree,
+                indices: &tree.children[first as usize..(first + 2 * len) as usize],
+            }),
+        }
+    }
+
+    /// How the value is described in an error ("a string", "a list of 3", ...).
     pub fn describe(&self) -> String {
-        match self {
+        match self.value() {
             Value::Null => "nothing (null)".into(),
             Value::Bool(b) => format!("the boolean {b}"),
             Value::Int(i) => format!("the number {i}"),
-            Value::UInt(u) => format!("the number {u}"),
             Value::Float(f) => format!("the number {f}"),
             Value::Str(s) => format!("the string {s:?}"),
             Value::Seq(items) => format!("a list of {}", items.len()),
             Value::Map(_) => "a mapping".into(),
         }
     }
-}
 
-impl Node {
     /// The node at `path` below this one, or the deepest node on the way there
     /// (a missing key is reported at the mapping that lacks it).
-    pub fn find(&self, path: &[Segment]) -> &Node {
-        let mut node = self;
+    pub fn find(&self, path: &[Segment]) -> NodeRef<'t> {
+        let mut node = *self;
         for segment in path {
-            let next = match (segment, &node.value) {
-                (Segment::Key(key), Value::Map(entries)) => entries
-                    .iter()
-                    .find(|(k, _)| matches!(&k.value, Value::Str(s) if s == key))
-                    .map(|(_, v)| v),
+            let next = match (segment, node.value()) {
+                (Segment::Key(key), Value::Map(entries)) => entries.find(key),
                 (Segment::Index(i), Value::Seq(items)) => items.get(*i),
                 _ => None,
             };
@@ -97,89 +223,480 @@ impl Node {
     }
 }
 
-impl<'de> Deserialize<'de> for Node {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let spanned = serde_saphyr::Spanned::<Value>::deserialize(deserializer)?;
-        Ok(Node {
-            location: spanned.referenced.into(),
-            value: spanned.value,
+impl<'a> Tree<'a> {
+    /// The top-level node.
+    pub fn root(&'a self) -> NodeRef<'a> {
+        NodeRef {
+            tree: self,
+            index: self.root,
+        }
+    }
+
+    /// Parses one YAML document.
+    pub fn parse(text: &'a str, limits: TreeLimits) -> Result<Tree<'a>, NodeError> {
+        let mut builder = Builder::new(limits);
+        for event in Parser::new_from_str(text) {
+            let (event, span) = event.map_err(|e| {
+                let m = e.marker();
+                let mut message = match e.info() {
+                    // The parser's own bound on nested `[` and `{`.
+                    "recursion limit exceeded" => "the file nests `[` or `{` too deeply".to_owned(),
+                    info => info.to_owned(),
+                };
+                if let Some(open) = builder.open.last() {
+                    let kind = if open.is_map { "mapping" } else { "list" };
+                    let l = open.location;
+                    message.push_str(&format!(
+                        " (in the {kind} that starts at line {}, column {})",
+                        l.line, l.column
+                    ));
+                }
+                NodeError::new(message).at(
+                    Location {
+                        line: u32::try_from(m.line()).unwrap_or(u32::MAX),
+                        column: u32::try_from(m.col() + 1).unwrap_or(u32::MAX),
+                    },
+                    String::new,
+                )
+            })?;
+            if builder.event(event, &span)? {
+                break;
+            }
+        }
+        builder.finish()
+    }
+}
+
+enum ContainerKind {
+    Seq,
+    Map,
+}
+
+/// A container being read.
+struct Open {
+    location: Location,
+    anchor: usize,
+    is_map: bool,
+    /// Indices of the children (keys and values alternating in a mapping).
+    children: Vec<u32>,
+    /// Nodes this container stands for with aliases expanded.
+    expanded: u64,
+}
+
+struct Builder<'a> {
+    limits: TreeLimits,
+    nodes: Vec<Slot>,
+    children: Vec<u32>,
+    strings: Vec<Cow<'a, str>>,
+    interned: HashMap<Cow<'a, str>, u32>,
+    /// Expanded size of each node, for the alias bomb check.
+    expanded: Vec<u64>,
+    anchors: HashMap<usize, u32>,
+    open: Vec<Open>,
+    root: Option<u32>,
+    documents: usize,
+}
+
+impl<'a> Builder<'a> {
+    fn new(limits: TreeLimits) -> Self {
+        Builder {
+            limits,
+            nodes: Vec::new(),
+            children: Vec::new(),
+            strings: Vec::new(),
+            interned: HashMap::new(),
+            expanded: Vec::new(),
+            anchors: HashMap::new(),
+            open: Vec::new(),
+            root: None,
+            documents: 0,
+        }
+    }
+
+    /// Takes one event; returns `true` at the end of the stream.
+    fn event(&mut self, event: Event<'a>, span: &Span) -> Result<bool, NodeError> {
+        let here = Location::of(span);
+        let container = match event {
+            Event::MappingStart(..) => ContainerKind::Map,
+            _ => ContainerKind::Seq,
+        };
+        match event {
+            Event::StreamEnd => return Ok(true),
+            Event::DocumentStart(_) => {
+                self.documents += 1;
+                if self.documents > 1 {
+                    return Err(NodeError::new(
+                        "a scene file holds one YAML document; found a second one (`---`)",
+                    )
+                    .at(here, String::new));
+                }
+            }
+            Event::Nothing | Event::StreamStart | Event::DocumentEnd => {}
+            Event::Alias(id) => {
+                let Some(&index) = self.anchors.get(&id) else {
+                    return Err(NodeError::new(
+                        "this alias refers to an anchor that is not defined before it, or that contains it",
+                    )
+                    .at(here, String::new));
+                };
+                let size = self.expanded[index as usize];
+                self.attach(index, size, here)?;
+            }
+            Event::Scalar(text, style, anchor, tag) => {
+                let raw = self.scalar(text, style, tag.as_deref(), here)?;
+                let index = self.push(here, raw, 1);
+                if anchor > 0 {
+                    self.anchors.insert(anchor, index);
+                }
+                self.attach(index, 1, here)?;
+            }
+            Event::SequenceStart(anchor, tag) | Event::MappingStart(anchor, tag) => {
+                let is_map = matches!(container, ContainerKind::Map);
+                if let Some(tag) = tag {
+                    let expected = if is_map { "map" } else { "seq" };
+                    if !(tag.is_yaml_core_schema() && tag.suffix == expected) {
+                        return Err(unsupported_tag(&tag.handle, &tag.suffix).at(here, String::new));
+                    }
+                }
+                if self.open.len() >= self.limits.max_depth {
+                    return Err(NodeError::new(format!(
+                        "the file nests more than {} levels deep",
+                        self.limits.max_depth
+                    ))
+                    .at(here, String::new));
+                }
+                self.open.push(Open {
+                    location: here,
+                    anchor,
+                    is_map,
+                    children: Vec::new(),
+                    expanded: 1,
+                });
+            }
+            Event::SequenceEnd | Event::MappingEnd => {
+                let open = self.open.pop().expect("the parser balances containers");
+                let first = self.children.len() as u32;
+                if open.is_map {
+                    self.check_duplicate_keys(&open.children)?;
+                }
+                self.children.extend_from_slice(&open.children);
+                let len = if open.is_map {
+                    open.children.len() / 2
+                } else {
+                    open.children.len()
+                } as u32;
+                let raw = if open.is_map {
+                    Raw::Map { first, len }
+                } else {
+                    Raw::Seq { first, len }
+                };
+                let index = self.push(open.location, raw, open.expanded);
+                if open.anchor > 0 {
+                    self.anchors.insert(open.anchor, index);
+                }
+                self.attach(index, open.expanded, open.location)?;
+            }
+        }
+        Ok(false)
+    }
+
+    fn push(&mut self, location: Location, raw: Raw, expanded: u64) -> u32 {
+        self.nodes.push(Slot { location, raw });
+        self.expanded.push(expanded);
+        (self.nodes.len() - 1) as u32
+    }
+
+    /// Adds a finished node to the open container, or makes it the root.
+    fn attach(&mut self, index: u32, expanded: u64, here: Location) -> Result<(), NodeError> {
+        let limit = (self.nodes.len() as u64)
+            .saturating_mul(self.limits.alias_expansion)
+            .max(1_000_000);
+        match self.open.last_mut() {
+            Some(parent) => {
+                parent.children.push(index);
+                parent.expanded = parent.expanded.saturating_add(expanded);
+                if parent.expanded > limit {
+                    return Err(NodeError::new(
+                        "the file's aliases expand to far more values than it holds (an \"alias bomb\"?)",
+                    )
+                    .at(here, String::new));
+                }
+            }
+            None => self.root = Some(index),
+        }
+        Ok(())
+    }
+
+    fn check_duplicate_keys(&self, pairs: &[u32]) -> Result<(), NodeError> {
+        let key_text = |i: u32| match self.nodes[i as usize].raw {
+            Raw::Str(s) => Some(s),
+            _ => None,
+        };
+        let mut seen = HashSet::with_capacity(pairs.len() / 2);
+        for key in pairs.iter().step_by(2) {
+            if let Some(s) = key_text(*key)
+                && !seen.insert(s)
+            {
+                return Err(NodeError::new(format!(
+                    "the key `{}` is given twice in this mapping",
+                    self.strings[s as usize]
+                ))
+                .at(self.nodes[*key as usize].location, String::new));
+            }
+        }
+        Ok(())
+    }
+
+    fn intern(&mut self, text: Cow<'a, str>) -> u32 {
+        if let Some(&i) = self.interned.get(&text) {
+            return i;
+        }
+        let i = self.strings.len() as u32;
+        self.strings.push(text.clone());
+        self.interned.insert(text, i);
+        i
+    }
+
+    /// Types a scalar by the YAML 1.2 core schema (quoted scalars are strings).
+    fn scalar(
+        &mut self,
+        text: Cow<'a, str>,
+        style: ScalarStyle,
+        tag: Option<&saphyr_parser::Tag>,
+        here: Location,
+    ) -> Result<Raw, NodeError> {
+        if let Some(tag) = tag {
+            if !tag.is_yaml_core_schema() {
+                return Err(unsupported_tag(&tag.handle, &tag.suffix).at(here, String::new));
+            }
+            return match tag.suffix.as_str() {
+                "str" => Ok(Raw::Str(self.intern(text))),
+                "null" | "bool" | "int" | "float" => match plain_scalar(&text) {
+                    Some(raw) if kind_name(&raw) == tag.suffix => Ok(raw),
+                    _ => Err(
+                        NodeError::new(format!("`{text}` is not a valid !!{}", tag.suffix))
+                            .at(here, String::new),
+                    ),
+                },
+                other => Err(unsupported_tag("!!", other).at(here, String::new)),
+            };
+        }
+        if style != ScalarStyle::Plain {
+            return Ok(Raw::Str(self.intern(text)));
+        }
+        Ok(match plain_scalar(&text) {
+            Some(raw) => raw,
+            None => Raw::Str(self.intern(text)),
+        })
+    }
+
+    fn finish(self) -> Result<Tree<'a>, NodeError> {
+        let Some(root) = self.root else {
+            return Err(NodeError::new(
+                "the file has no content: a scene needs at least `camera` and `objects`",
+            ));
+        };
+        Ok(Tree {
+            nodes: self.nodes,
+            children: self.children,
+            strings: self.strings,
+            root,
         })
     }
 }
 
-impl<'de> Deserialize<'de> for Value {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_any(ValueVisitor)
+fn unsupported_tag(handle: &str, suffix: &str) -> NodeError {
+    NodeError::new(format!(
+        "the tag `{handle}{suffix}` is not supported (scene files use plain YAML values)"
+    ))
+}
+
+fn kind_name(raw: &Raw) -> &'static str {
+    match raw {
+        Raw::Null => "null",
+        Raw::Bool(_) => "bool",
+        Raw::Int(_) => "int",
+        Raw::Float(_) => "float",
+        _ => "str",
     }
 }
 
-struct ValueVisitor;
-
-impl<'de> Visitor<'de> for ValueVisitor {
-    type Value = Value;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a YAML value")
+/// The core-schema value of a plain scalar, or `None` for a string.
+fn plain_scalar(s: &str) -> Option<Raw> {
+    match s {
+        "" | "~" | "null" | "Null" | "NULL" => return Some(Raw::Null),
+        "true" | "True" | "TRUE" => return Some(Raw::Bool(true)),
+        "false" | "False" | "FALSE" => return Some(Raw::Bool(false)),
+        ".nan" | ".NaN" | ".NAN" => return Some(Raw::Float(f64::NAN)),
+        _ => {}
     }
-
-    fn visit_bool<E: de::Error>(self, v: bool) -> Result<Value, E> {
-        Ok(Value::Bool(v))
+    let (sign, unsigned) = match s.as_bytes().first() {
+        Some(b'-') => (-1.0, &s[1..]),
+        Some(b'+') => (1.0, &s[1..]),
+        _ => (1.0, s),
+    };
+    if matches!(unsigned, ".inf" | ".Inf" | ".INF") {
+        return Some(Raw::Float(sign * f64::INFINITY));
     }
-
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Value, E> {
-        Ok(Value::Int(v))
+    let bytes = unsigned.as_bytes();
+    if bytes.is_empty() {
+        return None;
     }
-
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Value, E> {
-        Ok(i64::try_from(v).map_or(Value::UInt(v), Value::Int))
+    if bytes.iter().all(u8::is_ascii_digit) {
+        return Some(match s.parse::<i64>() {
+            Ok(i) => Raw::Int(i),
+            Err(_) => Raw::Float(s.parse::<f64>().ok()?),
+        });
     }
-
-    fn visit_i128<E: de::Error>(self, v: i128) -> Result<Value, E> {
-        Ok(Value::Float(v as f64))
-    }
-
-    fn visit_u128<E: de::Error>(self, v: u128) -> Result<Value, E> {
-        Ok(Value::Float(v as f64))
-    }
-
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Value, E> {
-        Ok(Value::Float(v))
-    }
-
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Value, E> {
-        Ok(Value::Str(v.to_owned()))
-    }
-
-    fn visit_string<E: de::Error>(self, v: String) -> Result<Value, E> {
-        Ok(Value::Str(v))
-    }
-
-    fn visit_unit<E: de::Error>(self) -> Result<Value, E> {
-        Ok(Value::Null)
-    }
-
-    fn visit_none<E: de::Error>(self) -> Result<Value, E> {
-        Ok(Value::Null)
-    }
-
-    fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Value, D::Error> {
-        Value::deserialize(d)
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
-        let mut items = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
-        while let Some(item) = seq.next_element::<Node>()? {
-            items.push(item);
+    if s == unsigned {
+        if let Some(hex) = s.strip_prefix("0x") {
+            return i64::from_str_radix(hex, 16).ok().map(Raw::Int);
         }
-        Ok(Value::Seq(items))
+        if let Some(oct) = s.strip_prefix("0o") {
+            return i64::from_str_radix(oct, 8).ok().map(Raw::Int);
+        }
+    }
+    if is_core_float(bytes) {
+        s.parse::<f64>().ok().map(Raw::Float)
+    } else {
+        None
+    }
+}
+
+/// `(\.[0-9]+ | [0-9]+ (\.[0-9]*)?) ([eE][-+]?[0-9]+)?`, the core schema's float
+/// without its sign.
+fn is_core_float(b: &[u8]) -> bool {
+    let digits = |from: usize| b[from..].iter().take_while(|c| c.is_ascii_digit()).count();
+    let mut i = digits(0);
+    let int_digits = i;
+    let mut frac_digits = 0;
+    if b.get(i) == Some(&b'.') {
+        frac_digits = digits(i + 1);
+        i += 1 + frac_digits;
+    }
+    if int_digits == 0 && frac_digits == 0 {
+        return false;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        i += 1;
+        if matches!(b.get(i), Some(b'+' | b'-')) {
+            i += 1;
+        }
+        let e = digits(i);
+        if e == 0 {
+            return false;
+        }
+        i += e;
+    }
+    i == b.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Tree<'_>, NodeError> {
+        Tree::parse(text, TreeLimits::default())
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
-        let mut entries = Vec::with_capacity(map.size_hint().unwrap_or(0).min(64));
-        while let Some(key) = map.next_key::<Node>()? {
-            let value = map.next_value::<Node>()?;
-            entries.push((key, value));
+    #[test]
+    fn scalars_follow_the_core_schema() {
+        let cases = [
+            ("1", Raw::Int(1)),
+            ("-7", Raw::Int(-7)),
+            ("0x1f", Raw::Int(31)),
+            ("0o17", Raw::Int(15)),
+            ("1.5", Raw::Float(1.5)),
+            ("-.5e2", Raw::Float(-50.0)),
+            ("3.", Raw::Float(3.0)),
+            ("-.inf", Raw::Float(f64::NEG_INFINITY)),
+            ("true", Raw::Bool(true)),
+            ("~", Raw::Null),
+        ];
+        for (text, expected) in cases {
+            assert_eq!(plain_scalar(text), Some(expected), "{text}");
         }
-        Ok(Value::Map(entries))
+        for text in ["abc", "1.2.3", "e5", "0x", "--1", ".", "1e", "+"] {
+            assert_eq!(plain_scalar(text), None, "{text}");
+        }
+        assert!(matches!(plain_scalar(".nan"), Some(Raw::Float(f)) if f.is_nan()));
+    }
+
+    #[test]
+    fn quoted_numbers_stay_strings_and_positions_are_kept() {
+        let tree = parse("a: '1'\nb:\n  - 2\n  - x\n").unwrap();
+        let Value::Map(m) = tree.root().value() else {
+            panic!()
+        };
+        assert!(matches!(m.find("a").unwrap().value(), Value::Str("1")));
+        let b = m.find("b").unwrap();
+        let Value::Seq(items) = b.value() else {
+            panic!()
+        };
+        let x = items.get(1).unwrap();
+        assert!(matches!(x.value(), Value::Str("x")));
+        assert_eq!(x.location(), Location { line: 4, column: 5 });
+    }
+
+    #[test]
+    fn aliases_share_the_anchored_node() {
+        let tree = parse("a: &v [1, 2]\nb: *v\n").unwrap();
+        let Value::Map(m) = tree.root().value() else {
+            panic!()
+        };
+        let (a, b) = (m.find("a").unwrap(), m.find("b").unwrap());
+        assert_eq!(a.index, b.index);
+    }
+
+    #[test]
+    fn refuses_duplicates_bombs_depth_tags_and_second_documents() {
+        let dup = parse("a: 1\nb: 2\na: 3\n").unwrap_err();
+        assert!(dup.message.contains("`a` is given twice"));
+        assert_eq!(dup.location, Some(Location { line: 3, column: 1 }));
+
+        let mut bomb = String::from("a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n");
+        let names = ["a", "b", "c", "d", "e", "f", "g", "h"];
+        for w in names.windows(2) {
+            bomb.push_str(&format!(
+                "{}: &{} [{}]\n",
+                w[1],
+                w[1],
+                vec![format!("*{}", w[0]); 10].join(", ")
+            ));
+        }
+        assert!(parse(&bomb).unwrap_err().message.contains("alias bomb"));
+
+        let deep_flow = format!("{}{}", "[".repeat(10_000), "]".repeat(10_000));
+        assert!(
+            parse(&deep_flow)
+                .unwrap_err()
+                .message
+                .contains("too deeply")
+        );
+        let deep_block: String = (0..600)
+            .map(|i| format!("{}- \n", "  ".repeat(i)))
+            .collect();
+        let e = parse(&deep_block).unwrap_err();
+        assert!(e.message.contains("levels deep"), "{}", e.message);
+
+        assert!(
+            parse("a: !custom 1\n")
+                .unwrap_err()
+                .message
+                .contains("not supported")
+        );
+        assert!(parse("a: !!str 1\n").is_ok());
+        assert!(
+            parse("a: 1\n---\nb: 2\n")
+                .unwrap_err()
+                .message
+                .contains("one YAML document")
+        );
+        assert!(
+            parse("# only a comment\n")
+                .unwrap_err()
+                .message
+                .contains("no content")
+        );
     }
 }

@@ -17,7 +17,7 @@ pub use plane::Plane;
 pub use polyhedron::{Polyhedron, PolyhedronError, RegularSolid};
 pub use sphere::Sphere;
 
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
 
 /// The result of the cheap first phase of an intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,6 +72,46 @@ impl Primitive {
     /// [`Primitive::kind_index`].
     pub const KIND_NAMES: [&'static str; 4] = ["sphere", "plane", "box", "polyhedron"];
 
+    /// The same shape moved by `t`, if it can be written exactly as a shape of
+    /// the same kind in the parent space: a sphere under a similarity (rotation,
+    /// uniform scale, translation), a box under an axis-aligned scale and a
+    /// translation, a plane under any transform. The scene compiler uses this to
+    /// spare such shapes the two matrix products per ray of a transformed instance.
+    #[must_use]
+    pub fn transformed(&self, t: &Transform) -> Option<Primitive> {
+        let linear = DMat3::from_mat4(*t.matrix());
+        match self {
+            Primitive::Sphere(s) => {
+                let gram = linear.transpose() * linear;
+                let scale2 = gram.x_axis.x;
+                let similar =
+                    gram.abs_diff_eq(DMat3::from_diagonal(DVec3::splat(scale2)), 1e-12 * scale2);
+                similar.then(|| {
+                    Primitive::Sphere(Sphere::new(
+                        t.apply_point(s.center),
+                        s.radius * scale2.sqrt(),
+                    ))
+                })
+            }
+            Primitive::Cuboid(b) => {
+                let diagonal = [linear.x_axis, linear.y_axis, linear.z_axis]
+                    .iter()
+                    .enumerate()
+                    .all(|(col, c)| (0..3).all(|row| row == col || c[row] == 0.0));
+                diagonal.then(|| {
+                    let (p, q) = (t.apply_point(b.min), t.apply_point(b.max));
+                    Primitive::Cuboid(Cuboid::new(p.min(q), p.max(q)))
+                })
+            }
+            Primitive::Plane(p) => {
+                let normal = t.apply_normal(p.normal);
+                let point = t.apply_point(-p.offset * p.normal);
+                Some(Primitive::Plane(Plane::through(point, normal)))
+            }
+            Primitive::Polyhedron(_) => None,
+        }
+    }
+
     /// The position of this shape's kind in [`Primitive::KIND_NAMES`].
     #[must_use]
     pub fn kind_index(&self) -> usize {
@@ -81,6 +121,85 @@ impl Primitive {
             Primitive::Cuboid(_) => 2,
             Primitive::Polyhedron(_) => 3,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hit(p: &Primitive, ray: &Ray) -> Option<(f64, DVec3)> {
+        p.intersect(ray, f64::INFINITY)
+            .map(|h| (h.t, p.surface(ray, &h).normal.normalize()))
+    }
+
+    #[test]
+    fn baked_shapes_hit_where_transformed_ones_do() {
+        let similarity = Transform::scaling(DVec3::splat(2.5))
+            .unwrap()
+            .then(&Transform::rotation_axis(DVec3::new(1.0, 2.0, 3.0), 0.7).unwrap())
+            .then(&Transform::translation(DVec3::new(3.0, -1.0, 2.0)));
+        let stretch = Transform::scaling(DVec3::new(2.0, -0.5, 3.0))
+            .unwrap()
+            .then(&Transform::translation(DVec3::new(1.0, 1.0, 1.0)));
+        let cases = [
+            (
+                Primitive::Sphere(Sphere::new(DVec3::new(0.5, 0.0, 0.0), 1.0)),
+                similarity,
+            ),
+            (
+                Primitive::Cuboid(Cuboid::new(-DVec3::ONE, DVec3::new(1.0, 2.0, 3.0))),
+                stretch,
+            ),
+            (
+                Primitive::Plane(Plane::from_equation(1.0, 2.0, -1.0, 0.5)),
+                similarity,
+            ),
+            (
+                Primitive::Plane(Plane::from_equation(0.0, 1.0, 0.0, -1.0)),
+                stretch,
+            ),
+        ];
+        for (shape, t) in cases {
+            let baked = shape.transformed(&t).expect("expressible");
+            for i in 0..50 {
+                let h = crate::sampling::mix(i);
+                let dir = DVec3::new(
+                    (h & 0xff) as f64 - 127.5,
+                    ((h >> 8) & 0xff) as f64 - 127.5,
+                    60.0,
+                );
+                let ray = Ray::new(DVec3::new(0.0, 0.0, -20.0), dir);
+                let local = t.inverse().apply_ray(&ray);
+                let expected =
+                    hit(&shape, &local).map(|(t_hit, n)| (t_hit, t.apply_normal(n).normalize()));
+                let actual = hit(&baked, &ray);
+                match (expected, actual) {
+                    (None, None) => {}
+                    (Some((te, ne)), Some((ta, na))) => {
+                        assert!(
+                            (te - ta).abs() < 1e-9 * te.abs().max(1.0),
+                            "{shape:?}: t {te} vs {ta}"
+                        );
+                        assert!((ne - na).length() < 1e-9, "{shape:?}: normal {ne} vs {na}");
+                    }
+                    other => panic!("{shape:?} ray {i}: {other:?}"),
+                }
+            }
+        }
+        // What cannot be expressed is left to a transformed instance.
+        let squash = Transform::scaling(DVec3::new(1.0, 2.0, 1.0)).unwrap();
+        assert!(
+            Primitive::Sphere(Sphere::new(DVec3::ZERO, 1.0))
+                .transformed(&squash)
+                .is_none()
+        );
+        let turn = Transform::rotation_y(0.3);
+        assert!(
+            Primitive::Cuboid(Cuboid::new(-DVec3::ONE, DVec3::ONE))
+                .transformed(&turn)
+                .is_none()
+        );
     }
 }
 

@@ -145,6 +145,15 @@ impl Polyhedron {
         Self::from_planes(&planes).expect("the regular solids are valid polyhedra")
     }
 
+    /// The bounding planes as (unit outward normal, offset): the inside is where
+    /// `normal·p + offset <= 0` for all of them.
+    pub fn planes(&self) -> impl Iterator<Item = (DVec3, f64)> + '_ {
+        self.normals
+            .iter()
+            .copied()
+            .zip(self.offsets.iter().copied())
+    }
+
     /// How many planes bound the polyhedron.
     #[must_use]
     pub fn plane_count(&self) -> usize {

@@ -114,9 +114,41 @@ pub fn srgb_to_linear(c: f64) -> f64 {
     }
 }
 
-/// Linear light to an 8-bit sRGB code, clamped to 0..255 (NaN becomes 0).
+/// Linear light to the nearest 8-bit sRGB code, clamped to 0..255 (NaN becomes 0).
+///
+/// ```
+/// use strahl::image::encode_srgb8;
+/// assert_eq!((encode_srgb8(0.0), encode_srgb8(0.5), encode_srgb8(1.0)), (0, 188, 255));
+/// assert_eq!((encode_srgb8(-1.0), encode_srgb8(7.0), encode_srgb8(f64::NAN)), (0, 255, 0));
+/// ```
 #[must_use]
 pub fn encode_srgb8(c: f64) -> u8 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    (linear_to_srgb(c) * 255.0 + 0.5) as u8
+    // Code k covers the linear values whose encoding rounds to k: those from
+    // the decoded midpoint (k - 0.5) / 255 up. A binary search over these 255
+    // boundaries is exact and avoids a power function per channel.
+    static BOUNDARIES: std::sync::OnceLock<[f64; 255]> = std::sync::OnceLock::new();
+    let boundaries = BOUNDARIES
+        .get_or_init(|| std::array::from_fn(|i| srgb_to_linear((i as f64 + 0.5) / 255.0)));
+    if c.is_nan() {
+        return 0;
+    }
+    boundaries.partition_point(|b| *b <= c) as u8
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_encoding_matches_the_transfer_function() {
+        // Away from the rounding boundaries the table gives what the formula gives.
+        for i in 0..=10_000 {
+            let c = f64::from(i) / 10_000.0;
+            let exact = linear_to_srgb(c) * 255.0;
+            if (exact.fract() - 0.5).abs() < 1e-9 {
+                continue;
+            }
+            assert_eq!(encode_srgb8(c), (exact + 0.5) as u8, "at {c}");
+        }
+    }
 }

@@ -208,7 +208,7 @@ impl<'s> Whitted<'s> {
             let r = 2.0 * n.dot(view) * n - view;
             let r_dot_l = r.dot(l);
             if r_dot_l > 0.0 {
-                color += m.specular * light.specular * passed * r_dot_l.powf(m.shininess);
+                color += m.specular * light.specular * passed * m.specular_power(r_dot_l);
             }
         }
         color

@@ -58,6 +58,34 @@ enum Candidate<'a> {
 }
 
 impl Instance {
+    /// Places `object` by `transform` (parent from object). A shape that can be
+    /// moved exactly ([`Primitive::transformed`]) is stored moved, with no
+    /// transform to apply per ray; the identity is not stored at all.
+    #[must_use]
+    pub fn placed(object: Object, transform: &Transform, material: Option<MaterialId>) -> Instance {
+        if transform.is_identity() {
+            return Instance {
+                object,
+                transform: None,
+                material,
+            };
+        }
+        if let Object::Primitive(p) = &object
+            && let Some(moved) = p.transformed(transform)
+        {
+            return Instance {
+                object: Object::Primitive(moved),
+                transform: None,
+                material,
+            };
+        }
+        Instance {
+            object,
+            transform: Some(Box::new(*transform)),
+            material,
+        }
+    }
+
     /// Whether the instance has finite bounds (it holds no plane).
     #[must_use]
     pub fn is_bounded(&self) -> bool {
@@ -198,18 +226,6 @@ impl Candidate<'_> {
     }
 }
 
-/// How many shapes a collection holds, counting every instance of a shared
-/// collection (saturating: instance trees can grow exponentially).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ShapeCounts {
-    /// Shapes by kind, in the order of [`Primitive::KIND_NAMES`].
-    pub shapes: [u64; Primitive::KIND_NAMES.len()],
-    /// Instances of shared collections (uses of a `define`).
-    pub instances: u64,
-    /// Unbounded shapes (planes).
-    pub unbounded: u64,
-}
-
 /// A collection of instances in one space, queried by rays through a BVH; the
 /// unbounded members (planes) are kept aside and tested one by one.
 #[derive(Clone, Debug, Default)]
@@ -218,47 +234,12 @@ pub struct Aggregate {
     bounded: Vec<Instance>,
     bvh: Bvh,
     unbounded: Vec<Instance>,
-    counts: ShapeCounts,
-    shared: bool,
 }
 
 impl Aggregate {
     /// A collection of the given instances (its BVH is built here).
     #[must_use]
     pub fn new(instances: Vec<Instance>) -> Self {
-        Self::build(instances, false)
-    }
-
-    /// The collection of a `define`, to be shared by its instances (counted as
-    /// instances in [`ShapeCounts`]).
-    #[must_use]
-    pub fn shared(instances: Vec<Instance>) -> Self {
-        Self::build(instances, true)
-    }
-
-    fn build(instances: Vec<Instance>, shared: bool) -> Self {
-        let mut counts = ShapeCounts::default();
-        for instance in &instances {
-            match &instance.object {
-                Object::Primitive(p) => {
-                    counts.shapes[p.kind_index()] += 1;
-                    if p.bounds().is_none() {
-                        counts.unbounded += 1;
-                    }
-                }
-                Object::Aggregate(a) => {
-                    let inner = a.counts();
-                    for (total, n) in counts.shapes.iter_mut().zip(inner.shapes) {
-                        *total = total.saturating_add(n);
-                    }
-                    counts.instances = counts.instances.saturating_add(inner.instances);
-                    if a.shared {
-                        counts.instances = counts.instances.saturating_add(1);
-                    }
-                    counts.unbounded = counts.unbounded.saturating_add(inner.unbounded);
-                }
-            }
-        }
         let (bounded, unbounded): (Vec<Instance>, Vec<Instance>) =
             instances.into_iter().partition(Instance::is_bounded);
         let boxes: Vec<Aabb> = bounded.iter().map(Instance::bounds).collect();
@@ -276,15 +257,16 @@ impl Aggregate {
             bounded,
             bvh,
             unbounded,
-            counts,
-            shared,
         }
     }
 
-    /// What the collection holds, instances expanded.
+    /// The only member, if there is exactly one.
     #[must_use]
-    pub fn counts(&self) -> ShapeCounts {
-        self.counts
+    pub fn single(&self) -> Option<&Instance> {
+        match (self.bounded.as_slice(), self.unbounded.as_slice()) {
+            ([one], []) | ([], [one]) => Some(one),
+            _ => None,
+        }
     }
 
     /// The members, bounded ones first.
@@ -301,7 +283,7 @@ impl Aggregate {
     /// Whether something in the collection, or in one nested in it, is unbounded.
     #[must_use]
     pub fn has_unbounded(&self) -> bool {
-        self.counts.unbounded > 0
+        !self.unbounded.is_empty()
     }
 
     /// The nearest hit with `t` in `(0, t_max)`.

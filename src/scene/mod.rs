@@ -9,7 +9,7 @@
 mod aggregate;
 mod graph;
 
-pub use aggregate::{Aggregate, Instance, Intersection, Object, ShapeCounts};
+pub use aggregate::{Aggregate, Instance, Intersection, Object};
 pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
 
 use crate::camera::Camera;
@@ -70,7 +70,7 @@ pub struct Scene {
     /// The material table.
     pub materials: Vec<Material>,
     root: Aggregate,
-    stored_shapes: u64,
+    summary: SceneSummary,
 }
 
 impl Scene {
@@ -83,13 +83,14 @@ impl Scene {
         let mut compiler = Compiler {
             graph: &graph,
             defines: vec![DefineState::Unvisited; graph.defines.len()],
-            stored_shapes: 0,
         };
         let mut instances = Vec::new();
         for node in &graph.objects {
             compiler.flatten(node, &Transform::IDENTITY, None, 0, &mut instances)?;
         }
-        let stored_shapes = compiler.stored_shapes;
+        let mut summary = summarise(&graph);
+        let root = Aggregate::new(instances);
+        summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
         let SceneGraph {
             settings,
             camera,
@@ -106,8 +107,8 @@ impl Scene {
             ambient,
             lights,
             materials,
-            root: Aggregate::new(instances),
-            stored_shapes,
+            root,
+            summary,
         })
     }
 
@@ -135,21 +136,84 @@ impl Scene {
 
     /// What the scene holds.
     #[must_use]
-    pub fn summary(&self) -> SceneSummary {
-        let counts = self.root.counts();
-        SceneSummary {
-            shapes: Primitive::KIND_NAMES
-                .iter()
-                .zip(counts.shapes)
-                .filter(|(_, n)| *n > 0)
-                .map(|(name, n)| (*name, n))
-                .collect(),
-            stored_shapes: self.stored_shapes,
-            instances: counts.instances,
-            lights: self.lights.len(),
-            bounds: (!self.root.bounds().is_empty()).then(|| self.root.bounds()),
-            unbounded: counts.unbounded,
+    pub fn summary(&self) -> &SceneSummary {
+        &self.summary
+    }
+}
+
+/// Counts the shapes and instances of a graph as the user wrote it (each use of
+/// a define counted with everything in it), visiting every define once. Counts
+/// saturate: instance trees can grow exponentially.
+fn summarise(graph: &SceneGraph) -> SceneSummary {
+    #[derive(Clone, Copy, Default)]
+    struct Counts {
+        shapes: [u64; Primitive::KIND_NAMES.len()],
+        instances: u64,
+        unbounded: u64,
+    }
+    impl Counts {
+        fn add(&mut self, other: &Counts) {
+            for (a, b) in self.shapes.iter_mut().zip(other.shapes) {
+                *a = a.saturating_add(b);
+            }
+            self.instances = self.instances.saturating_add(other.instances);
+            self.unbounded = self.unbounded.saturating_add(other.unbounded);
         }
+    }
+    fn count(
+        node: &Node,
+        graph: &SceneGraph,
+        memo: &mut Vec<Option<Counts>>,
+        stored: &mut u64,
+    ) -> Counts {
+        let mut c = Counts::default();
+        match &node.content {
+            NodeContent::Shape(p) => {
+                *stored += 1;
+                c.shapes[p.kind_index()] = 1;
+                if crate::geometry::Shape::bounds(p).is_none() {
+                    c.unbounded = 1;
+                }
+            }
+            NodeContent::Group(children) => {
+                for child in children {
+                    c.add(&count(child, graph, memo, stored));
+                }
+            }
+            NodeContent::Instance(id) => {
+                let i = id.0 as usize;
+                let inner = match memo[i] {
+                    Some(inner) => inner,
+                    None => {
+                        let inner = count(&graph.defines[i], graph, memo, stored);
+                        memo[i] = Some(inner);
+                        inner
+                    }
+                };
+                c.add(&inner);
+                c.instances = c.instances.saturating_add(1);
+            }
+        }
+        c
+    }
+    let mut memo = vec![None; graph.defines.len()];
+    let mut stored = 0;
+    let mut total = Counts::default();
+    for node in &graph.objects {
+        total.add(&count(node, graph, &mut memo, &mut stored));
+    }
+    SceneSummary {
+        shapes: Primitive::KIND_NAMES
+            .iter()
+            .zip(total.shapes)
+            .filter(|(_, n)| *n > 0)
+            .map(|(name, n)| (*name, n))
+            .collect(),
+        stored_shapes: stored,
+        instances: total.instances,
+        lights: graph.lights.len(),
+        bounds: None,
+        unbounded: total.unbounded,
     }
 }
 
@@ -163,7 +227,6 @@ enum DefineState {
 struct Compiler<'g> {
     graph: &'g SceneGraph,
     defines: Vec<DefineState>,
-    stored_shapes: u64,
 }
 
 impl Compiler<'_> {
@@ -188,29 +251,24 @@ impl Compiler<'_> {
         {
             return Err(SceneError::UnknownMaterial(m.0));
         }
-        let transform = (!here.is_identity()).then(|| Box::new(here));
         match &node.content {
             NodeContent::Shape(shape) => {
-                self.stored_shapes += 1;
-                out.push(Instance {
-                    object: Object::Primitive(shape.clone()),
-                    transform,
+                out.push(Instance::placed(
+                    Object::Primitive(shape.clone()),
+                    &here,
                     material,
-                });
+                ));
             }
             // A moved group of several members gets its own collection in its
             // own space: one transform for all of them, and a tighter BVH than
             // their moved boxes would give. Other groups dissolve into ours.
-            NodeContent::Group(children) if transform.is_some() && children.len() > 1 => {
+            NodeContent::Group(children) if !here.is_identity() && children.len() > 1 => {
                 let mut members = Vec::with_capacity(children.len());
                 for child in children {
                     self.flatten(child, &Transform::IDENTITY, None, depth + 1, &mut members)?;
                 }
-                out.push(Instance {
-                    object: Object::Aggregate(Arc::new(Aggregate::new(members))),
-                    transform,
-                    material,
-                });
+                let group = Object::Aggregate(Arc::new(Aggregate::new(members)));
+                out.push(Instance::placed(group, &here, material));
             }
             NodeContent::Group(children) => {
                 for child in children {
@@ -219,11 +277,25 @@ impl Compiler<'_> {
             }
             NodeContent::Instance(id) => {
                 let shared = self.define(*id, depth + 1)?;
-                out.push(Instance {
-                    object: Object::Aggregate(shared),
-                    transform,
-                    material,
-                });
+                // A define of one shape is placed as that shape: no nested
+                // collection to enter, and no more memory than the instance.
+                if let Some(only) = shared.single()
+                    && let Object::Primitive(p) = &only.object
+                {
+                    let inner = only
+                        .transform
+                        .as_deref()
+                        .copied()
+                        .unwrap_or(Transform::IDENTITY);
+                    let object = Object::Primitive(p.clone());
+                    out.push(Instance::placed(
+                        object,
+                        &inner.then(&here),
+                        only.material.or(material),
+                    ));
+                } else {
+                    out.push(Instance::placed(Object::Aggregate(shared), &here, material));
+                }
             }
         }
         Ok(())
@@ -241,7 +313,7 @@ impl Compiler<'_> {
                 let mut instances = Vec::new();
                 let node = &self.graph.defines[index];
                 self.flatten(node, &Transform::IDENTITY, None, depth, &mut instances)?;
-                let shared = Arc::new(Aggregate::shared(instances));
+                let shared = Arc::new(Aggregate::new(instances));
                 self.defines[index] = DefineState::Done(shared.clone());
                 Ok(shared)
             }

@@ -1,0 +1,292 @@
+//! Writes the POV-Ray 3.7 twin of a strahl scene: the same shapes, materials,
+//! lights and camera in POV-Ray's scene language, for side-by-side benchmarks.
+//!
+//! Run with `cargo run --release --example pov_twin -- SCENE.yaml OUT.pov`.
+//!
+//! The mapping (measured against POV-Ray 3.7 on hand-made test scenes):
+//! - POV-Ray is left-handed: every world-space z is mirrored (the matrix
+//!   `diag(1, 1, -1)` is applied after each object's world transform), which
+//!   gives the same picture.
+//! - The camera's `angle` is horizontal in POV-Ray: `2 atan(tan(fov / 2) * aspect)`.
+//! - `max_trace_level` counts the camera ray: it is `max_depth + 1`.
+//! - POV-Ray scales a surface's ambient and diffuse terms by `1 - transmit`, so
+//!   a material with transparency T writes `ambient / (1 - T)`, `diffuse / (1 - T)`.
+//!   The phong highlight is not scaled. Transmitted light is not tinted in
+//!   either renderer.
+//! - POV-Ray filters shadow rays once per surface crossing, strahl once per
+//!   object: shadows of partly transparent objects differ (fully clear ones,
+//!   T = 1, cast no shadow in either).
+//! - A light has one colour in POV-Ray; lights whose diffuse and specular
+//!   colours differ are written with the diffuse colour, and reported.
+//! - Polyhedra become CSG intersections of planes with an explicit
+//!   `bounded_by` box, so POV-Ray can cull them.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use strahl::geometry::Primitive;
+use strahl::math::{DMat4, DVec3, Rgb, Transform};
+use strahl::scene::{NodeContent, SceneGraph};
+use strahl::{LightKind, Material, MaterialId, Node, Projection};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let [_, scene, out] = args.as_slice() else {
+        return Err("usage: pov_twin SCENE.yaml OUT.pov".into());
+    };
+    let graph = strahl::format::load(Path::new(scene)).map_err(|e| e.to_string())?;
+    let mut twin = Twin::new(&graph);
+    twin.header();
+    for node in &graph.objects {
+        twin.node(node, &Transform::IDENTITY, None, 0);
+    }
+    for warning in &twin.warnings {
+        eprintln!("pov_twin: {warning}");
+    }
+    std::fs::write(out, twin.out)?;
+    Ok(())
+}
+
+struct Twin<'g> {
+    graph: &'g SceneGraph,
+    out: String,
+    warnings: Vec<String>,
+}
+
+/// A world-space point or direction mirrored into POV-Ray's left-handed space.
+fn mirror(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.y, -v.z)
+}
+
+fn vec(v: DVec3) -> String {
+    format!("<{}, {}, {}>", v.x, v.y, v.z)
+}
+
+fn rgb(c: Rgb) -> String {
+    format!("rgb <{}, {}, {}>", c.x, c.y, c.z)
+}
+
+/// POV-Ray's `matrix` keyword for `mirror * world_from_object`: twelve values,
+/// the columns of the linear part and then the translation.
+fn pov_matrix(world: &Transform) -> String {
+    let m: DMat4 = DMat4::from_scale(DVec3::new(1.0, 1.0, -1.0)) * *world.matrix();
+    let c = |v: glam::DVec4| format!("{}, {}, {}", v.x, v.y, v.z);
+    format!(
+        "matrix <{}, {}, {}, {}>",
+        c(m.x_axis),
+        c(m.y_axis),
+        c(m.z_axis),
+        c(m.w_axis)
+    )
+}
+
+impl<'g> Twin<'g> {
+    fn new(graph: &'g SceneGraph) -> Self {
+        Twin {
+            graph,
+            out: String::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    fn header(&mut self) {
+        let g = self.graph;
+        let s = g.settings;
+        let aspect = f64::from(s.width) / f64::from(s.height);
+        let cam = &g.camera;
+        let out = &mut self.out;
+        let _ = writeln!(
+            out,
+            "// POV-Ray twin written by strahl's bench/pov_twin.rs\n#version 3.7;"
+        );
+        let _ = writeln!(
+            out,
+            "global_settings {{ assumed_gamma 1.0 ambient_light {} max_trace_level {} }}",
+            rgb(g.ambient),
+            s.max_depth + 1
+        );
+        let _ = writeln!(out, "background {{ color {} }}", rgb(g.background));
+        let location = mirror(cam.position());
+        let look_at = mirror(cam.position() + cam.forward());
+        let sky = mirror(cam.up());
+        match cam.projection() {
+            Projection::Perspective { fov_y } => {
+                let angle = 2.0 * ((0.5 * fov_y).tan() * aspect).atan();
+                let _ = writeln!(
+                    out,
+                    "camera {{ perspective location {} sky {} right x*{aspect} up y angle {} look_at {} }}",
+                    vec(location),
+                    vec(sky),
+                    angle.to_degrees(),
+                    vec(look_at)
+                );
+            }
+            Projection::Orthographic { view_height } => {
+                let _ = writeln!(
+                    out,
+                    "camera {{ orthographic location {} sky {} right x*{} up y*{view_height} look_at {} }}",
+                    vec(location),
+                    vec(sky),
+                    view_height * aspect,
+                    vec(look_at)
+                );
+            }
+        }
+        for light in &g.lights {
+            if light.diffuse != light.specular {
+                self.warnings.push(format!(
+                    "a light has diffuse {:?} and specular {:?}; POV-Ray gets the diffuse colour",
+                    light.diffuse, light.specular
+                ));
+            }
+            let color = rgb(light.diffuse);
+            match light.kind {
+                LightKind::Point { position } => {
+                    let _ = writeln!(
+                        self.out,
+                        "light_source {{ {} color {color} }}",
+                        vec(mirror(position))
+                    );
+                }
+                LightKind::Directional { direction } => {
+                    let from = mirror(-direction * 1e6);
+                    let _ = writeln!(
+                        self.out,
+                        "light_source {{ {} color {color} parallel point_at <0, 0, 0> }}",
+                        vec(from)
+                    );
+                }
+            }
+        }
+        let materials = g.materials.clone();
+        for (i, m) in materials.iter().enumerate() {
+            let texture = self.texture(m);
+            let _ = writeln!(self.out, "#declare M{i} = material {{ {texture} }}");
+        }
+    }
+
+    fn texture(&mut self, m: &Material) -> String {
+        let t = m.transparency;
+        let keep = 1.0 - t;
+        let scalar = |c: Rgb| c.x == c.y && c.y == c.z;
+        if t >= 1.0 && (m.ambient.max_element() > 0.0 || m.diffuse.max_element() > 0.0) {
+            self.warnings.push(
+                "a fully transparent material has ambient or diffuse light, which POV-Ray drops"
+                    .into(),
+            );
+        }
+        if !scalar(m.diffuse) || !scalar(m.specular) {
+            self.warnings.push(
+                "POV-Ray takes one number for diffuse and phong: using the first channel".into(),
+            );
+        }
+        if m.fresnel {
+            self.warnings
+                .push("fresnel is not carried over to POV-Ray".into());
+        }
+        let (ambient, diffuse) = if keep > 0.0 {
+            (m.ambient / keep, m.diffuse.x / keep)
+        } else {
+            (Rgb::ZERO, 0.0)
+        };
+        let c = m.color;
+        let mut s = format!(
+            "texture {{ pigment {{ rgbt <{}, {}, {}, {t}> }} finish {{ ambient {} diffuse {diffuse} phong {} phong_size {}",
+            c.x,
+            c.y,
+            c.z,
+            rgb(ambient),
+            m.specular.x,
+            m.shininess
+        );
+        if m.reflective > 0.0 {
+            let _ = write!(s, " reflection {{ {} }}", m.reflective);
+        }
+        s.push_str(" } }");
+        if t > 0.0 {
+            let _ = write!(s, " interior {{ ior {} }}", m.ior);
+        }
+        s
+    }
+
+    fn node(
+        &mut self,
+        node: &Node,
+        parent: &Transform,
+        inherited: Option<MaterialId>,
+        depth: usize,
+    ) {
+        let world = node.transform.then(parent);
+        let material = node.material.or(inherited);
+        match &node.content {
+            NodeContent::Group(children) => {
+                for child in children {
+                    self.node(child, &world, material, depth + 1);
+                }
+            }
+            NodeContent::Instance(id) => {
+                let define = &self.graph.defines[id.0 as usize];
+                self.node(define, &world, material, depth + 1);
+            }
+            NodeContent::Shape(shape) => {
+                self.shape(shape, &world, material.unwrap_or(MaterialId::DEFAULT))
+            }
+        }
+    }
+
+    fn shape(&mut self, shape: &Primitive, world: &Transform, material: MaterialId) {
+        let m = format!("material {{ M{} }}", material.0);
+        let out = &mut self.out;
+        match shape {
+            // The common case, written compactly: a sphere placed directly.
+            Primitive::Sphere(s) if world.is_identity() => {
+                let _ = writeln!(
+                    out,
+                    "sphere {{ {}, {} {m} }}",
+                    vec(mirror(s.center)),
+                    s.radius
+                );
+            }
+            Primitive::Sphere(s) => {
+                let _ = writeln!(
+                    out,
+                    "sphere {{ {}, {} {m} {} }}",
+                    vec(s.center),
+                    s.radius,
+                    pov_matrix(world)
+                );
+            }
+            Primitive::Plane(p) => {
+                let _ = writeln!(
+                    out,
+                    "plane {{ {}, {} {m} {} }}",
+                    vec(p.normal),
+                    -p.offset,
+                    pov_matrix(world)
+                );
+            }
+            Primitive::Cuboid(b) => {
+                let _ = writeln!(
+                    out,
+                    "box {{ {}, {} {m} {} }}",
+                    vec(b.min),
+                    vec(b.max),
+                    pov_matrix(world)
+                );
+            }
+            Primitive::Polyhedron(p) => {
+                let _ = write!(out, "intersection {{");
+                for (n, d) in p.planes() {
+                    let _ = write!(out, " plane {{ {}, {} }}", vec(n), -d);
+                }
+                let b = strahl::geometry::Shape::bounds(p).expect("polyhedra are bounded");
+                let _ = writeln!(
+                    out,
+                    " bounded_by {{ box {{ {}, {} }} }} {m} {} }}",
+                    vec(b.min),
+                    vec(b.max),
+                    pov_matrix(world)
+                );
+            }
+        }
+    }
+}
