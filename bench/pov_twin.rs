@@ -37,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut twin = Twin::new(&graph);
     twin.header();
     for node in &graph.objects {
-        twin.node(node, &Transform::IDENTITY, None, 0);
+        twin.node(node, &Transform::IDENTITY, None);
     }
     for warning in &twin.warnings {
         eprintln!("pov_twin: {warning}");
@@ -220,12 +220,12 @@ impl<'g> Twin<'g> {
         match &node.content {
             NodeContent::Group(children) => {
                 for child in children {
-                    self.node(child, &world, material, depth + 1);
+                    self.node(child, &world, material);
                 }
             }
             NodeContent::Instance(id) => {
                 let define = &self.graph.defines[id.0 as usize];
-                self.node(define, &world, material, depth + 1);
+                self.node(define, &world, material);
             }
             NodeContent::Shape(shape) => {
                 self.shape(shape, &world, material.unwrap_or(MaterialId::DEFAULT))
