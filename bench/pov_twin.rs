@@ -208,13 +208,7 @@ impl<'g> Twin<'g> {
         s
     }
 
-    fn node(
-        &mut self,
-        node: &Node,
-        parent: &Transform,
-        inherited: Option<MaterialId>,
-        depth: usize,
-    ) {
+    fn node(&mut self, node: &Node, parent: &Transform, inherited: Option<MaterialId>) {
         let world = node.transform.then(parent);
         let material = node.material.or(inherited);
         match &node.content {

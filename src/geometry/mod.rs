@@ -124,6 +124,38 @@ impl Primitive {
     }
 }
 
+macro_rules! dispatch {
+    ($self:ident, $s:ident => $e:expr) => {
+        match $self {
+            Primitive::Sphere($s) => $e,
+            Primitive::Plane($s) => $e,
+            Primitive::Cuboid($s) => $e,
+            Primitive::Polyhedron($s) => $e,
+        }
+    };
+}
+
+impl Shape for Primitive {
+    #[inline]
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+        dispatch!(self, s => s.intersect(ray, t_max))
+    }
+
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
+        dispatch!(self, s => s.surface(ray, hit))
+    }
+
+    #[inline]
+    fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
+        dispatch!(self, s => s.occludes(ray, t_max))
+    }
+
+    fn bounds(&self) -> Option<Aabb> {
+        dispatch!(self, s => s.bounds())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,37 +232,5 @@ mod tests {
                 .transformed(&turn)
                 .is_none()
         );
-    }
-}
-
-macro_rules! dispatch {
-    ($self:ident, $s:ident => $e:expr) => {
-        match $self {
-            Primitive::Sphere($s) => $e,
-            Primitive::Plane($s) => $e,
-            Primitive::Cuboid($s) => $e,
-            Primitive::Polyhedron($s) => $e,
-        }
-    };
-}
-
-impl Shape for Primitive {
-    #[inline]
-    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
-        dispatch!(self, s => s.intersect(ray, t_max))
-    }
-
-    #[inline]
-    fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
-        dispatch!(self, s => s.surface(ray, hit))
-    }
-
-    #[inline]
-    fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
-        dispatch!(self, s => s.occludes(ray, t_max))
-    }
-
-    fn bounds(&self) -> Option<Aabb> {
-        dispatch!(self, s => s.bounds())
     }
 }
