@@ -260,13 +260,18 @@ impl Aggregate {
         }
     }
 
-    /// The only member, if there is exactly one.
+    /// The members, if there are at most `max` and all are shapes: a define
+    /// this small is cheaper copied into each instance than entered as a
+    /// nested collection.
     #[must_use]
-    pub fn single(&self) -> Option<&Instance> {
-        match (self.bounded.as_slice(), self.unbounded.as_slice()) {
-            ([one], []) | ([], [one]) => Some(one),
-            _ => None,
-        }
+    pub fn small_shapes(&self, max: usize) -> Option<&[Instance]> {
+        let small = self.unbounded.is_empty()
+            && self.bounded.len() <= max
+            && self
+                .bounded
+                .iter()
+                .all(|i| matches!(i.object, Object::Primitive(_)));
+        small.then_some(self.bounded.as_slice())
     }
 
     /// The members, bounded ones first.

@@ -78,6 +78,10 @@ impl Scene {
     /// once per level of instancing.
     pub const MAX_NESTING: usize = 256;
 
+    /// Defines of at most this many shapes are copied into each instance
+    /// instead of being shared (see [`Aggregate::small_shapes`]).
+    pub const COPY_DEFINES_UP_TO: usize = 16;
+
     /// Compiles a scene graph.
     pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
         let mut compiler = Compiler {
@@ -277,22 +281,23 @@ impl Compiler<'_> {
             }
             NodeContent::Instance(id) => {
                 let shared = self.define(*id, depth + 1)?;
-                // A define of one shape is placed as that shape: no nested
-                // collection to enter, and no more memory than the instance.
-                if let Some(only) = shared.single()
-                    && let Object::Primitive(p) = &only.object
-                {
-                    let inner = only
-                        .transform
-                        .as_deref()
-                        .copied()
-                        .unwrap_or(Transform::IDENTITY);
-                    let object = Object::Primitive(p.clone());
-                    out.push(Instance::placed(
-                        object,
-                        &inner.then(&here),
-                        only.material.or(material),
-                    ));
+                // A define of a few shapes is copied into place: a nested
+                // collection costs a ray transform and a traversal to enter,
+                // and its instance record is as large as a few shapes anyway.
+                if let Some(members) = shared.small_shapes(Scene::COPY_DEFINES_UP_TO) {
+                    for member in members {
+                        let inner = member
+                            .transform
+                            .as_deref()
+                            .copied()
+                            .unwrap_or(Transform::IDENTITY);
+                        let object = member.object.clone();
+                        out.push(Instance::placed(
+                            object,
+                            &inner.then(&here),
+                            member.material.or(material),
+                        ));
+                    }
                 } else {
                     out.push(Instance::placed(Object::Aggregate(shared), &here, material));
                 }
