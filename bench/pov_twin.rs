@@ -209,7 +209,7 @@ impl<'g> Twin<'g> {
     }
 
     fn node(&mut self, node: &Node, parent: &Transform, inherited: Option<MaterialId>) {
-        let world = node.transform.then(parent);
+        let world = node.transform().then(parent);
         let material = node.material.or(inherited);
         match &node.content {
             NodeContent::Group(children) => {

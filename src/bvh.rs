@@ -161,8 +161,14 @@ impl BuildNode {
 #[derive(Clone, Copy)]
 struct BuildItem {
     bounds: Aabb,
-    centroid: DVec3,
     index: u32,
+}
+
+impl BuildItem {
+    #[inline]
+    fn centroid(&self) -> DVec3 {
+        self.bounds.centroid()
+    }
 }
 
 impl Bvh {
@@ -171,19 +177,18 @@ impl Bvh {
     /// items: position `i` holds original item `order[i]`. The result depends only
     /// on the input, never on thread timing.
     #[must_use]
-    pub fn build(bounds: &[Aabb]) -> (Bvh, Vec<u32>) {
-        if bounds.is_empty() {
-            return (Bvh::default(), Vec::new());
-        }
+    pub fn build(bounds: impl IntoIterator<Item = Aabb>) -> (Bvh, Vec<u32>) {
         let mut items: Vec<BuildItem> = bounds
-            .iter()
+            .into_iter()
             .enumerate()
             .map(|(i, b)| BuildItem {
-                bounds: *b,
-                centroid: b.centroid(),
+                bounds: b,
                 index: i as u32,
             })
             .collect();
+        if items.is_empty() {
+            return (Bvh::default(), Vec::new());
+        }
         let root = build_node(&mut items, 0, 0);
         let mut nodes = Vec::with_capacity(root.size());
         flatten(&root, &mut nodes);
@@ -333,7 +338,7 @@ impl Bvh {
 
 fn bounds_of(items: &[BuildItem]) -> (Aabb, Aabb) {
     items.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), i| {
-        (b.union(&i.bounds), c.including(i.centroid))
+        (b.union(&i.bounds), c.including(i.centroid()))
     })
 }
 
@@ -366,8 +371,8 @@ fn build_node(items: &mut [BuildItem], first: usize, depth: usize) -> BuildNode 
     let split = if split == 0 || split == n || depth >= STACK_SIZE / 2 {
         let axis = largest_axis(&centroids);
         items.sort_by(|a, b| {
-            a.centroid[axis]
-                .total_cmp(&b.centroid[axis])
+            a.centroid()[axis]
+                .total_cmp(&b.centroid()[axis])
                 .then(a.index.cmp(&b.index))
         });
         n / 2
@@ -403,41 +408,89 @@ fn largest_axis(b: &Aabb) -> usize {
     }
 }
 
-fn bin_of(c: f64, lo: f64, extent: f64) -> usize {
-    (((c - lo) / extent * BINS as f64) as usize).min(BINS - 1)
+fn bin_of(c: f64, lo: f64, scale: f64) -> usize {
+    (((c - lo) * scale) as usize).min(BINS - 1)
 }
+
+/// The bins of all three axes: each bin's box and item count.
+#[derive(Clone, Copy)]
+struct Bins {
+    bounds: [[Aabb; BINS]; 3],
+    counts: [[usize; BINS]; 3],
+}
+
+impl Bins {
+    const EMPTY: Bins = Bins {
+        bounds: [[Aabb::EMPTY; BINS]; 3],
+        counts: [[0; BINS]; 3],
+    };
+
+    fn add(&mut self, item: &BuildItem, lo: DVec3, scale: DVec3, extent: DVec3) {
+        for axis in 0..3 {
+            if extent[axis] > 0.0 {
+                let b = bin_of(item.centroid()[axis], lo[axis], scale[axis]);
+                self.bounds[axis][b] = self.bounds[axis][b].union(&item.bounds);
+                self.counts[axis][b] += 1;
+            }
+        }
+    }
+
+    fn merge(mut self, other: &Bins) -> Bins {
+        for axis in 0..3 {
+            for b in 0..BINS {
+                self.bounds[axis][b] = self.bounds[axis][b].union(&other.bounds[axis][b]);
+                self.counts[axis][b] += other.counts[axis][b];
+            }
+        }
+        self
+    }
+}
+
+/// Items binned per parallel task when a node is large.
+const BINNING_CHUNK: usize = 16 * 1024;
 
 /// The axis and bin boundary with the lowest SAH cost (in units of one item
 /// test), over all three axes; `None` if the centroids coincide.
 fn best_split(items: &[BuildItem], bounds: &Aabb, centroids: &Aabb) -> Option<(usize, usize, f64)> {
     let parent_area = bounds.surface_area().max(f64::MIN_POSITIVE);
+    let (lo, extent) = (centroids.min, centroids.size());
+    let scale = DVec3::splat(BINS as f64) / extent;
+    // One pass fills the bins of all three axes; large nodes bin on all cores
+    // (the merge is exact and in a fixed order, so the result is deterministic).
+    let fill = |chunk: &[BuildItem]| {
+        let mut bins = Bins::EMPTY;
+        for item in chunk {
+            bins.add(item, lo, scale, extent);
+        }
+        bins
+    };
+    let bins = if items.len() > 2 * BINNING_CHUNK {
+        use rayon::prelude::*;
+        let parts: Vec<Bins> = items.par_chunks(BINNING_CHUNK).map(fill).collect();
+        parts.iter().fold(Bins::EMPTY, |acc, b| acc.merge(b))
+    } else {
+        fill(items)
+    };
     let mut best: Option<(usize, usize, f64)> = None;
     for axis in 0..3 {
-        let (lo, extent) = (centroids.min[axis], centroids.size()[axis]);
-        if extent <= 0.0 {
+        if extent[axis] <= 0.0 {
             continue;
         }
-        let mut bin_bounds = [Aabb::EMPTY; BINS];
-        let mut bin_counts = [0usize; BINS];
-        for item in items {
-            let b = bin_of(item.centroid[axis], lo, extent);
-            bin_bounds[b] = bin_bounds[b].union(&item.bounds);
-            bin_counts[b] += 1;
-        }
-        // Sweep from the right to get the right-hand costs, then from the left.
+        let (boxes, counts) = (&bins.bounds[axis], &bins.counts[axis]);
+        // Sweep from the right for the right-hand costs, then from the left.
         let mut right_area = [0.0; BINS];
         let mut right_count = [0usize; BINS];
         let (mut acc, mut count) = (Aabb::EMPTY, 0);
         for b in (1..BINS).rev() {
-            acc = acc.union(&bin_bounds[b]);
-            count += bin_counts[b];
+            acc = acc.union(&boxes[b]);
+            count += counts[b];
             right_area[b] = acc.surface_area();
             right_count[b] = count;
         }
         let (mut acc, mut count) = (Aabb::EMPTY, 0);
         for b in 0..BINS - 1 {
-            acc = acc.union(&bin_bounds[b]);
-            count += bin_counts[b];
+            acc = acc.union(&boxes[b]);
+            count += counts[b];
             if count == 0 || right_count[b + 1] == 0 {
                 continue;
             }
@@ -453,18 +506,22 @@ fn best_split(items: &[BuildItem], bounds: &Aabb, centroids: &Aabb) -> Option<(u
     best
 }
 
-/// Moves the items whose centroid falls below bin boundary `bin` on `axis` to the
-/// front (stably, so the build is deterministic) and returns how many there are.
+/// Moves the items whose centroid falls below bin boundary `bin` on `axis` to
+/// the front and returns how many there are: in place, with two cursors
+/// closing in, so the result depends only on the input order.
 fn partition_by_bin(items: &mut [BuildItem], axis: usize, bin: usize, centroids: &Aabb) -> usize {
-    let (lo, extent) = (centroids.min[axis], centroids.size()[axis]);
-    let (left, right): (Vec<BuildItem>, Vec<BuildItem>) = items
-        .iter()
-        .partition(|i| bin_of(i.centroid[axis], lo, extent) < bin);
-    let split = left.len();
-    for (slot, item) in items.iter_mut().zip(left.into_iter().chain(right)) {
-        *slot = item;
+    let (lo, scale) = (centroids.min[axis], BINS as f64 / centroids.size()[axis]);
+    let goes_left = |i: &BuildItem| bin_of(i.centroid()[axis], lo, scale) < bin;
+    let (mut front, mut back) = (0, items.len());
+    while front < back {
+        if goes_left(&items[front]) {
+            front += 1;
+        } else {
+            back -= 1;
+            items.swap(front, back);
+        }
     }
-    split
+    front
 }
 
 fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
@@ -507,7 +564,7 @@ mod tests {
 
     /// The nearest box along the ray, found through the BVH and by brute force.
     fn nearest_both_ways(boxes: &[Aabb], ray: &Ray) -> (Option<usize>, Option<usize>) {
-        let (bvh, order) = Bvh::build(boxes);
+        let (bvh, order) = Bvh::build(boxes.iter().copied());
         let stored: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
         let hit = |b: &Aabb| crate::geometry::Cuboid::new(b.min, b.max);
         use crate::geometry::Shape;
@@ -563,7 +620,7 @@ mod tests {
     #[test]
     fn coincident_items_still_build_a_shallow_tree() {
         let boxes = vec![Aabb::new(DVec3::ZERO, DVec3::ONE); 1000];
-        let (bvh, order) = Bvh::build(&boxes);
+        let (bvh, order) = Bvh::build(boxes.iter().copied());
         assert_eq!(order.len(), 1000);
         let mut sorted = order.clone();
         sorted.sort_unstable();
@@ -584,7 +641,7 @@ mod tests {
             })
             .collect();
         let boxes = unit_boxes(&centres);
-        assert_eq!(Bvh::build(&boxes), Bvh::build(&boxes));
+        assert_eq!(Bvh::build(boxes.clone()), Bvh::build(boxes));
     }
 
     #[test]
@@ -602,7 +659,7 @@ mod tests {
             DVec3::new(0.0, 0.0, 2.0),
             DVec3::new(0.0, 0.0, 4.0),
         ]);
-        let (bvh, _) = Bvh::build(&boxes);
+        let (bvh, _) = Bvh::build(boxes.iter().copied());
         let ray = RayBoxTest::new(&Ray::new(DVec3::new(0.0, 0.0, -5.0), DVec3::Z));
         let mut visited = 0;
         assert!(bvh.any(&ray, f64::INFINITY, |r| {

@@ -269,12 +269,15 @@ impl Builder {
             None => None,
             Some(m) => Some(self.material_ref(m, &path.key("material"))?),
         };
-        Ok(Node {
-            content,
-            transform,
-            material,
-            name: def.name.clone(),
-        })
+        let mut node = match content {
+            NodeContent::Shape(shape) => Node::shape(shape),
+            NodeContent::Group(children) => Node::group(children),
+            NodeContent::Instance(id) => Node::instance(id),
+        }
+        .with_transform(transform);
+        node.material = material;
+        node.name = def.name.clone();
+        Ok(node)
     }
 
     fn material_ref(&mut self, m: &ast::MaterialRef, path: &Path) -> Result<MaterialId> {

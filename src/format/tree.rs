@@ -289,9 +289,9 @@ struct Builder<'a> {
     children: Vec<u32>,
     strings: Vec<Cow<'a, str>>,
     interned: HashMap<Cow<'a, str>, u32>,
-    /// Expanded size of each node, for the alias bomb check.
-    expanded: Vec<u64>,
-    anchors: HashMap<usize, u32>,
+    /// Anchored nodes with the number of nodes each stands for once its own
+    /// aliases are expanded (for the alias bomb check).
+    anchors: HashMap<usize, (u32, u64)>,
     open: Vec<Open>,
     root: Option<u32>,
     documents: usize,
@@ -305,7 +305,6 @@ impl<'a> Builder<'a> {
             children: Vec::new(),
             strings: Vec::new(),
             interned: HashMap::new(),
-            expanded: Vec::new(),
             anchors: HashMap::new(),
             open: Vec::new(),
             root: None,
@@ -333,20 +332,19 @@ impl<'a> Builder<'a> {
             }
             Event::Nothing | Event::StreamStart | Event::DocumentEnd => {}
             Event::Alias(id) => {
-                let Some(&index) = self.anchors.get(&id) else {
+                let Some(&(index, size)) = self.anchors.get(&id) else {
                     return Err(NodeError::new(
                         "this alias refers to an anchor that is not defined before it, or that contains it",
                     )
                     .at(here, String::new));
                 };
-                let size = self.expanded[index as usize];
                 self.attach(index, size, here)?;
             }
             Event::Scalar(text, style, anchor, tag) => {
                 let raw = self.scalar(text, style, tag.as_deref(), here)?;
-                let index = self.push(here, raw, 1);
+                let index = self.push(here, raw);
                 if anchor > 0 {
-                    self.anchors.insert(anchor, index);
+                    self.anchors.insert(anchor, (index, 1));
                 }
                 self.attach(index, 1, here)?;
             }
@@ -390,9 +388,9 @@ impl<'a> Builder<'a> {
                 } else {
                     Raw::Seq { first, len }
                 };
-                let index = self.push(open.location, raw, open.expanded);
+                let index = self.push(open.location, raw);
                 if open.anchor > 0 {
-                    self.anchors.insert(open.anchor, index);
+                    self.anchors.insert(open.anchor, (index, open.expanded));
                 }
                 self.attach(index, open.expanded, open.location)?;
             }
@@ -400,9 +398,8 @@ impl<'a> Builder<'a> {
         Ok(false)
     }
 
-    fn push(&mut self, location: Location, raw: Raw, expanded: u64) -> u32 {
+    fn push(&mut self, location: Location, raw: Raw) -> u32 {
         self.nodes.push(Slot { location, raw });
-        self.expanded.push(expanded);
         (self.nodes.len() - 1) as u32
     }
 

@@ -1,5 +1,6 @@
 use super::{Shape, ShapeHit, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray};
+use std::sync::Arc;
 
 /// A convex polyhedron: the points with `n_i·p + d_i <= 0` for every plane `i`
 /// (seed §3.3.2). The normals point outward.
@@ -13,6 +14,13 @@ use crate::math::{Aabb, DVec3, Ray};
 /// plane's contact point against all other planes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyhedron {
+    /// Shared by every copy (instances copy shapes), and kept behind a pointer
+    /// so that the enum of all shapes stays small.
+    faces: Arc<Faces>,
+}
+
+#[derive(Debug, PartialEq)]
+struct Faces {
     normals: Vec<DVec3>,
     offsets: Vec<f64>,
     bounds: Aabb,
@@ -93,9 +101,11 @@ impl Polyhedron {
             return Err(PolyhedronError::Flat);
         }
         Ok(Self {
-            normals,
-            offsets,
-            bounds,
+            faces: Arc::new(Faces {
+                normals,
+                offsets,
+                bounds,
+            }),
         })
     }
 
@@ -148,16 +158,18 @@ impl Polyhedron {
     /// The bounding planes as (unit outward normal, offset): the inside is where
     /// `normal·p + offset <= 0` for all of them.
     pub fn planes(&self) -> impl Iterator<Item = (DVec3, f64)> + '_ {
-        self.normals
+        let faces = &*self.faces;
+        faces
+            .normals
             .iter()
             .copied()
-            .zip(self.offsets.iter().copied())
+            .zip(faces.offsets.iter().copied())
     }
 
     /// How many planes bound the polyhedron.
     #[must_use]
     pub fn plane_count(&self) -> usize {
-        self.normals.len()
+        self.faces.normals.len()
     }
 
     /// The latest entry and earliest exit of the ray's line, with their planes.
@@ -166,7 +178,8 @@ impl Polyhedron {
         let mut t_enter = f64::NEG_INFINITY;
         let mut t_exit = f64::INFINITY;
         let (mut enter_face, mut exit_face) = (0u32, 0u32);
-        for (i, (n, d)) in self.normals.iter().zip(&self.offsets).enumerate() {
+        let faces = &*self.faces;
+        for (i, (n, d)) in faces.normals.iter().zip(&faces.offsets).enumerate() {
             let height = n.dot(ray.origin) + d; // > 0: outside this half-space
             let speed = n.dot(ray.direction); // < 0: moving inward
             if speed == 0.0 {
@@ -207,15 +220,15 @@ impl Shape for Polyhedron {
 
     #[inline]
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
-        let n = self.normals[hit.face as usize];
+        let n = self.faces.normals[hit.face as usize];
         let p = ray.at(hit.t);
         // Project onto the face's plane to remove the error along the normal.
-        let point = p - (n.dot(p) + self.offsets[hit.face as usize]) * n;
+        let point = p - (n.dot(p) + self.faces.offsets[hit.face as usize]) * n;
         SurfacePoint { point, normal: n }
     }
 
     fn bounds(&self) -> Option<Aabb> {
-        Some(self.bounds)
+        Some(self.faces.bounds)
     }
 }
 
@@ -314,7 +327,7 @@ mod tests {
         for (solid, faces) in ALL.iter().zip([4, 6, 8, 12, 20]) {
             let p = Polyhedron::regular(*solid);
             assert_eq!(p.plane_count(), faces, "{solid:?}");
-            let vs = vertices(&p.normals, &p.offsets);
+            let vs = vertices(&p.faces.normals, &p.faces.offsets);
             for v in vs {
                 assert!(
                     (v.length() - 1.0).abs() < 1e-9,
@@ -332,12 +345,12 @@ mod tests {
         let expected = ((5.0 + 2.0 * 5f64.sqrt()) / 15.0).sqrt();
         for solid in [RegularSolid::Dodecahedron, RegularSolid::Icosahedron] {
             let p = Polyhedron::regular(solid);
-            for d in &p.offsets {
+            for d in &p.faces.offsets {
                 assert!((-d - expected).abs() < 1e-12, "{solid:?}");
             }
         }
         let cube = Polyhedron::regular(RegularSolid::Cube);
-        assert!((-cube.offsets[0] - 1.0 / 3f64.sqrt()).abs() < 1e-15);
+        assert!((-cube.faces.offsets[0] - 1.0 / 3f64.sqrt()).abs() < 1e-15);
     }
 
     #[test]

@@ -237,22 +237,35 @@ pub struct Aggregate {
 }
 
 impl Aggregate {
-    /// A collection of the given instances (its BVH is built here).
+    /// A collection of the given instances (its BVH is built here). The
+    /// instances are reordered in place, without a second copy: large scenes
+    /// are mostly instances.
     #[must_use]
-    pub fn new(instances: Vec<Instance>) -> Self {
-        let (bounded, unbounded): (Vec<Instance>, Vec<Instance>) =
-            instances.into_iter().partition(Instance::is_bounded);
-        let boxes: Vec<Aabb> = bounded.iter().map(Instance::bounds).collect();
-        let (bvh, order) = Bvh::build(&boxes);
-        let mut slots: Vec<Option<Instance>> = bounded.into_iter().map(Some).collect();
-        let bounded = order
-            .iter()
-            .map(|&i| {
-                slots[i as usize]
-                    .take()
-                    .expect("the BVH order is a permutation")
-            })
-            .collect();
+    pub fn new(mut instances: Vec<Instance>) -> Self {
+        let mut bounded_len = 0;
+        for i in 0..instances.len() {
+            if instances[i].is_bounded() {
+                instances.swap(i, bounded_len);
+                bounded_len += 1;
+            }
+        }
+        let unbounded = instances.split_off(bounded_len);
+        let mut bounded = instances;
+        bounded.shrink_to_fit();
+        let (bvh, order) = Bvh::build(bounded.iter().map(Instance::bounds));
+        // Position `new` must hold instance `order[new]`: follow the cycles of
+        // the permutation, swapping each instance straight into its place.
+        let mut destination = vec![0u32; order.len()];
+        for (new, &old) in order.iter().enumerate() {
+            destination[old as usize] = new as u32;
+        }
+        for i in 0..bounded.len() {
+            while destination[i] as usize != i {
+                let j = destination[i] as usize;
+                bounded.swap(i, j);
+                destination.swap(i, j);
+            }
+        }
         Self {
             bounded,
             bvh,

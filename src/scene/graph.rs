@@ -52,8 +52,9 @@ pub enum NodeContent {
 pub struct Node {
     /// The shape, group or instance.
     pub content: NodeContent,
-    /// `parent_from_node`: where the node's space sits in its parent's.
-    pub transform: Transform,
+    /// `parent_from_node`, kept only when it is not the identity (most nodes of
+    /// a large scene have none, and a transform is 256 bytes).
+    placement: Option<Box<Transform>>,
     /// The node's material; `None` inherits the parent's.
     pub material: Option<MaterialId>,
     /// An optional name, for messages.
@@ -64,7 +65,7 @@ impl Node {
     fn new(content: NodeContent) -> Self {
         Self {
             content,
-            transform: Transform::IDENTITY,
+            placement: None,
             material: None,
             name: None,
         }
@@ -88,11 +89,20 @@ impl Node {
         Self::new(NodeContent::Instance(define))
     }
 
-    /// Sets the node's transform.
+    /// Sets the node's transform (`parent_from_node`).
     #[must_use]
     pub fn with_transform(mut self, transform: Transform) -> Self {
-        self.transform = transform;
+        self.placement = (!transform.is_identity()).then(|| Box::new(transform));
         self
+    }
+
+    /// `parent_from_node`: where the node's space sits in its parent's.
+    #[must_use]
+    pub fn transform(&self) -> Transform {
+        self.placement
+            .as_deref()
+            .copied()
+            .unwrap_or(Transform::IDENTITY)
     }
 
     /// Sets the node's material.

@@ -248,7 +248,7 @@ impl Compiler<'_> {
         if depth > Scene::MAX_NESTING {
             return Err(SceneError::TooDeep);
         }
-        let here = node.transform.then(parent);
+        let here = node.transform().then(parent);
         let material = node.material.or(inherited);
         if let Some(m) = material
             && m.0 as usize >= self.graph.materials.len()
