@@ -37,13 +37,16 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod atomic;
 pub mod bvh;
 pub mod camera;
+pub mod checkpoint;
 pub mod format;
 pub mod geometry;
 pub mod image;
 pub mod integrator;
 pub mod light;
+pub mod limits;
 pub mod material;
 pub mod math;
 pub mod render;
@@ -53,5 +56,6 @@ pub mod scene;
 pub use camera::{Camera, Projection};
 pub use geometry::Primitive;
 pub use light::{Light, LightKind};
+pub use limits::Limits;
 pub use material::{Material, MaterialId};
 pub use scene::{Node, Scene, SceneGraph};

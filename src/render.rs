@@ -2,8 +2,10 @@
 //!
 //! Rows are rendered in parallel with rayon. Each pixel is a pure function of
 //! the scene, its coordinates and the sample indices, so the picture is
-//! bit-identical for any thread count.
+//! bit-identical for any thread count, and a render resumed from a checkpoint
+//! equals one that was never interrupted.
 
+use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
 use crate::image::{AovSet, Frame};
 use crate::integrator::{RayCounts, Whitted};
 use crate::math::DVec3;
@@ -11,8 +13,22 @@ use crate::sampling::pixel_offset;
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
+
+/// Where and how often to save the finished rows of a render.
+#[derive(Clone, Debug)]
+pub struct CheckpointOptions {
+    /// The checkpoint file.
+    pub path: PathBuf,
+    /// Time between saves.
+    pub interval: Duration,
+    /// Identifies the scene and settings; a checkpoint is only resumed by a
+    /// render with the same fingerprint (see [`crate::checkpoint::fingerprint`]).
+    pub fingerprint: u64,
+}
 
 /// How to render, beyond what the scene says.
 #[derive(Clone, Debug, Default)]
@@ -23,17 +39,30 @@ pub struct RenderOptions {
     pub progress: bool,
     /// Which AOVs to record.
     pub aovs: AovSet,
+    /// Set (from a Ctrl-C handler, say) to stop the render after the rows in
+    /// progress; the rows not rendered stay black.
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Save the finished rows periodically, and when the render is stopped.
+    pub checkpoint: Option<CheckpointOptions>,
+    /// Rows finished by an earlier run, which are not rendered again.
+    pub resume: Option<Checkpoint>,
 }
 
-/// What a render cost.
+/// What a render cost and how far it got.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderStats {
-    /// Wall-clock time of the render.
+    /// Wall-clock time of this run.
     pub elapsed: Duration,
-    /// Rays traced.
+    /// Rays traced in this run.
     pub rays: RayCounts,
     /// Threads used.
     pub threads: usize,
+    /// Rows finished, including those taken from a checkpoint.
+    pub rows_done: u32,
+    /// Rows taken from a checkpoint.
+    pub rows_resumed: u32,
+    /// Whether the render was stopped before every row was finished.
+    pub interrupted: bool,
 }
 
 impl RenderStats {
@@ -55,6 +84,12 @@ pub enum RenderError {
         /// What the system said.
         message: String,
     },
+    /// The checkpoint to resume does not belong to this render.
+    #[error("{0}")]
+    Mismatch(String),
+    /// A checkpoint could not be written.
+    #[error("{0}")]
+    Checkpoint(#[from] CheckpointError),
 }
 
 /// The progress bar appears only once a render has run this long, so quick
@@ -71,44 +106,164 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         threads: options.threads.unwrap_or(0),
         message: e.to_string(),
     })?;
-    let threads = pool.current_num_threads();
-    let start = Instant::now();
-    let (frame, rays) = pool.install(|| render_rows(scene, options, start));
-    Ok((
-        frame,
-        RenderStats {
-            elapsed: start.elapsed(),
-            rays,
-            threads,
-        },
-    ))
-}
-
-/// One rendered row: colours and the AOVs asked for.
-#[derive(Default)]
-struct Row {
-    color: Vec<[f32; 3]>,
-    normal: Vec<[f32; 3]>,
-    depth: Vec<f32>,
-    albedo: Vec<[f32; 3]>,
-    rays: RayCounts,
-}
-
-fn render_rows(scene: &Scene, options: &RenderOptions, start: Instant) -> (Frame, RayCounts) {
     let s = scene.settings;
-    let progress = Progress::new(options.progress, u64::from(s.height), start);
-    let rows: Vec<Row> = (0..s.height)
-        .into_par_iter()
-        .map(|y| {
-            let row = render_row(scene, options.aovs, y);
-            progress.row_done();
-            row
-        })
-        .collect();
-    progress.finish();
+    let rows: Vec<OnceLock<RenderedRow>> = (0..s.height).map(|_| OnceLock::new()).collect();
+    let mut rows_resumed = 0;
+    if let Some(resumed) = &options.resume {
+        check_resume(resumed, scene, options)?;
+        for (y, row) in &resumed.rows {
+            if rows[*y as usize].set(row.clone()).is_ok() {
+                rows_resumed += 1;
+            }
+        }
+    }
 
-    let pixels = (s.width as usize) * (s.height as usize);
-    let aovs = options.aovs;
+    let start = Instant::now();
+    let job = Job {
+        scene,
+        options,
+        rows: &rows,
+        rays: [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)],
+        progress: Progress::new(
+            options.progress,
+            u64::from(s.height),
+            u64::from(rows_resumed),
+            start,
+        ),
+        last_save: Mutex::new(Instant::now()),
+        save_error: Mutex::new(None),
+    };
+    pool.install(|| {
+        (0..s.height).into_par_iter().for_each(|y| job.row(y));
+    });
+    job.progress.finish();
+
+    let rows_done = rows.iter().filter(|r| r.get().is_some()).count() as u32;
+    let interrupted = rows_done < s.height;
+    if let Some(ck) = &options.checkpoint
+        && interrupted
+    {
+        job.save(ck)?;
+    }
+    if let Some(e) = job.save_error.lock().ok().and_then(|mut e| e.take()) {
+        return Err(e.into());
+    }
+    let rays = RayCounts {
+        primary: job.rays[0].load(Ordering::Relaxed),
+        secondary: job.rays[1].load(Ordering::Relaxed),
+        shadow: job.rays[2].load(Ordering::Relaxed),
+    };
+    let stats = RenderStats {
+        elapsed: start.elapsed(),
+        rays,
+        threads: pool.current_num_threads(),
+        rows_done,
+        rows_resumed,
+        interrupted,
+    };
+    Ok((assemble(scene, options.aovs, rows), stats))
+}
+
+/// Refuses a checkpoint made for another scene, size or set of AOVs.
+fn check_resume(
+    resumed: &Checkpoint,
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<(), RenderError> {
+    let s = scene.settings;
+    let expected = options.checkpoint.as_ref().map(|c| c.fingerprint);
+    if expected.is_some_and(|f| f != resumed.fingerprint) {
+        return Err(RenderError::Mismatch(
+            "the checkpoint was made from a different scene or different settings; \
+             render without --resume, or with the scene and options it was made with"
+                .into(),
+        ));
+    }
+    if (resumed.width, resumed.height) != (s.width, s.height) || resumed.aovs != options.aovs {
+        return Err(RenderError::Mismatch(format!(
+            "the checkpoint holds a {}x{} picture (AOVs {:?}), this render is {}x{} (AOVs {:?})",
+            resumed.width, resumed.height, resumed.aovs, s.width, s.height, options.aovs
+        )));
+    }
+    Ok(())
+}
+
+/// The shared state of one render.
+struct Job<'a> {
+    scene: &'a Scene,
+    options: &'a RenderOptions,
+    rows: &'a [OnceLock<RenderedRow>],
+    rays: [AtomicU64; 3],
+    progress: Progress,
+    last_save: Mutex<Instant>,
+    save_error: Mutex<Option<CheckpointError>>,
+}
+
+impl Job<'_> {
+    fn row(&self, y: u32) {
+        let slot = &self.rows[y as usize];
+        let cancelled = self
+            .options
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed));
+        if slot.get().is_some() || cancelled {
+            return;
+        }
+        let mut counts = RayCounts::default();
+        let row = render_row(self.scene, self.options.aovs, y, &mut counts);
+        let _ = slot.set(row);
+        for (total, n) in self
+            .rays
+            .iter()
+            .zip([counts.primary, counts.secondary, counts.shadow])
+        {
+            total.fetch_add(n, Ordering::Relaxed);
+        }
+        self.progress.row_done();
+        if let Some(ck) = &self.options.checkpoint {
+            self.maybe_save(ck);
+        }
+    }
+
+    /// Saves a checkpoint if the interval has passed and no other thread is saving.
+    fn maybe_save(&self, ck: &CheckpointOptions) {
+        let Ok(mut last) = self.last_save.try_lock() else {
+            return;
+        };
+        if last.elapsed() < ck.interval {
+            return;
+        }
+        if let Err(e) = self.save(ck)
+            && let Ok(mut slot) = self.save_error.lock()
+        {
+            *slot = Some(e);
+        }
+        *last = Instant::now();
+    }
+
+    fn save(&self, ck: &CheckpointOptions) -> Result<(), CheckpointError> {
+        let s = self.scene.settings;
+        let done = self
+            .rows
+            .iter()
+            .enumerate()
+            .filter_map(|(y, r)| r.get().map(|row| (y as u32, row)));
+        Checkpoint::save(
+            &ck.path,
+            ck.fingerprint,
+            (s.width, s.height),
+            self.options.aovs,
+            done,
+        )
+    }
+}
+
+/// The frame from the finished rows; rows never rendered are black (and have
+/// no hit in the AOVs).
+fn assemble(scene: &Scene, aovs: AovSet, rows: Vec<OnceLock<RenderedRow>>) -> Frame {
+    let s = scene.settings;
+    let (w, pixels) = (s.width as usize, (s.width as usize) * (s.height as usize));
     let mut frame = Frame {
         width: s.width,
         height: s.height,
@@ -117,8 +272,13 @@ fn render_rows(scene: &Scene, options: &RenderOptions, start: Instant) -> (Frame
         depth: aovs.depth.then(|| Vec::with_capacity(pixels)),
         albedo: aovs.albedo.then(|| Vec::with_capacity(pixels)),
     };
-    let mut rays = RayCounts::default();
-    for row in rows {
+    for slot in rows {
+        let row = slot.into_inner().unwrap_or_else(|| RenderedRow {
+            color: vec![[0.0; 3]; w],
+            normal: vec![[0.0; 3]; if aovs.normal { w } else { 0 }],
+            depth: vec![f32::INFINITY; if aovs.depth { w } else { 0 }],
+            albedo: vec![[0.0; 3]; if aovs.albedo { w } else { 0 }],
+        });
         frame.color.extend(row.color);
         if let Some(n) = &mut frame.normal {
             n.extend(row.normal);
@@ -129,20 +289,21 @@ fn render_rows(scene: &Scene, options: &RenderOptions, start: Instant) -> (Frame
         if let Some(a) = &mut frame.albedo {
             a.extend(row.albedo);
         }
-        rays.add(&row.rays);
     }
-    (frame, rays)
+    frame
 }
 
 fn to_f32(v: DVec3) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
-fn render_row(scene: &Scene, aovs: AovSet, y: u32) -> Row {
+fn render_row(scene: &Scene, aovs: AovSet, y: u32, counts: &mut RayCounts) -> RenderedRow {
     let s = scene.settings;
     let integrator = Whitted::new(scene);
-    let mut row = Row::default();
-    row.color.reserve(s.width as usize);
+    let mut row = RenderedRow {
+        color: Vec::with_capacity(s.width as usize),
+        ..RenderedRow::default()
+    };
     let weight = 1.0 / f64::from(s.samples);
     for x in 0..s.width {
         let mut color = DVec3::ZERO;
@@ -154,7 +315,7 @@ fn render_row(scene: &Scene, aovs: AovSet, y: u32) -> Row {
             let ray = scene
                 .camera
                 .ray(f64::from(x) + u, f64::from(y) + v, s.width, s.height);
-            let (c, first) = integrator.trace_camera_ray(&ray, &mut row.rays);
+            let (c, first) = integrator.trace_camera_ray(&ray, counts);
             color += c;
             match first {
                 Some(hit) => {
@@ -187,7 +348,7 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(enabled: bool, rows: u64, start: Instant) -> Self {
+    fn new(enabled: bool, rows: u64, done: u64, start: Instant) -> Self {
         let bar = enabled.then(|| {
             let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
             if let Ok(style) = ProgressStyle::with_template(
@@ -195,6 +356,7 @@ impl Progress {
             ) {
                 bar.set_style(style.progress_chars("=> "));
             }
+            bar.set_position(done);
             bar
         });
         Progress {

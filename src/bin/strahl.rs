@@ -4,10 +4,15 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use strahl::format::{self, LoadError, MAX_IMAGE_SIDE, MAX_SAMPLES};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+use strahl::checkpoint::{Checkpoint, fingerprint};
+use strahl::format::{self, LoadError};
 use strahl::image::{self, AovSet, OutputFormat};
-use strahl::render::{RenderOptions, render};
-use strahl::{Scene, SceneGraph};
+use strahl::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
+use strahl::render::{CheckpointOptions, RenderOptions, render};
+use strahl::{Limits, Scene, SceneGraph};
 
 /// strahl: a classic ray tracer. Renders YAML scenes with Phong shading,
 /// shadows, reflection and refraction.
@@ -26,7 +31,39 @@ enum Command {
     Check {
         /// The scene file (.yaml, .yml or .json).
         scene: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
+}
+
+/// Limits that protect against hostile or mistaken input; raise them when you
+/// mean it.
+#[derive(Args, Clone, Copy)]
+struct LimitArgs {
+    /// The most pixels a picture may have.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_pixels)]
+    max_pixels: u64,
+    /// The most samples per pixel.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_samples)]
+    max_samples: u32,
+    /// The largest scene file to read, in bytes.
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().max_scene_bytes)]
+    max_scene_size: u64,
+    /// How many times more values a file may stand for, once its YAML aliases
+    /// are expanded, than it holds.
+    #[arg(long, value_name = "FACTOR", default_value_t = Limits::default().max_alias_expansion)]
+    max_alias_expansion: u64,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Limits {
+        Limits {
+            max_pixels: self.max_pixels,
+            max_samples: self.max_samples,
+            max_scene_bytes: self.max_scene_size,
+            max_alias_expansion: self.max_alias_expansion,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -44,10 +81,10 @@ struct RenderArgs {
     #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_IMAGE_SIDE)))]
     height: Option<u32>,
     /// Samples per pixel (overrides image.samples); 1 traces the pixel centre.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SAMPLES)))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     samples: Option<u32>,
     /// Reflection/refraction bounces (overrides image.max_depth).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=1000))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
     /// Worker threads (default: all cores). The picture is the same for any count.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
@@ -58,25 +95,84 @@ struct RenderArgs {
     /// Print nothing but errors: no progress bar, no closing line.
     #[arg(short, long)]
     quiet: bool,
+    /// When stopped with Ctrl-C, write the rows rendered so far (the rest black).
+    #[arg(long)]
+    partial: bool,
+    /// Save the finished rows to FILE periodically, so that an interrupted
+    /// render can be continued with --resume.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints.
+    #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+    checkpoint_interval: f64,
+    /// Continue the render saved in FILE (made by --checkpoint with the same
+    /// scene and options); it goes on being updated unless --checkpoint names
+    /// another file.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 fn parse_aovs(list: &str) -> Result<AovSet, String> {
     AovSet::parse(list)
 }
 
+/// The exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells do).
+const INTERRUPTED: u8 = 130;
+
+/// How a command ended, when not in success.
+enum Failure {
+    /// An error: the message is printed, the status is 1.
+    Error(String),
+    /// Stopped by the user: the message is printed, the status is 130.
+    Interrupted(String),
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Failure::Error(message)
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => run_render(&args),
-        Command::Check { scene } => run_check(&scene),
+        Command::Check { scene, limits } => {
+            run_check(&scene, &limits.limits()).map_err(Failure::Error)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
+        Err(Failure::Error(message)) => {
             eprintln!("{message}");
             ExitCode::FAILURE
         }
+        Err(Failure::Interrupted(message)) => {
+            eprintln!("{message}");
+            ExitCode::from(INTERRUPTED)
+        }
     }
+}
+
+/// A flag set by the first Ctrl-C, which lets the render stop after the rows in
+/// progress; a second Ctrl-C ends the program at once.
+fn install_interrupt_handler() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    let presses = AtomicUsize::new(0);
+    // Without a handler (an unusual platform), Ctrl-C simply ends the program,
+    // which leaves no partial file behind either.
+    let _ = ctrlc::set_handler(move || {
+        if presses.fetch_add(1, Ordering::SeqCst) == 0 {
+            flag.store(true, Ordering::SeqCst);
+            eprintln!("\nstopping after the rows in progress (Ctrl-C again to quit now)");
+        } else {
+            std::process::exit(i32::from(INTERRUPTED));
+        }
+    });
+    cancel
 }
 
 /// An error for the terminal: the one-line message and, for a scene error,
@@ -90,8 +186,8 @@ fn describe_load_error(e: &LoadError) -> String {
     out
 }
 
-fn load(scene: &Path) -> Result<SceneGraph, String> {
-    format::load(scene).map_err(|e| describe_load_error(&e))
+fn load(scene: &Path, limits: &Limits) -> Result<SceneGraph, String> {
+    format::load_with(scene, limits).map_err(|e| describe_load_error(&e))
 }
 
 fn compile(graph: SceneGraph, scene: &Path) -> Result<Scene, String> {
@@ -107,7 +203,7 @@ fn default_output(scene: &Path) -> PathBuf {
     name
 }
 
-fn run_render(args: &RenderArgs) -> Result<(), String> {
+fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     let output = args
         .output
         .clone()
@@ -116,34 +212,94 @@ fn run_render(args: &RenderArgs) -> Result<(), String> {
     let output_format = OutputFormat::from_path(&output).map_err(|e| format!("error: {e}"))?;
     let aovs = args.aov.unwrap_or_default();
     if aovs.any() && output_format != OutputFormat::Exr {
-        return Err(format!(
+        return Err(Failure::Error(format!(
             "error: {}: --aov needs an .exr output, the other formats hold colour only",
             output.display()
+        )));
+    }
+    if !(args.checkpoint_interval.is_finite() && args.checkpoint_interval >= 0.0) {
+        return Err(Failure::Error(
+            "error: --checkpoint-interval must be a number of seconds, 0 or more".into(),
         ));
     }
 
-    let mut graph = load(&args.scene)?;
+    let limits = args.limits.limits();
+    let mut graph = load(&args.scene, &limits)?;
     let s = &mut graph.settings;
     s.width = args.width.unwrap_or(s.width);
     s.height = args.height.unwrap_or(s.height);
     s.samples = args.samples.unwrap_or(s.samples);
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
+    limits.check(s).map_err(|e| format!("error: {e}"))?;
+    let settings = *s;
     let scene = compile(graph, &args.scene)?;
 
+    // A checkpoint belongs to the scene file's exact text and to everything
+    // that changes the picture.
+    let scene_text =
+        std::fs::read(&args.scene).map_err(|e| format!("error: {}: {e}", args.scene.display()))?;
+    let print = format!(
+        "{} {}x{} {} {} {aovs:?}",
+        env!("CARGO_PKG_VERSION"),
+        settings.width,
+        settings.height,
+        settings.samples,
+        settings.max_depth
+    );
+    let print = fingerprint(&[&scene_text, print.as_bytes()]);
+    let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
+    let resume = match &args.resume {
+        Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
+        None => None,
+    };
     let options = RenderOptions {
         threads: args.threads.map(|n| n as usize),
         progress: !args.quiet,
         aovs,
+        cancel: Some(install_interrupt_handler()),
+        checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
+            path: path.clone(),
+            interval: Duration::from_secs_f64(args.checkpoint_interval),
+            fingerprint: print,
+        }),
+        resume,
     };
     let (frame, stats) = render(&scene, &options).map_err(|e| format!("error: {e}"))?;
+    if stats.interrupted {
+        let mut message = format!(
+            "interrupted after {} of {} rows",
+            stats.rows_done, settings.height
+        );
+        if let Some(path) = &checkpoint_path {
+            message.push_str(&format!("; continue with --resume {}", path.display()));
+        }
+        if args.partial {
+            image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
+            message.push_str(&format!(
+                "; the rows rendered so far are in {}",
+                output.display()
+            ));
+        } else {
+            message.push_str("; nothing written (--partial writes the rows rendered so far)");
+        }
+        return Err(Failure::Interrupted(message));
+    }
     image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
+    if let Some(path) = &checkpoint_path {
+        // The render is complete: its checkpoint has served.
+        let _ = std::fs::remove_file(path);
+    }
     if !args.quiet {
-        let s = scene.settings;
+        let resumed = if stats.rows_resumed > 0 {
+            format!(", {} rows resumed", stats.rows_resumed)
+        } else {
+            String::new()
+        };
         eprintln!(
-            "rendered {}x{} ({} spp) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads -> {}",
-            s.width,
-            s.height,
-            s.samples,
+            "rendered {}x{} ({} spp) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+            settings.width,
+            settings.height,
+            settings.samples,
             stats.elapsed.as_secs_f64(),
             stats.rays.total(),
             stats.rays_per_second() / 1e6,
@@ -154,9 +310,9 @@ fn run_render(args: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn run_check(scene_path: &Path) -> Result<(), String> {
+fn run_check(scene_path: &Path, limits: &Limits) -> Result<(), String> {
     use std::fmt::Write as _;
-    let graph = load(scene_path)?;
+    let graph = load(scene_path, limits)?;
     let scene = compile(graph, scene_path)?;
     let summary = scene.summary();
     let s = scene.settings;

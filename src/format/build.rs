@@ -10,6 +10,7 @@ use super::tree::{NodeRef, Value};
 use crate::camera::{Camera, Projection};
 use crate::geometry::{Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
 use crate::light::{Light, LightKind};
+use crate::limits::{Limits, MAX_DEPTH, MAX_IMAGE_SIDE};
 use crate::material::{Material, MaterialId};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
@@ -60,11 +61,6 @@ fn fail<T>(path: &Path, message: impl Into<String>) -> Result<T> {
     Err(BuildError::invalid(path, message))
 }
 
-/// The largest image side accepted.
-pub const MAX_IMAGE_SIDE: u32 = 65_536;
-/// The most samples per pixel accepted.
-pub const MAX_SAMPLES: u32 = 65_536;
-
 /// The keys of a node that say what it is.
 const NODE_KINDS: [&str; 7] = [
     "sphere",
@@ -81,16 +77,25 @@ const NODE_KINDS: [&str; 7] = [
 pub(crate) fn build(
     file: &ast::SceneFile,
     root: NodeRef,
+    limits: &Limits,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root).map_err(|e| e.located(root))
+    build_graph(file, root, limits).map_err(|e| e.located(root))
 }
 
-fn build_graph(file: &ast::SceneFile, root: NodeRef) -> Result<SceneGraph> {
+fn build_graph(file: &ast::SceneFile, root: NodeRef, limits: &Limits) -> Result<SceneGraph> {
     let top = Path::Root;
     let camera = camera(&file.camera, &top.key("camera"))?;
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
-        graph.settings = settings(image, &top.key("image"))?;
+        let path = top.key("image");
+        let s = settings(image, &path)?;
+        limits
+            .check_pixels(s.width, s.height)
+            .map_err(|m| BuildError::invalid(&path, m))?;
+        limits
+            .check_samples(s.samples)
+            .map_err(|m| BuildError::invalid(&path.key("samples"), m))?;
+        graph.settings = s;
     }
     if let Some(c) = &file.background {
         graph.background = color(c, &top.key("background"))?;
@@ -429,18 +434,12 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
             MAX_IMAGE_SIDE,
             &path.key("height"),
         )?,
-        samples: count(
-            image.samples,
-            d.samples,
-            1,
-            MAX_SAMPLES,
-            &path.key("samples"),
-        )?,
+        samples: count(image.samples, d.samples, 1, u32::MAX, &path.key("samples"))?,
         max_depth: count(
             image.max_depth,
             d.max_depth,
             0,
-            1_000,
+            MAX_DEPTH,
             &path.key("max_depth"),
         )?,
     })

@@ -14,19 +14,30 @@ mod error;
 mod path;
 mod tree;
 
-pub use build::{MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use error::LoadError;
 pub use path::closest;
 pub use tree::{Location, TreeLimits};
 
+use crate::limits::Limits;
 use crate::scene::SceneGraph;
 use std::path::Path as FsPath;
 
 /// The extensions read as scenes.
 pub const SCENE_EXTENSIONS: [&str; 3] = ["yaml", "yml", "json"];
 
-/// Reads and validates the scene file at `path`.
+/// Reads and validates the scene file at `path`, with the default [`Limits`].
 pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
+    load_with(path, &Limits::default())
+}
+
+/// Validates a scene given as text, with the default [`Limits`]; `file` names
+/// it in errors.
+pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
+    load_str_with(text, file, &Limits::default())
+}
+
+/// Reads and validates the scene file at `path` within `limits`.
+pub fn load_with(path: &FsPath, limits: &Limits) -> Result<SceneGraph, Box<LoadError>> {
     let shown = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
     if meta.is_dir() {
@@ -44,6 +55,16 @@ pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
         return Err(LoadError::file(
             &shown,
             format!("unknown scene format {ext:?}: expected a .yaml, .yml or .json file"),
+        ));
+    }
+    if meta.len() > limits.max_scene_bytes {
+        return Err(LoadError::file(
+            &shown,
+            format!(
+                "the file has {} bytes, more than the limit of {} (raise it with --max-scene-size)",
+                meta.len(),
+                limits.max_scene_bytes
+            ),
         ));
     }
     let bytes = std::fs::read(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
@@ -65,7 +86,7 @@ pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
             return Err(err);
         }
     };
-    load_str(text, &shown)
+    load_str_with(text, &shown, limits)
 }
 
 fn io_message(e: &std::io::Error) -> String {
@@ -76,8 +97,12 @@ fn io_message(e: &std::io::Error) -> String {
     }
 }
 
-/// Validates a scene given as text; `file` names it in errors.
-pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
+/// Validates a scene given as text within `limits`; `file` names it in errors.
+pub fn load_str_with(
+    text: &str,
+    file: &str,
+    limits: &Limits,
+) -> Result<SceneGraph, Box<LoadError>> {
     if text.trim().is_empty() {
         return Err(LoadError::file(
             file,
@@ -85,8 +110,12 @@ pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
         ));
     }
     let located = |e: error::NodeError| e.into_load_error(file, text);
-    let tree = tree::Tree::parse(text, tree::TreeLimits::default()).map_err(located)?;
+    let tree_limits = tree::TreeLimits {
+        alias_expansion: limits.max_alias_expansion,
+        ..tree::TreeLimits::default()
+    };
+    let tree = tree::Tree::parse(text, tree_limits).map_err(located)?;
     let root = tree.root();
     let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-    build::build(&ast, root).map_err(located)
+    build::build(&ast, root, limits).map_err(located)
 }

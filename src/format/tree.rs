@@ -413,9 +413,11 @@ impl<'a> Builder<'a> {
                 parent.children.push(index);
                 parent.expanded = parent.expanded.saturating_add(expanded);
                 if parent.expanded > limit {
-                    return Err(NodeError::new(
-                        "the file's aliases expand to far more values than it holds (an \"alias bomb\"?)",
-                    )
+                    return Err(NodeError::new(format!(
+                        "the file's aliases expand to more than {limit} values, {} times what it holds \
+                         (an \"alias bomb\"?); raise the factor with --max-alias-expansion",
+                        self.limits.alias_expansion
+                    ))
                     .at(here, String::new));
                 }
             }

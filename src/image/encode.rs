@@ -1,5 +1,5 @@
 use super::Frame;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// The file formats a frame can be saved in, chosen by the file's extension.
@@ -79,36 +79,27 @@ pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
         });
     }
     let shown = path.display().to_string();
-    let io = |source| ImageError::Io {
-        path: shown.clone(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".strahl-").suffix(".partial");
-    // Temporary files are private by default; a picture gets the usual
-    // permissions (read-write for the owner, readable for others, less the umask).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    // The encoders report their own errors; keep them apart from I/O errors.
+    let mut encode_error = None;
+    let written = crate::atomic::write_atomically(path, |out| {
+        let encoded = match format {
+            OutputFormat::Png => write_png(frame, out, &shown),
+            OutputFormat::Ppm => return write_ppm(frame, out),
+            OutputFormat::Exr => write_exr(frame, out, &shown),
+        };
+        encoded.map_err(|e| {
+            encode_error = Some(e);
+            std::io::Error::other("encoding failed")
+        })
+    });
+    match (written, encode_error) {
+        (Ok(()), _) => Ok(()),
+        (Err(_), Some(e)) => Err(e),
+        (Err(source), None) => Err(ImageError::Io {
+            path: shown,
+            source,
+        }),
     }
-    let temp = builder.tempfile_in(dir).map_err(io)?;
-    {
-        let mut out = BufWriter::new(temp.as_file());
-        match format {
-            OutputFormat::Png => write_png(frame, &mut out, &shown)?,
-            OutputFormat::Ppm => write_ppm(frame, &mut out).map_err(io)?,
-            OutputFormat::Exr => write_exr(frame, &mut out, &shown)?,
-        }
-        out.flush().map_err(io)?;
-    }
-    temp.as_file().sync_all().map_err(io)?;
-    temp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
 }
 
 fn write_png(frame: &Frame, out: &mut impl Write, shown: &str) -> Result<(), ImageError> {

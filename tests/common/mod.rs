@@ -15,8 +15,8 @@ pub fn scene(yaml: &str) -> Scene {
 pub fn render_with(yaml: &str, threads: usize, aovs: AovSet) -> Frame {
     let options = RenderOptions {
         threads: Some(threads),
-        progress: false,
         aovs,
+        ..RenderOptions::default()
     };
     render(&scene(yaml), &options).unwrap().0
 }

@@ -1,0 +1,28 @@
+//! Whatever loads must also render: a tiny picture of every scene the loader
+//! accepts, without a panic, a NaN-induced hang or a stack overflow.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use strahl::render::{RenderOptions, render};
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(mut graph) = strahl::format::load_str(text, "fuzz.yaml") else {
+        return;
+    };
+    // Keep every run short: a few pixels, few samples, shallow recursion.
+    let s = &mut graph.settings;
+    s.width = s.width.min(6);
+    s.height = s.height.min(6);
+    s.samples = s.samples.min(2);
+    s.max_depth = s.max_depth.min(4);
+    if let Ok(scene) = strahl::Scene::new(graph) {
+        let options = RenderOptions {
+            threads: Some(1),
+            ..RenderOptions::default()
+        };
+        let _ = render(&scene, &options);
+    }
+});

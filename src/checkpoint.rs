@@ -1,0 +1,305 @@
+//! Checkpoints of long renders: the rows finished so far, saved atomically, so
+//! that an interrupted render (even one killed outright) can be resumed and
+//! still produce exactly the picture an uninterrupted one would.
+//!
+//! The file is binary, little-endian: the magic `STRAHLCK`, a format version,
+//! a fingerprint of the scene and settings, the picture's size and AOVs, then
+//! each finished row (its index and its samples). A checkpoint is only resumed
+//! by a render with the same fingerprint.
+
+use crate::image::AovSet;
+use std::io::{Read, Write};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"STRAHLCK";
+const VERSION: u32 = 1;
+
+/// One finished row of the picture: its colours and the AOVs asked for (the
+/// vectors of AOVs not asked for are empty).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderedRow {
+    /// Linear RGB per pixel.
+    pub color: Vec<[f32; 3]>,
+    /// Shading normal of the first hit per pixel.
+    pub normal: Vec<[f32; 3]>,
+    /// Distance to the first hit per pixel.
+    pub depth: Vec<f32>,
+    /// Base colour of the first hit per pixel.
+    pub albedo: Vec<[f32; 3]>,
+}
+
+/// What a checkpoint holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// The fingerprint of the scene and settings it belongs to.
+    pub fingerprint: u64,
+    /// Picture width.
+    pub width: u32,
+    /// Picture height.
+    pub height: u32,
+    /// The AOVs recorded.
+    pub aovs: AovSet,
+    /// The finished rows, by row index.
+    pub rows: Vec<(u32, RenderedRow)>,
+}
+
+/// Why a checkpoint cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// It could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The checkpoint's path.
+        path: String,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// It is not a checkpoint, or it is cut short or damaged.
+    #[error("{path}: not a strahl checkpoint, or a damaged one ({reason})")]
+    Damaged {
+        /// The checkpoint's path.
+        path: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// A 64-bit FNV-1a hash of the given pieces: stable across runs, machines and
+/// compiler versions (unlike the standard library's hasher), which a file that
+/// outlives the process needs.
+#[must_use]
+pub fn fingerprint(pieces: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for piece in pieces {
+        for &b in piece
+            .iter()
+            .chain((piece.len() as u64).to_le_bytes().iter())
+        {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn aov_bits(a: AovSet) -> u32 {
+    u32::from(a.normal) | (u32::from(a.depth) << 1) | (u32::from(a.albedo) << 2)
+}
+
+impl Checkpoint {
+    /// Writes a checkpoint of the given rows to `path`, atomically.
+    pub fn save<'r>(
+        path: &Path,
+        fingerprint: u64,
+        (width, height): (u32, u32),
+        aovs: AovSet,
+        rows: impl Iterator<Item = (u32, &'r RenderedRow)>,
+    ) -> Result<(), CheckpointError> {
+        let rows: Vec<(u32, &RenderedRow)> = rows.collect();
+        crate::atomic::write_atomically(path, |out| {
+            out.write_all(MAGIC)?;
+            for word in [VERSION, 0] {
+                out.write_all(&word.to_le_bytes())?;
+            }
+            out.write_all(&fingerprint.to_le_bytes())?;
+            for word in [width, height, aov_bits(aovs), rows.len() as u32] {
+                out.write_all(&word.to_le_bytes())?;
+            }
+            for (y, row) in &rows {
+                out.write_all(&y.to_le_bytes())?;
+                let triples = row.color.iter().chain(&row.normal).chain(&row.albedo);
+                for v in triples.flatten().chain(&row.depth) {
+                    out.write_all(&v.to_le_bytes())?;
+                }
+            }
+            Ok(())
+        })
+        .map_err(|source| CheckpointError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Reads the checkpoint at `path`.
+    pub fn load(path: &Path) -> Result<Checkpoint, CheckpointError> {
+        let shown = path.display().to_string();
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .map_err(|source| CheckpointError::Io {
+                path: shown.clone(),
+                source,
+            })?;
+        let damaged = |reason: &str| CheckpointError::Damaged {
+            path: shown.clone(),
+            reason: reason.to_owned(),
+        };
+        let mut r = Reader {
+            bytes: &bytes,
+            at: 0,
+        };
+        if r.take(8).ok_or_else(|| damaged("too short"))? != MAGIC {
+            return Err(damaged("wrong magic number"));
+        }
+        let version = r.u32().ok_or_else(|| damaged("too short"))?;
+        if version != VERSION {
+            return Err(damaged(&format!(
+                "format version {version}, expected {VERSION}"
+            )));
+        }
+        let _reserved = r.u32();
+        let fingerprint = r.u64().ok_or_else(|| damaged("too short"))?;
+        let header: Option<[u32; 4]> = (|| Some([r.u32()?, r.u32()?, r.u32()?, r.u32()?]))();
+        let [width, height, bits, count] = header.ok_or_else(|| damaged("too short"))?;
+        let aovs = AovSet {
+            normal: bits & 1 != 0,
+            depth: bits & 2 != 0,
+            albedo: bits & 4 != 0,
+        };
+        if count > height || width == 0 || width > crate::limits::MAX_IMAGE_SIDE {
+            return Err(damaged("implausible size"));
+        }
+        // Check the length before allocating anything it claims.
+        let floats_per_row =
+            3 * width as usize * (1 + usize::from(aovs.normal) + usize::from(aovs.albedo))
+                + width as usize * usize::from(aovs.depth);
+        let expected = r.at + count as usize * (4 + 4 * floats_per_row);
+        if bytes.len() != expected {
+            return Err(damaged("cut short or too long"));
+        }
+        let w = width as usize;
+        let mut rows = Vec::with_capacity(count as usize);
+        for _ in 0..count {
+            let y = r.u32().ok_or_else(|| damaged("too short"))?;
+            if y >= height || rows.iter().any(|(done, _)| *done == y) {
+                return Err(damaged("a row is out of range or repeated"));
+            }
+            let mut triples = |n: usize| -> Option<Vec<[f32; 3]>> {
+                (0..n)
+                    .map(|_| Some([r.f32()?, r.f32()?, r.f32()?]))
+                    .collect()
+            };
+            let color = triples(w).ok_or_else(|| damaged("too short"))?;
+            let normal =
+                triples(if aovs.normal { w } else { 0 }).ok_or_else(|| damaged("too short"))?;
+            let albedo =
+                triples(if aovs.albedo { w } else { 0 }).ok_or_else(|| damaged("too short"))?;
+            let depth: Option<Vec<f32>> = (0..if aovs.depth { w } else { 0 })
+                .map(|_| r.f32())
+                .collect();
+            let depth = depth.ok_or_else(|| damaged("too short"))?;
+            rows.push((
+                y,
+                RenderedRow {
+                    color,
+                    normal,
+                    depth,
+                    albedo,
+                },
+            ));
+        }
+        Ok(Checkpoint {
+            fingerprint,
+            width,
+            height,
+            aovs,
+            rows,
+        })
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let piece = self.bytes.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(piece)
+    }
+
+    fn u32(&mut self) -> Option<u32> {
+        self.take(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+
+    fn u64(&mut self) -> Option<u64> {
+        self.take(8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")))
+    }
+
+    fn f32(&mut self) -> Option<f32> {
+        self.u32().map(f32::from_bits)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn saves_and_loads_rows_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("render.ckpt");
+        let aovs = AovSet {
+            normal: false,
+            depth: true,
+            albedo: true,
+        };
+        let row = |v: f32| RenderedRow {
+            color: vec![[v, -v, f32::INFINITY]; 3],
+            normal: vec![],
+            depth: vec![v; 3],
+            albedo: vec![[0.5, v, 1.0]; 3],
+        };
+        let rows = [(4, row(1.5)), (1, row(-0.25))];
+        Checkpoint::save(&path, 42, (3, 5), aovs, rows.iter().map(|(y, r)| (*y, r))).unwrap();
+        let back = Checkpoint::load(&path).unwrap();
+        assert_eq!(
+            (back.fingerprint, back.width, back.height, back.aovs),
+            (42, 3, 5, aovs)
+        );
+        assert_eq!(back.rows, rows.to_vec());
+    }
+
+    #[test]
+    fn damaged_files_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("render.ckpt");
+        std::fs::write(&path, b"not a checkpoint").unwrap();
+        assert!(matches!(
+            Checkpoint::load(&path),
+            Err(CheckpointError::Damaged { .. })
+        ));
+        let rows = [(
+            0u32,
+            RenderedRow {
+                color: vec![[1.0; 3]; 2],
+                ..RenderedRow::default()
+            },
+        )];
+        Checkpoint::save(
+            &path,
+            7,
+            (2, 2),
+            AovSet::default(),
+            rows.iter().map(|(y, r)| (*y, r)),
+        )
+        .unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes.pop();
+        std::fs::write(&path, &bytes).unwrap();
+        assert!(matches!(
+            Checkpoint::load(&path),
+            Err(CheckpointError::Damaged { .. })
+        ));
+    }
+
+    #[test]
+    fn fingerprints_tell_inputs_apart() {
+        assert_eq!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"abc", b"d"]));
+        assert_ne!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"ab", b"cd"]));
+    }
+}

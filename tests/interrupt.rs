@@ -1,0 +1,244 @@
+//! Interrupted renders: Ctrl-C stops cleanly (with or without the partial
+//! picture), checkpoints survive even `kill -9`, and a resumed render is
+//! bit-identical to one that was never interrupted.
+#![cfg(unix)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn strahl() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_strahl"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// A render slow enough (several seconds) to be interrupted on purpose.
+fn slow_args(out: &Path) -> Vec<String> {
+    [
+        "render",
+        "scenes/sphereflake.yaml",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--samples",
+        "128",
+        "--threads",
+        "2",
+        "-o",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+fn wait_for(path: &Path, child: &mut Child) {
+    let start = Instant::now();
+    while !path.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the render ended before its first checkpoint"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn finish(child: Child) -> Output {
+    child.wait_with_output().unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+struct Paths {
+    _dir: tempfile::TempDir,
+    full: PathBuf,
+    resumed: PathBuf,
+    checkpoint: PathBuf,
+}
+
+fn paths() -> Paths {
+    let dir = tempfile::tempdir().unwrap();
+    Paths {
+        full: dir.path().join("full.ppm"),
+        resumed: dir.path().join("resumed.ppm"),
+        checkpoint: dir.path().join("render.ckpt"),
+        _dir: dir,
+    }
+}
+
+fn render_uninterrupted(out: &Path) {
+    let result = strahl().args(slow_args(out)).arg("-q").output().unwrap();
+    assert!(result.status.success(), "{}", text(&result.stderr));
+}
+
+fn resume(p: &Paths) {
+    let result = strahl()
+        .args(slow_args(&p.resumed))
+        .args(["--resume", p.checkpoint.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    assert!(
+        text(&result.stderr).contains("rows resumed"),
+        "{}",
+        text(&result.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&p.full).unwrap(),
+        std::fs::read(&p.resumed).unwrap(),
+        "not bit-identical"
+    );
+    assert!(
+        !p.checkpoint.exists(),
+        "a finished render removes its checkpoint"
+    );
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_the_render_resumes_exactly() {
+    let p = paths();
+    render_uninterrupted(&p.full);
+    let mut child = strahl()
+        .args(slow_args(&p.resumed))
+        .args([
+            "--checkpoint",
+            p.checkpoint.to_str().unwrap(),
+            "--checkpoint-interval",
+            "0.05",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&p.checkpoint, &mut child);
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let result = finish(child);
+    assert_eq!(result.status.code(), Some(130), "{}", text(&result.stderr));
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains("interrupted after"), "{stderr}");
+    assert!(stderr.contains("nothing written"), "{stderr}");
+    assert!(!p.resumed.exists(), "no picture without --partial");
+    resume(&p);
+}
+
+#[test]
+fn kill_9_loses_at_most_the_rows_since_the_last_checkpoint() {
+    let p = paths();
+    render_uninterrupted(&p.full);
+    let mut child = strahl()
+        .args(slow_args(&p.resumed))
+        .args([
+            "--checkpoint",
+            p.checkpoint.to_str().unwrap(),
+            "--checkpoint-interval",
+            "0.05",
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for(&p.checkpoint, &mut child);
+    std::thread::sleep(Duration::from_millis(100));
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    resume(&p);
+}
+
+#[test]
+fn partial_writes_what_was_rendered() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("partial.ppm");
+    let checkpoint = dir.path().join("marker.ckpt");
+    let mut child = strahl()
+        .args(slow_args(&out))
+        .args([
+            "--partial",
+            "--checkpoint",
+            checkpoint.to_str().unwrap(),
+            "--checkpoint-interval",
+            "0.05",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&checkpoint, &mut child);
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let result = finish(child);
+    assert_eq!(result.status.code(), Some(130));
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.starts_with(b"P6\n160 120\n255\n"));
+    // Some rows are rendered, the last ones are still black.
+    let pixels = &bytes[b"P6\n160 120\n255\n".len()..];
+    assert!(pixels.iter().any(|b| *b != 0));
+    assert!(pixels[pixels.len() - 160 * 3..].iter().all(|b| *b == 0));
+}
+
+#[test]
+fn a_checkpoint_of_another_render_is_refused() {
+    let p = paths();
+    let mut child = strahl()
+        .args(slow_args(&p.full))
+        .args([
+            "--checkpoint",
+            p.checkpoint.to_str().unwrap(),
+            "--checkpoint-interval",
+            "0.05",
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for(&p.checkpoint, &mut child);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Same scene, other settings: refused, and the checkpoint is kept.
+    let result = strahl()
+        .args(slow_args(&p.resumed))
+        .args([
+            "--max-depth",
+            "1",
+            "--resume",
+            p.checkpoint.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(1));
+    assert!(
+        text(&result.stderr).contains("different scene or different settings"),
+        "{}",
+        text(&result.stderr)
+    );
+    assert!(p.checkpoint.exists());
+    // A damaged checkpoint is refused too.
+    std::fs::write(&p.checkpoint, b"STRAHLCK garbage").unwrap();
+    let result = strahl()
+        .args(slow_args(&p.resumed))
+        .args(["--resume", p.checkpoint.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(1));
+    assert!(
+        text(&result.stderr).contains("damaged"),
+        "{}",
+        text(&result.stderr)
+    );
+    assert!(!p.resumed.exists());
+}
