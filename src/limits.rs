@@ -2,7 +2,7 @@
 //! exhaust memory or time. Each is generous for real work and can be raised from
 //! the command line by a user who means it; an error names the limit and its flag.
 
-use crate::scene::RenderSettings;
+use crate::scene::{RenderSettings, SceneSummary};
 
 /// The limits in force while loading and rendering.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +18,11 @@ pub struct Limits {
     /// are expanded, than it stores (`--max-alias-expansion`; at least a million
     /// values are always allowed).
     pub max_alias_expansion: u64,
+    /// The most shapes a scene may draw, counting every copy that instancing
+    /// makes (`--max-shapes`). Instances share their geometry, so memory is not
+    /// the concern: copies that overlap all make every ray pass through all of
+    /// them, and a tree of instances can double at every level.
+    pub max_shapes: u64,
 }
 
 impl Default for Limits {
@@ -27,6 +32,7 @@ impl Default for Limits {
             max_samples: 4096,
             max_scene_bytes: 1 << 30,
             max_alias_expansion: 8,
+            max_shapes: 100_000_000,
         }
     }
 }
@@ -43,6 +49,27 @@ impl Limits {
     pub fn check(&self, s: &RenderSettings) -> Result<(), String> {
         self.check_pixels(s.width, s.height)?;
         self.check_samples(s.samples)
+    }
+
+    /// Checks how many shapes a compiled scene draws.
+    pub fn check_scene(&self, summary: &SceneSummary) -> Result<(), String> {
+        let drawn = summary
+            .shapes
+            .values()
+            .fold(0u64, |a, n| a.saturating_add(*n));
+        if drawn > self.max_shapes {
+            return Err(format!(
+                "the scene draws {} shapes once its instances are expanded, more than the limit \
+                 of {} (raise it with --max-shapes)",
+                if drawn == u64::MAX {
+                    "over 18446744073709551615".to_owned()
+                } else {
+                    drawn.to_string()
+                },
+                self.max_shapes
+            ));
+        }
+        Ok(())
     }
 
     /// Checks the size of a picture.

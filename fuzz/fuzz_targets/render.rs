@@ -18,7 +18,14 @@ fuzz_target!(|data: &[u8]| {
     s.height = s.height.min(6);
     s.samples = s.samples.min(2);
     s.max_depth = s.max_depth.min(4);
-    if let Ok(scene) = strahl::Scene::new(graph) {
+    // Few shapes too: copies that all overlap make every ray meet every one.
+    let limits = strahl::Limits {
+        max_shapes: 10_000,
+        ..strahl::Limits::default()
+    };
+    if let Ok(scene) = strahl::Scene::new(graph)
+        && limits.check_scene(scene.summary()).is_ok()
+    {
         let options = RenderOptions {
             threads: Some(1),
             ..RenderOptions::default()

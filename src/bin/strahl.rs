@@ -53,6 +53,9 @@ struct LimitArgs {
     /// are expanded, than it holds.
     #[arg(long, value_name = "FACTOR", default_value_t = Limits::default().max_alias_expansion)]
     max_alias_expansion: u64,
+    /// The most shapes a scene may draw, counting every copy that instancing makes.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_shapes)]
+    max_shapes: u64,
 }
 
 impl LimitArgs {
@@ -62,6 +65,7 @@ impl LimitArgs {
             max_samples: self.max_samples,
             max_scene_bytes: self.max_scene_size,
             max_alias_expansion: self.max_alias_expansion,
+            max_shapes: self.max_shapes,
         }
     }
 }
@@ -190,8 +194,12 @@ fn load(scene: &Path, limits: &Limits) -> Result<SceneGraph, String> {
     format::load_with(scene, limits).map_err(|e| describe_load_error(&e))
 }
 
-fn compile(graph: SceneGraph, scene: &Path) -> Result<Scene, String> {
-    Scene::new(graph).map_err(|e| format!("error: {}: {e}", scene.display()))
+fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {
+    let compiled = Scene::new(graph).map_err(|e| format!("error: {}: {e}", scene.display()))?;
+    limits
+        .check_scene(compiled.summary())
+        .map_err(|e| format!("error: {}: {e}", scene.display()))?;
+    Ok(compiled)
 }
 
 fn default_output(scene: &Path) -> PathBuf {
@@ -232,7 +240,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
     limits.check(s).map_err(|e| format!("error: {e}"))?;
     let settings = *s;
-    let scene = compile(graph, &args.scene)?;
+    let scene = compile(graph, &args.scene, &limits)?;
 
     // A checkpoint belongs to the scene file's exact text and to everything
     // that changes the picture.
@@ -313,7 +321,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
 fn run_check(scene_path: &Path, limits: &Limits) -> Result<(), String> {
     use std::fmt::Write as _;
     let graph = load(scene_path, limits)?;
-    let scene = compile(graph, scene_path)?;
+    let scene = compile(graph, scene_path, limits)?;
     let summary = scene.summary();
     let s = scene.settings;
     let total: u64 = summary.shapes.values().sum();

@@ -1,0 +1,2 @@
+camera: { position: [1, 1, 1], look_at: [1, 1, 1] }
+objects: []

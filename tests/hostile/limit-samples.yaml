@@ -1,0 +1,3 @@
+camera: { position: [0, 2, -8], look_at: [0, 1, 0] }
+image: { samples: 1000000 }
+objects: []

@@ -1,0 +1,4 @@
+camera: { position: [0, 2, -8], look_at: [0, 1, 0] }
+define: { tree: { sphere: {} } }
+objects:
+  - instance: tre

@@ -1,0 +1,2 @@
+camera: { position: [0, 2, -8], look_at: [0, 1, 0] }
+objects: &o [*o]

@@ -1,0 +1,2 @@
+camera: [0, 0, 0]
+objects: []

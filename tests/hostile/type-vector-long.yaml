@@ -1,0 +1,3 @@
+camera: { position: [0, 2, -8], look_at: [0, 1, 0] }
+objects:
+  - sphere: { center: [1, 2, 3, 4] }
