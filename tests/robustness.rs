@@ -217,3 +217,32 @@ fn rays_at_edges_and_corners_do_not_leak() {
     // The background is still seen beside the object: the test can fail.
     assert_eq!(frame.pixel(0, 4), [1.0; 3]);
 }
+
+#[test]
+fn a_huge_but_legal_instanced_scene_renders() {
+    // 2^20 spheres on a grid from 21 defines that each place the previous one
+    // twice: memory stays small because instances share their geometry. (Jittered
+    // samples, because pixel centres spaced a whole number of spheres apart would
+    // all meet the spheres at the same, unlit, spot.)
+    let mut yaml = String::from(
+        "image: { width: 40, height: 40, samples: 4 }\n\
+         camera: { position: [512, 800, 512], look_at: [512, 0, 512.001], up: [0, 0, 1], fov: 70 }\n\
+         lights: [ { directional: { direction: [0.3, -1, 0.2] } } ]\n\
+         define:\n  l0: { sphere: { radius: 0.4 } }\n",
+    );
+    for i in 1..=20 {
+        let step = 1u32 << ((i - 1) / 2);
+        let offset = if i % 2 == 1 { format!("[{step}, 0, 0]") } else { format!("[0, 0, {step}]") };
+        yaml.push_str(&format!(
+            "  l{i}: {{ group: [ {{ instance: l{p} }}, {{ instance: l{p}, transform: [{{ translate: {offset} }}] }} ] }}\n",
+            p = i - 1
+        ));
+    }
+    yaml.push_str("objects:\n  - instance: l20\n");
+    let scene = common::scene(&yaml);
+    assert_eq!(scene.summary().shapes.get("sphere"), Some(&(1 << 20)));
+    let frame = render_yaml(&yaml);
+    let lit = frame.color.iter().filter(|c| c[0] > 0.2).count();
+    let brightest = frame.color.iter().map(|c| c[0]).fold(0.0f32, f32::max);
+    assert!(lit > 100, "the grid of spheres is visible ({lit} lit pixels, brightest {brightest})");
+}
