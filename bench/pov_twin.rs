@@ -267,6 +267,26 @@ impl<'g> Twin<'g> {
                     pov_matrix(world)
                 );
             }
+            Primitive::Mesh(mesh) => {
+                let list = |items: Vec<String>| format!("{}, {}", items.len(), items.join(", "));
+                let points = mesh.vertices().iter().map(|v| vec(*v)).collect();
+                let _ = write!(out, "mesh2 {{ vertex_vectors {{ {} }}", list(points));
+                if let Some(normals) = mesh.normals() {
+                    let normals = normals.iter().map(|n| vec(*n)).collect();
+                    let _ = write!(out, " normal_vectors {{ {} }}", list(normals));
+                }
+                let faces = mesh
+                    .triangles()
+                    .iter()
+                    .map(|t| format!("<{}, {}, {}>", t[0], t[1], t[2]))
+                    .collect();
+                let _ = writeln!(
+                    out,
+                    " face_indices {{ {} }} {m} {} }}",
+                    list(faces),
+                    pov_matrix(world)
+                );
+            }
             Primitive::Polyhedron(p) => {
                 let _ = write!(out, "intersection {{");
                 for (n, d) in p.planes() {

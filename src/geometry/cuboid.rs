@@ -82,7 +82,7 @@ impl Shape for Cuboid {
         };
         let mut normal = DVec3::ZERO;
         normal[axis] = if on_max { 1.0 } else { -1.0 };
-        SurfacePoint { point, normal }
+        SurfacePoint::flat(point, normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -8,11 +8,13 @@
 //! and `bounds` gives an object-space box (`None` for the unbounded plane).
 
 mod cuboid;
+mod mesh;
 mod plane;
 mod polyhedron;
 mod sphere;
 
 pub use cuboid::Cuboid;
+pub use mesh::{Mesh, MeshReport};
 pub use plane::Plane;
 pub use polyhedron::{Polyhedron, PolyhedronError, RegularSolid};
 pub use sphere::Sphere;
@@ -33,8 +35,34 @@ pub struct ShapeHit {
 pub struct SurfacePoint {
     /// The point on the surface.
     pub point: DVec3,
-    /// The outward normal, not necessarily of unit length.
+    /// The outward geometric normal, not necessarily of unit length.
     pub normal: DVec3,
+    /// For surfaces shaded with interpolated normals (smooth meshes).
+    pub smooth: Option<SmoothShading>,
+}
+
+/// How a smooth surface is shaded at a point, beside its true geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothShading {
+    /// The interpolated normal, on the same side as the geometric normal.
+    pub normal: DVec3,
+    /// Where shadow rays start: the hit point lifted off the flat facet towards
+    /// the smooth surface the vertex normals describe, so that shadows do not
+    /// show the facets ("shadow terminator", after Hanika 2021).
+    pub shadow_origin: DVec3,
+}
+
+impl SurfacePoint {
+    /// A point of a surface shaded with its true normal.
+    #[must_use]
+    #[inline]
+    pub fn flat(point: DVec3, normal: DVec3) -> Self {
+        SurfacePoint {
+            point,
+            normal,
+            smooth: None,
+        }
+    }
 }
 
 /// What every shape can do.
@@ -65,12 +93,14 @@ pub enum Primitive {
     Cuboid(Cuboid),
     /// A convex polyhedron: an intersection of half-spaces.
     Polyhedron(Polyhedron),
+    /// A triangle mesh, shared by every copy.
+    Mesh(std::sync::Arc<Mesh>),
 }
 
 impl Primitive {
     /// The names of the kinds, as the scene format spells them, in the order of
     /// [`Primitive::kind_index`].
-    pub const KIND_NAMES: [&'static str; 4] = ["sphere", "plane", "box", "polyhedron"];
+    pub const KIND_NAMES: [&'static str; 5] = ["sphere", "plane", "box", "polyhedron", "mesh"];
 
     /// The same shape moved by `t`, if it can be written exactly as a shape of
     /// the same kind in the parent space: a sphere under a similarity (rotation,
@@ -108,7 +138,7 @@ impl Primitive {
                 let point = t.apply_point(-p.offset * p.normal);
                 Some(Primitive::Plane(Plane::through(point, normal)))
             }
-            Primitive::Polyhedron(_) => None,
+            Primitive::Polyhedron(_) | Primitive::Mesh(_) => None,
         }
     }
 
@@ -120,6 +150,7 @@ impl Primitive {
             Primitive::Plane(_) => 1,
             Primitive::Cuboid(_) => 2,
             Primitive::Polyhedron(_) => 3,
+            Primitive::Mesh(_) => 4,
         }
     }
 }
@@ -131,6 +162,7 @@ macro_rules! dispatch {
             Primitive::Plane($s) => $e,
             Primitive::Cuboid($s) => $e,
             Primitive::Polyhedron($s) => $e,
+            Primitive::Mesh($s) => $e,
         }
     };
 }

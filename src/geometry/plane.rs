@@ -53,10 +53,7 @@ impl Shape for Plane {
         let p = ray.at(hit.t);
         // Project back onto the plane to remove the error along the normal.
         let point = p - (self.normal.dot(p) + self.offset) * self.normal;
-        SurfacePoint {
-            point,
-            normal: self.normal,
-        }
+        SurfacePoint::flat(point, self.normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -224,7 +224,7 @@ impl Shape for Polyhedron {
         let p = ray.at(hit.t);
         // Project onto the face's plane to remove the error along the normal.
         let point = p - (n.dot(p) + self.faces.offsets[hit.face as usize]) * n;
-        SurfacePoint { point, normal: n }
+        SurfacePoint::flat(point, n)
     }
 
     fn bounds(&self) -> Option<Aabb> {

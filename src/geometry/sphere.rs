@@ -63,10 +63,7 @@ impl Shape for Sphere {
         let offset = ray.at(hit.t) - self.center;
         // Reproject onto the sphere: the point is then as exact as its coordinates.
         let normal = offset / offset.length();
-        SurfacePoint {
-            point: self.center + self.radius * normal,
-            normal,
-        }
+        SurfacePoint::flat(self.center + self.radius * normal, normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -83,7 +83,7 @@ impl<'s> Whitted<'s> {
         };
         let material = self.scene.material(hit.material);
         let first = FirstHit {
-            normal: facing(hit.normal, ray.direction),
+            normal: shading_normal(&hit, ray.direction),
             depth: hit.t,
             albedo: material.color,
         };
@@ -109,7 +109,7 @@ impl<'s> Whitted<'s> {
         counts: &mut RayCounts,
     ) -> Rgb {
         let m = self.scene.material(hit.material);
-        let n = facing(hit.normal, ray.direction);
+        let n = shading_normal(hit, ray.direction);
         let view = -ray.direction;
         let mut color = self.local(hit, n, view, m, counts);
         if depth >= self.scene.settings.max_depth {
@@ -215,12 +215,14 @@ impl<'s> Whitted<'s> {
     }
 }
 
-/// The normal turned to face against the ray's direction (towards its origin).
+/// The shading normal turned to the side the ray comes from: the side of the
+/// geometric surface facing the ray's origin decides (a smooth normal follows
+/// its surface).
 #[inline]
-fn facing(normal: DVec3, direction: DVec3) -> DVec3 {
-    if normal.dot(direction) > 0.0 {
-        -normal
+fn shading_normal(hit: &Intersection, direction: DVec3) -> DVec3 {
+    if hit.normal.dot(direction) > 0.0 {
+        -hit.shading_normal
     } else {
-        normal
+        hit.shading_normal
     }
 }

@@ -37,6 +37,12 @@ pub struct Intersection {
     pub point: DVec3,
     /// The unit outward geometric normal.
     pub normal: DVec3,
+    /// The unit normal for shading: the interpolated one of a smooth mesh (on
+    /// the side of `normal`), else `normal` itself.
+    pub shading_normal: DVec3,
+    /// Where shadow rays start: `point`, or for a smooth mesh the point lifted
+    /// towards the smooth surface.
+    pub shadow_origin: DVec3,
     /// A bound on the error of `point` in each coordinate.
     pub error: f64,
     /// The material bound nearest to the shape, if any.
@@ -183,6 +189,8 @@ impl Instance {
         if let Some(t) = &self.transform {
             hit.point = t.apply_point(hit.point);
             hit.normal = t.apply_normal(hit.normal).normalize();
+            hit.shading_normal = t.apply_normal(hit.shading_normal).normalize();
+            hit.shadow_origin = t.apply_point(hit.shadow_origin);
             // An error in object space grows by at most the transform's stretch.
             let stretch = max_row_sum(t);
             hit.error = (local_error * stretch).max(hit_error(ray.origin, hit.point));
@@ -211,10 +219,17 @@ impl Candidate<'_> {
                 hit,
             } => {
                 let surface = shape.surface(&local_ray, &hit);
+                let normal = surface.normal.normalize();
+                let (shading_normal, shadow_origin) = match surface.smooth {
+                    Some(s) => (s.normal, s.shadow_origin),
+                    None => (normal, surface.point),
+                };
                 let local = Intersection {
                     t: hit.t,
                     point: surface.point,
-                    normal: surface.normal.normalize(),
+                    normal,
+                    shading_normal,
+                    shadow_origin,
                     error: hit_error(local_ray.origin, surface.point),
                     material: None,
                 };

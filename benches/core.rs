@@ -1,0 +1,125 @@
+//! Micro-benchmarks of the hot paths: ray-shape tests, BVH build and traversal.
+//! Run with `cargo bench`; the end-to-end comparison with POV-Ray is bench/run.py.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use strahl::bvh::{Bvh, RayBoxTest};
+use strahl::geometry::{Cuboid, Plane, Polyhedron, RegularSolid, Shape, Sphere};
+use strahl::math::{Aabb, DVec3, Ray};
+
+/// Rays from a fixed origin towards a grid of directions, about half of which
+/// hit a unit-sized shape at the origin.
+fn rays() -> Vec<Ray> {
+    (0..64)
+        .flat_map(|i| {
+            (0..64).map(move |j| {
+                let d = DVec3::new(f64::from(i) / 32.0 - 1.0, f64::from(j) / 32.0 - 1.0, 4.0);
+                Ray::new(DVec3::new(0.0, 0.0, -4.0), d)
+            })
+        })
+        .collect()
+}
+
+fn shapes(c: &mut Criterion) {
+    let rays = rays();
+    let mut group = c.benchmark_group("shape intersect (4096 rays)");
+    let sphere = Sphere::new(DVec3::ZERO, 1.0);
+    let cuboid = Cuboid::new(-DVec3::ONE, DVec3::ONE);
+    let plane = Plane::through(DVec3::ZERO, DVec3::new(0.0, 0.3, -1.0));
+    let dodecahedron = Polyhedron::regular(RegularSolid::Dodecahedron);
+    group.bench_function("sphere", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| sphere.intersect(black_box(r), f64::INFINITY).is_some())
+                .count()
+        })
+    });
+    group.bench_function("box", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| cuboid.intersect(black_box(r), f64::INFINITY).is_some())
+                .count()
+        })
+    });
+    group.bench_function("plane", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| plane.intersect(black_box(r), f64::INFINITY).is_some())
+                .count()
+        })
+    });
+    group.bench_function("dodecahedron", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| {
+                    dodecahedron
+                        .intersect(black_box(r), f64::INFINITY)
+                        .is_some()
+                })
+                .count()
+        })
+    });
+    group.finish();
+}
+
+/// Boxes of random spheres in a cube of side 100 (a fixed hash, not a random generator).
+fn boxes(n: u64) -> Vec<Aabb> {
+    (0..n)
+        .map(|i| {
+            let h = strahl::sampling::mix(i);
+            let c = DVec3::new(
+                (h & 0xffff) as f64 / 655.36,
+                ((h >> 16) & 0xffff) as f64 / 655.36,
+                ((h >> 32) & 0xffff) as f64 / 655.36,
+            );
+            Aabb::new(c - DVec3::splat(0.5), c + DVec3::splat(0.5))
+        })
+        .collect()
+}
+
+fn bvh(c: &mut Criterion) {
+    let mut group = c.benchmark_group("bvh");
+    group.sample_size(10);
+    for n in [1_000u64, 100_000] {
+        let b = boxes(n);
+        group.bench_function(format!("build {n}"), |bench| {
+            bench.iter(|| Bvh::build(b.iter().copied()))
+        });
+    }
+    let b = boxes(100_000);
+    let (tree, _) = Bvh::build(b.iter().copied());
+    let rays: Vec<RayBoxTest> = (0..4096u64)
+        .map(|i| {
+            let h = strahl::sampling::mix(i + 7);
+            let d = DVec3::new(
+                (h & 0xff) as f64 - 127.5,
+                ((h >> 8) & 0xff) as f64 - 127.5,
+                ((h >> 16) & 0xff) as f64 - 127.5,
+            );
+            RayBoxTest::new(&Ray::new(DVec3::splat(50.0), d))
+        })
+        .collect();
+    group.bench_function("closest, 4096 rays through 100000 boxes", |bench| {
+        bench.iter(|| {
+            let mut leaves = 0usize;
+            for r in &rays {
+                tree.closest(r, f64::INFINITY, |range, t| {
+                    leaves += range.len();
+                    t
+                });
+            }
+            leaves
+        })
+    });
+    group.bench_function("any, 4096 rays through 100000 boxes", |bench| {
+        bench.iter(|| {
+            rays.iter()
+                .filter(|r| tree.any(r, f64::INFINITY, |_| true))
+                .count()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, shapes, bvh);
+criterion_main!(benches);

@@ -1,0 +1,436 @@
+use super::{Shape, ShapeHit, SmoothShading, SurfacePoint};
+use crate::bvh::{Bvh, RayBoxTest};
+use crate::math::{Aabb, DVec3, Ray};
+
+/// A triangle mesh with its own BVH, shared by every instance that places it.
+///
+/// Scene syntax: `mesh: { file: models/bunny.obj }` (also `.ply`, `.stl`; add
+/// `smooth: true` to shade with vertex normals computed where the file has
+/// none), or meshes from `import: { file: scene.gltf }`.
+///
+/// Rays are tested with the watertight algorithm of Woop, Benthin and Wald
+/// (2013): a ray through a shared edge or vertex hits at least one of the
+/// triangles that meet there, so no ray leaks through a closed mesh. Triangles
+/// are double-sided; the counter-clockwise side is the outside.
+#[derive(Debug, PartialEq)]
+pub struct Mesh {
+    vertices: Vec<DVec3>,
+    /// One per vertex, for smooth shading.
+    normals: Option<Vec<DVec3>>,
+    /// In BVH order.
+    triangles: Vec<[u32; 3]>,
+    bvh: Bvh,
+}
+
+/// What was left out of a mesh, and why.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshReport {
+    /// Triangles with a vertex index out of range.
+    pub bad_indices: usize,
+    /// Triangles with a NaN or infinite coordinate.
+    pub not_finite: usize,
+    /// Triangles with no area (two vertices equal, or all three in a line).
+    pub degenerate: usize,
+}
+
+impl MeshReport {
+    /// How many triangles were left out.
+    #[must_use]
+    pub fn skipped(&self) -> usize {
+        self.bad_indices + self.not_finite + self.degenerate
+    }
+}
+
+/// The ray, prepared once per mesh for the watertight test: the axis the
+/// direction is largest along becomes z, and the shear that makes the ray the
+/// z axis.
+struct ShearedRay {
+    origin: DVec3,
+    axes: [usize; 3],
+    shear: DVec3,
+}
+
+impl ShearedRay {
+    fn new(ray: &Ray) -> Self {
+        let d = ray.direction;
+        let a = d.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        // Keep the winding: swap when the dominant component is negative.
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        ShearedRay {
+            origin: ray.origin,
+            axes: [kx, ky, kz],
+            shear: DVec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]),
+        }
+    }
+
+    /// The hit of triangle `(p0, p1, p2)`: `t` and the barycentric weights of
+    /// the three vertices, if the ray meets it within `(0, t_max)`.
+    #[inline]
+    fn hit(&self, p0: DVec3, p1: DVec3, p2: DVec3, t_max: f64) -> Option<(f64, [f64; 3])> {
+        let [kx, ky, kz] = self.axes;
+        let s = self.shear;
+        let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
+        let ax = a[kx] - s.x * a[kz];
+        let ay = a[ky] - s.y * a[kz];
+        let bx = b[kx] - s.x * b[kz];
+        let by = b[ky] - s.y * b[kz];
+        let cx = c[kx] - s.x * c[kz];
+        let cy = c[ky] - s.y * c[kz];
+        // Scaled barycentrics: signed areas seen along the ray.
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 {
+            return None;
+        }
+        let t_scaled = u * (s.z * a[kz]) + v * (s.z * b[kz]) + w * (s.z * c[kz]);
+        let t = t_scaled / det;
+        (t > 0.0 && t < t_max).then(|| (t, [u / det, v / det, w / det]))
+    }
+}
+
+impl Mesh {
+    /// A mesh of the given triangles (indices into `vertices`), with optional
+    /// per-vertex normals for smooth shading. Triangles that cannot be drawn
+    /// are left out and counted in the report.
+    #[must_use]
+    pub fn new(
+        vertices: Vec<DVec3>,
+        normals: Option<Vec<DVec3>>,
+        triangles: Vec<[u32; 3]>,
+    ) -> (Mesh, MeshReport) {
+        let mut report = MeshReport::default();
+        let normals = normals.filter(|n| n.len() == vertices.len());
+        let valid: Vec<[u32; 3]> = triangles
+            .into_iter()
+            .filter(|tri| {
+                let Some(p) = tri
+                    .iter()
+                    .map(|&i| vertices.get(i as usize).copied())
+                    .collect::<Option<Vec<_>>>()
+                else {
+                    report.bad_indices += 1;
+                    return false;
+                };
+                if !p.iter().all(|v| v.is_finite()) {
+                    report.not_finite += 1;
+                    return false;
+                }
+                let area = (p[1] - p[0]).cross(p[2] - p[0]).length();
+                if !(area > 0.0) {
+                    report.degenerate += 1;
+                    return false;
+                }
+                true
+            })
+            .collect();
+        let (bvh, order) = Bvh::build(valid.iter().map(|tri| {
+            let [a, b, c] = tri.map(|i| vertices[i as usize]);
+            Aabb::new(a.min(b).min(c), a.max(b).max(c))
+        }));
+        let triangles = order.iter().map(|&i| valid[i as usize]).collect();
+        (
+            Mesh {
+                vertices,
+                normals,
+                triangles,
+                bvh,
+            },
+            report,
+        )
+    }
+
+    /// Vertex normals for smooth shading: at each vertex, the normals of the
+    /// triangles around it, weighted by the angle each makes there.
+    #[must_use]
+    pub fn vertex_normals(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3> {
+        let mut sums = vec![DVec3::ZERO; vertices.len()];
+        for tri in triangles {
+            let Some(p) = tri
+                .iter()
+                .map(|&i| vertices.get(i as usize).copied())
+                .collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let Some(n) = (p[1] - p[0]).cross(p[2] - p[0]).try_normalize() else {
+                continue;
+            };
+            for k in 0..3 {
+                let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                let angle = e1.angle_between(e2);
+                if angle.is_finite() {
+                    sums[tri[k] as usize] += angle * n;
+                }
+            }
+        }
+        sums.into_iter()
+            .map(|n| n.try_normalize().unwrap_or(DVec3::ZERO))
+            .collect()
+    }
+
+    /// The vertex positions.
+    #[must_use]
+    pub fn vertices(&self) -> &[DVec3] {
+        &self.vertices
+    }
+
+    /// The vertex normals, for a smooth mesh.
+    #[must_use]
+    pub fn normals(&self) -> Option<&[DVec3]> {
+        self.normals.as_deref()
+    }
+
+    /// The triangles, as vertex indices.
+    #[must_use]
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// How many triangles the mesh has.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether the mesh is shaded with vertex normals.
+    #[must_use]
+    pub fn is_smooth(&self) -> bool {
+        self.normals.is_some()
+    }
+
+    fn corners(&self, face: u32) -> [DVec3; 3] {
+        self.triangles[face as usize].map(|i| self.vertices[i as usize])
+    }
+}
+
+impl Shape for Mesh {
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+        let sheared = ShearedRay::new(ray);
+        let mut best = None;
+        self.bvh
+            .closest(&RayBoxTest::new(ray), t_max, |range, mut t_best| {
+                for face in range {
+                    let [a, b, c] = self.corners(face as u32);
+                    if let Some((t, _)) = sheared.hit(a, b, c, t_best) {
+                        t_best = t;
+                        best = Some(ShapeHit {
+                            t,
+                            face: face as u32,
+                        });
+                    }
+                }
+                t_best
+            });
+        best
+    }
+
+    fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
+        let sheared = ShearedRay::new(ray);
+        self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+            range.into_iter().any(|face| {
+                let [a, b, c] = self.corners(face as u32);
+                sheared.hit(a, b, c, t_max).is_some()
+            })
+        })
+    }
+
+    fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
+        let [a, b, c] = self.corners(hit.face);
+        let geometric = (b - a).cross(c - a);
+        let sheared = ShearedRay::new(ray);
+        // The weights of the winning hit (the test repeats exactly).
+        let weights = sheared
+            .hit(a, b, c, f64::INFINITY)
+            .map_or([1.0 / 3.0; 3], |(_, w)| w);
+        let point = weights[0] * a + weights[1] * b + weights[2] * c;
+        let Some(normals) = &self.normals else {
+            return SurfacePoint::flat(point, geometric);
+        };
+        let vertex_normals = self.triangles[hit.face as usize].map(|i| normals[i as usize]);
+        let interpolated = weights[0] * vertex_normals[0]
+            + weights[1] * vertex_normals[1]
+            + weights[2] * vertex_normals[2];
+        let Some(shading) = interpolated.try_normalize() else {
+            return SurfacePoint::flat(point, geometric);
+        };
+        // The vertex normals decide which side is out when the winding
+        // disagrees with them (common in exported models).
+        let mut geometric = geometric;
+        if shading.dot(geometric) < 0.0 {
+            geometric = -geometric;
+        }
+        // Lift the point to the smooth surface: where it lies below a vertex's
+        // tangent plane, move it up along that vertex's normal (weighted).
+        // Normals are turned to the side the ray comes from.
+        let side = if geometric.dot(ray.direction) > 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let mut lift = DVec3::ZERO;
+        for k in 0..3 {
+            let n = side * vertex_normals[k];
+            let below = (point - [a, b, c][k]).dot(n).min(0.0);
+            lift -= weights[k] * below * n;
+        }
+        SurfacePoint {
+            point,
+            normal: geometric,
+            smooth: Some(SmoothShading {
+                normal: shading,
+                shadow_origin: point + lift,
+            }),
+        }
+    }
+
+    fn bounds(&self) -> Option<Aabb> {
+        Some(self.bvh.bounds())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A closed unit cube of 12 triangles, counter-clockwise seen from outside.
+    fn cube() -> Mesh {
+        let v: Vec<DVec3> = (0..8)
+            .map(|i| {
+                DVec3::new(
+                    f64::from(i & 1),
+                    f64::from((i >> 1) & 1),
+                    f64::from((i >> 2) & 1),
+                )
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let tris = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        let (mesh, report) = Mesh::new(v, None, tris);
+        assert_eq!(report.skipped(), 0);
+        mesh
+    }
+
+    #[test]
+    fn analytic_hit_and_outward_normal() {
+        let m = cube();
+        let ray = Ray::new(DVec3::new(0.25, 0.5, -2.0), DVec3::Z);
+        let hit = m.intersect(&ray, f64::INFINITY).unwrap();
+        assert!((hit.t - 2.0).abs() < 1e-12);
+        let s = m.surface(&ray, &hit);
+        assert!((s.point - DVec3::new(0.25, 0.5, 0.0)).length() < 1e-12);
+        assert!(s.normal.normalize().dot(-DVec3::Z) > 0.999);
+    }
+
+    #[test]
+    fn watertight_along_shared_edges_and_vertices() {
+        // Rays through the diagonal edge of every face and through every
+        // vertex of the cube must all hit: none slips between two triangles.
+        let m = cube();
+        let mut targets = Vec::new();
+        for i in 0..=16 {
+            let f = f64::from(i) / 16.0;
+            targets.push(DVec3::new(f, f, 0.0)); // the diagonal of the z = 0 face
+            targets.push(DVec3::new(f, 0.0, f)); // and of the y = 0 face
+        }
+        for i in 0..8 {
+            targets.push(DVec3::new(
+                f64::from(i & 1),
+                f64::from((i >> 1) & 1),
+                f64::from((i >> 2) & 1),
+            ));
+        }
+        let origins = [
+            DVec3::new(0.3, 0.2, -3.0),
+            DVec3::new(-2.0, -1.7, -2.5),
+            DVec3::new(0.5, -3.0, 0.41),
+        ];
+        for o in origins {
+            for t in &targets {
+                let ray = Ray::new(o, *t - o);
+                assert!(
+                    m.intersect(&ray, f64::INFINITY).is_some(),
+                    "leaked at {t} from {o}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn skips_and_reports_what_cannot_be_drawn() {
+        let v = vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(f64::NAN, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+        ];
+        let tris = vec![[0, 1, 2], [0, 1, 3], [0, 1, 4], [0, 1, 9]];
+        let (mesh, report) = Mesh::new(v, None, tris);
+        assert_eq!(mesh.triangle_count(), 1);
+        assert_eq!(
+            report,
+            MeshReport {
+                bad_indices: 1,
+                not_finite: 1,
+                degenerate: 1
+            }
+        );
+    }
+
+    #[test]
+    fn smooth_shading_interpolates_and_lifts_the_shadow_origin() {
+        // A single triangle whose vertex normals lean outwards, like a facet
+        // of a sphere: the shading normal varies and the shadow origin rises.
+        let v = vec![
+            DVec3::new(-1.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let n = vec![
+            DVec3::new(-0.5, 0.0, -1.0).normalize(),
+            DVec3::new(0.5, 0.0, -1.0).normalize(),
+            DVec3::new(0.0, 0.5, -1.0).normalize(),
+        ];
+        let (mesh, _) = Mesh::new(v, Some(n), vec![[0, 2, 1]]);
+        let ray = Ray::new(DVec3::new(0.2, 0.3, -3.0), DVec3::Z);
+        let hit = mesh.intersect(&ray, f64::INFINITY).unwrap();
+        let s = mesh.surface(&ray, &hit);
+        let smooth = s.smooth.unwrap();
+        assert!(
+            smooth.normal.x > 0.0 && smooth.normal.z < 0.0,
+            "{}",
+            smooth.normal
+        );
+        assert!(
+            smooth.shadow_origin.z < s.point.z,
+            "lifted towards the viewer's side"
+        );
+        let flat = Mesh::vertex_normals(&mesh.vertices, &mesh.triangles);
+        assert!(flat.iter().all(|n| (n.z.abs() - 1.0).abs() < 1e-12));
+    }
+}
