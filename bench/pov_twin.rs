@@ -267,6 +267,16 @@ impl<'g> Twin<'g> {
                     pov_matrix(world)
                 );
             }
+            Primitive::Cone(c) => {
+                let open = if c.capped { "" } else { " open" };
+                let _ = writeln!(
+                    out,
+                    "cone {{ <0, 0, 0>, {}, <0, 0, 1>, {}{open} {m} {} }}",
+                    c.base_radius,
+                    c.apex_radius,
+                    pov_matrix(world)
+                );
+            }
             Primitive::Mesh(mesh) => {
                 let list = |items: Vec<String>| format!("{}, {}", items.len(), items.join(", "));
                 let points = mesh.vertices().iter().map(|v| vec(*v)).collect();

@@ -49,6 +49,7 @@ pub mod light;
 pub mod limits;
 pub mod material;
 pub mod math;
+pub mod models;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -80,7 +80,7 @@ error_kind!(
     4,
     5,
     "lights[0]",
-    "unknown kind `spot`, expected `point` or `directional`",
+    "unknown kind `spot`, expected `point`, `directional` or `import`",
     None
 );
 error_kind!(

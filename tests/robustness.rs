@@ -232,7 +232,11 @@ fn a_huge_but_legal_instanced_scene_renders() {
     );
     for i in 1..=20 {
         let step = 1u32 << ((i - 1) / 2);
-        let offset = if i % 2 == 1 { format!("[{step}, 0, 0]") } else { format!("[0, 0, {step}]") };
+        let offset = if i % 2 == 1 {
+            format!("[{step}, 0, 0]")
+        } else {
+            format!("[0, 0, {step}]")
+        };
         yaml.push_str(&format!(
             "  l{i}: {{ group: [ {{ instance: l{p} }}, {{ instance: l{p}, transform: [{{ translate: {offset} }}] }} ] }}\n",
             p = i - 1
@@ -244,5 +248,8 @@ fn a_huge_but_legal_instanced_scene_renders() {
     let frame = render_yaml(&yaml);
     let lit = frame.color.iter().filter(|c| c[0] > 0.2).count();
     let brightest = frame.color.iter().map(|c| c[0]).fold(0.0f32, f32::max);
-    assert!(lit > 100, "the grid of spheres is visible ({lit} lit pixels, brightest {brightest})");
+    assert!(
+        lit > 100,
+        "the grid of spheres is visible ({lit} lit pixels, brightest {brightest})"
+    );
 }

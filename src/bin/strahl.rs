@@ -190,8 +190,13 @@ fn describe_load_error(e: &LoadError) -> String {
     out
 }
 
+/// Loads a scene, printing what the loader skipped or changed as warnings.
 fn load(scene: &Path, limits: &Limits) -> Result<SceneGraph, String> {
-    format::load_with(scene, limits).map_err(|e| describe_load_error(&e))
+    let graph = format::load_with(scene, limits).map_err(|e| describe_load_error(&e))?;
+    for note in &graph.notes {
+        eprintln!("warning: {note}");
+    }
+    Ok(graph)
 }
 
 fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {

@@ -52,8 +52,12 @@ pub struct ImageDef {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDef {
-    pub position: Numbers<3>,
-    pub look_at: Numbers<3>,
+    /// Required unless the camera comes from a glTF `file`.
+    pub position: Option<Numbers<3>>,
+    pub look_at: Option<Numbers<3>>,
+    /// A glTF file whose camera to use, and optionally the camera's name.
+    pub file: Option<String>,
+    pub name: Option<String>,
     pub up: Option<Numbers<3>>,
     pub fov: Option<Number>,
     pub projection: Option<ProjectionDef>,
@@ -72,6 +76,15 @@ pub enum ProjectionDef {
 pub enum LightDef {
     Point(PointLightDef),
     Directional(DirectionalLightDef),
+    /// The punctual lights of a glTF file.
+    Import(FileDef),
+}
+
+/// A file to read, relative to the scene file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileDef {
+    pub file: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -144,6 +157,10 @@ pub struct NodeDef {
     pub cuboid: Option<BoxDef>,
     pub ellipsoid: Option<EllipsoidDef>,
     pub polyhedron: Option<PolyhedronDef>,
+    pub cylinder: Option<CylinderDef>,
+    pub cone: Option<ConeDef>,
+    pub mesh: Option<MeshDef>,
+    pub import: Option<FileDef>,
     pub group: Option<Vec<NodeDef>>,
     pub instance: Option<String>,
     pub material: Option<MaterialRef>,
@@ -178,6 +195,32 @@ pub struct BoxDef {
 pub struct EllipsoidDef {
     pub center: Option<Numbers<3>>,
     pub radii: Option<Numbers<3>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDef {
+    pub base: Option<Numbers<3>>,
+    pub apex: Option<Numbers<3>>,
+    pub radius: Option<Number>,
+    pub open: Option<bool>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConeDef {
+    pub base: Option<Numbers<3>>,
+    pub base_radius: Option<Number>,
+    pub apex: Option<Numbers<3>>,
+    pub apex_radius: Option<Number>,
+    pub open: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshDef {
+    pub file: String,
+    pub smooth: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]

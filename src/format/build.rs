@@ -8,13 +8,18 @@ use super::error::NodeError;
 use super::path::{Path, Segment, closest, format_segments};
 use super::tree::{NodeRef, Value};
 use crate::camera::{Camera, Projection};
-use crate::geometry::{Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
+use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
 use crate::light::{Light, LightKind};
 use crate::limits::{Limits, MAX_DEPTH, MAX_IMAGE_SIDE};
 use crate::material::{Material, MaterialId};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
+use crate::models::{
+    GltfScene, MeshPart, ModelError, Smoothing, load_gltf, load_meshes, report_note,
+};
 use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
 use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Why a value cannot be used: invalid, with the path to it (the loader finds
 /// its place in the tree), or already placed by the decoder.
@@ -62,12 +67,16 @@ fn fail<T>(path: &Path, message: impl Into<String>) -> Result<T> {
 }
 
 /// The keys of a node that say what it is.
-const NODE_KINDS: [&str; 7] = [
+const NODE_KINDS: [&str; 11] = [
     "sphere",
     "plane",
     "box",
     "ellipsoid",
     "polyhedron",
+    "cylinder",
+    "cone",
+    "mesh",
+    "import",
     "group",
     "instance",
 ];
@@ -78,13 +87,20 @@ pub(crate) fn build(
     file: &ast::SceneFile,
     root: NodeRef,
     limits: &Limits,
+    base: &std::path::Path,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root, limits).map_err(|e| e.located(root))
+    build_graph(file, root, limits, base).map_err(|e| e.located(root))
 }
 
-fn build_graph(file: &ast::SceneFile, root: NodeRef, limits: &Limits) -> Result<SceneGraph> {
+fn build_graph(
+    file: &ast::SceneFile,
+    root: NodeRef,
+    limits: &Limits,
+    base: &std::path::Path,
+) -> Result<SceneGraph> {
     let top = Path::Root;
-    let camera = camera(&file.camera, &top.key("camera"))?;
+    let mut models = Models::new(base);
+    let camera = camera(&file.camera, &top.key("camera"), &mut models)?;
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
         let path = top.key("image");
@@ -105,13 +121,23 @@ fn build_graph(file: &ast::SceneFile, root: NodeRef, limits: &Limits) -> Result<
     }
     let lights_path = top.key("lights");
     for (i, light_def) in file.lights.iter().enumerate() {
-        graph.lights.push(light(light_def, &lights_path.index(i))?);
+        let path = lights_path.index(i);
+        match light_def {
+            ast::LightDef::Import(f) => {
+                let scene = models.gltf(&f.file, &path.key("import").key("file"))?;
+                graph.lights.extend(scene.lights.iter().copied());
+            }
+            other => graph.lights.push(light(other, &path)?),
+        }
     }
 
     let mut builder = Builder {
         graph,
         material_names: BTreeMap::new(),
         define_names: BTreeMap::new(),
+        models,
+        placed_meshes: HashMap::new(),
+        placed_imports: HashMap::new(),
     };
     let materials_path = top.key("materials");
     for (name, def) in &file.materials {
@@ -196,6 +222,53 @@ struct Builder {
     graph: SceneGraph,
     material_names: BTreeMap<String, MaterialId>,
     define_names: BTreeMap<String, DefineId>,
+    models: Models,
+    /// Meshes of each file (and smoothing) with the ids of their materials in
+    /// the graph's table, so a file used twice is read and stored once.
+    placed_meshes: HashMap<(std::path::PathBuf, Smoothing), Vec<MeshPart>>,
+    /// The root node of each imported glTF file, its materials in the table.
+    placed_imports: HashMap<std::path::PathBuf, Node>,
+}
+
+/// Model files read while building, each once, relative to the scene's folder.
+struct Models {
+    base: std::path::PathBuf,
+    gltf: HashMap<std::path::PathBuf, Arc<GltfScene>>,
+}
+
+impl Models {
+    fn new(base: &std::path::Path) -> Self {
+        Models {
+            base: base.to_path_buf(),
+            gltf: HashMap::new(),
+        }
+    }
+
+    fn resolve(&self, file: &str) -> std::path::PathBuf {
+        self.base.join(file)
+    }
+
+    fn gltf(&mut self, file: &str, path: &Path) -> Result<Arc<GltfScene>> {
+        let resolved = self.resolve(file);
+        if let Some(scene) = self.gltf.get(&resolved) {
+            return Ok(scene.clone());
+        }
+        let ext = resolved
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
+            return fail(path, format!("`{file}` is not a glTF file (.gltf or .glb)"));
+        }
+        let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
+        self.gltf.insert(resolved, scene.clone());
+        Ok(scene)
+    }
+}
+
+/// A model file's error, placed at the scene's key that names the file.
+fn model_error(path: &Path, file: &str, e: &ModelError) -> BuildError {
+    BuildError::invalid(path, format!("cannot use `{file}`: {e}"))
 }
 
 impl Builder {
@@ -215,6 +288,10 @@ impl Builder {
             def.cuboid.is_some(),
             def.ellipsoid.is_some(),
             def.polyhedron.is_some(),
+            def.cylinder.is_some(),
+            def.cone.is_some(),
+            def.mesh.is_some(),
+            def.import.is_some(),
             def.group.is_some(),
             def.instance.is_some(),
         ]
@@ -258,6 +335,28 @@ impl Builder {
                 p,
                 &path.key("polyhedron"),
             )?))
+        } else if let Some(c) = &def.cylinder {
+            let (cone, placement) = cylinder(c, &path.key("cylinder"))?;
+            transform = placement.then(&transform);
+            NodeContent::Shape(Primitive::Cone(cone))
+        } else if let Some(c) = &def.cone {
+            let (cone, placement) = cone(c, &path.key("cone"))?;
+            transform = placement.then(&transform);
+            NodeContent::Shape(Primitive::Cone(cone))
+        } else if let Some(m) = &def.mesh {
+            NodeContent::Group(self.mesh_nodes(
+                m,
+                def.material.is_some(),
+                &path.key("mesh").key("file"),
+            )?)
+        } else if let Some(f) = &def.import {
+            let root = self.import_root(&f.file, &path.key("import").key("file"))?;
+            let root = if def.material.is_some() {
+                without_materials(&root)
+            } else {
+                root
+            };
+            NodeContent::Group(vec![root])
         } else if let Some(children) = &def.group {
             let group_path = path.key("group");
             let mut nodes = Vec::with_capacity(children.len());
@@ -283,6 +382,56 @@ impl Builder {
         node.material = material;
         node.name = def.name.clone();
         Ok(node)
+    }
+
+    /// The nodes of a mesh file: one per mesh in it, with the file's materials
+    /// unless the scene's node sets its own.
+    fn mesh_nodes(
+        &mut self,
+        def: &ast::MeshDef,
+        own_material: bool,
+        path: &Path,
+    ) -> Result<Vec<Node>> {
+        let smoothing = match def.smooth {
+            None => Smoothing::AsInFile,
+            Some(true) => Smoothing::Smooth,
+            Some(false) => Smoothing::Flat,
+        };
+        let resolved = self.models.resolve(&def.file);
+        let key = (resolved.clone(), smoothing);
+        if !self.placed_meshes.contains_key(&key) {
+            let loaded =
+                load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
+            let shown = resolved.display().to_string();
+            let mut placed = Vec::with_capacity(loaded.len());
+            for mesh in loaded {
+                self.graph.notes.extend(report_note(&shown, &mesh));
+                let material = mesh.material.map(|m| self.graph.add_material(m));
+                placed.push((mesh.mesh, material));
+            }
+            self.placed_meshes.insert(key.clone(), placed);
+        }
+        Ok(self.placed_meshes[&key]
+            .iter()
+            .map(|(mesh, material)| {
+                let mut node = Node::shape(Primitive::Mesh(mesh.clone()));
+                node.material = if own_material { None } else { *material };
+                node
+            })
+            .collect())
+    }
+
+    /// The root of an imported glTF scene, its materials added to the table once.
+    fn import_root(&mut self, file: &str, path: &Path) -> Result<Node> {
+        let resolved = self.models.resolve(file);
+        if let Some(root) = self.placed_imports.get(&resolved) {
+            return Ok(root.clone());
+        }
+        let scene = self.models.gltf(file, path)?;
+        self.graph.notes.extend(scene.notes.iter().cloned());
+        let root = scene.place_in(&mut self.graph);
+        self.placed_imports.insert(resolved, root.clone());
+        Ok(root)
     }
 
     fn material_ref(&mut self, m: &ast::MaterialRef, path: &Path) -> Result<MaterialId> {
@@ -445,7 +594,68 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
     })
 }
 
-fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
+/// A subtree with no materials of its own: the node above decides.
+fn without_materials(node: &Node) -> Node {
+    let mut out = match &node.content {
+        NodeContent::Group(children) => {
+            Node::group(children.iter().map(without_materials).collect())
+        }
+        NodeContent::Shape(p) => Node::shape(p.clone()),
+        NodeContent::Instance(d) => Node::instance(*d),
+    }
+    .with_transform(node.transform());
+    out.name = node.name.clone();
+    out
+}
+
+fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Camera> {
+    if let Some(file) = &def.file {
+        if def.position.is_some() || def.look_at.is_some() {
+            return fail(
+                path,
+                "give the camera either `file` or `position` and `look_at`, not both",
+            );
+        }
+        let scene = models.gltf(file, &path.key("file"))?;
+        let chosen = match &def.name {
+            Some(name) => scene
+                .cameras
+                .iter()
+                .find(|c| &c.name == name)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+                    BuildError::Invalid {
+                        path: path.key("name").segments(),
+                        message: format!(
+                            "`{file}` has no camera `{name}` (it has {})",
+                            super::error::one_of(&names)
+                        ),
+                        suggestion: closest(name, names.iter().copied()).map(str::to_owned),
+                    }
+                })?,
+            None => scene.cameras.first().ok_or_else(|| {
+                BuildError::invalid(&path.key("file"), format!("`{file}` has no camera"))
+            })?,
+        };
+        return Camera::look_at(
+            chosen.position,
+            chosen.position + chosen.forward,
+            chosen.up,
+            chosen.projection,
+        )
+        .map_err(|e| BuildError::invalid(&path.key("file"), e.to_string()));
+    }
+    let (Some(position), Some(look_at)) = (&def.position, &def.look_at) else {
+        let missing = if def.position.is_none() {
+            "position"
+        } else {
+            "look_at"
+        };
+        return fail(
+            path,
+            format!("missing key `{missing}` (or a glTF `file` to take the camera from)"),
+        );
+    };
     let projection = match def.projection.unwrap_or(ast::ProjectionDef::Perspective) {
         ast::ProjectionDef::Perspective => {
             let fov = def.fov.map_or(60.0, |n| n.0);
@@ -472,7 +682,7 @@ fn camera(def: &ast::CameraDef, path: &Path) -> Result<Camera> {
         }
     };
     let up = def.up.as_ref().map_or(DVec3::Y, vec3);
-    Camera::look_at(vec3(&def.position), vec3(&def.look_at), up, projection).map_err(|e| {
+    Camera::look_at(vec3(position), vec3(look_at), up, projection).map_err(|e| {
         let at = match e {
             crate::camera::CameraError::NoDirection => path.key("look_at"),
             crate::camera::CameraError::UpParallel if def.up.is_some() => path.key("up"),
@@ -491,6 +701,7 @@ fn light(def: &ast::LightDef, path: &Path) -> Result<Light> {
             (&p.color, &p.diffuse, &p.specular),
             path.key("point"),
         ),
+        ast::LightDef::Import(_) => unreachable!("imported lights are read by the caller"),
         ast::LightDef::Directional(d) => {
             let Some(direction) = vec3(&d.direction).try_normalize() else {
                 return fail(
@@ -638,6 +849,54 @@ fn plane(def: &ast::PlaneDef, path: &Path) -> Result<Plane> {
             Ok(Plane::through(point.as_ref().map_or(DVec3::ZERO, vec3), n))
         }
     }
+}
+
+/// A cylinder: the canonical cone with equal radii and its placement.
+fn cylinder(def: &ast::CylinderDef, path: &Path) -> Result<(Cone, Transform)> {
+    let radius = match def.radius {
+        None => 1.0,
+        Some(r) => positive(r, &path.key("radius"), "the radius")?,
+    };
+    let placement = axis(def.base.as_ref(), def.apex.as_ref(), path)?;
+    Ok((
+        Cone::new(radius, radius, !def.open.unwrap_or(false)),
+        placement,
+    ))
+}
+
+/// A cone (or a cut cone): radii at base and apex, at least one positive.
+fn cone(def: &ast::ConeDef, path: &Path) -> Result<(Cone, Transform)> {
+    let radius = |r: Option<Number>, default: f64, key: &str| -> Result<f64> {
+        let v = r.map_or(default, |n| n.0);
+        if v < 0.0 {
+            return fail(
+                &path.key(key),
+                format!("a radius must not be negative, found {v}"),
+            );
+        }
+        Ok(v)
+    };
+    let (r0, r1) = (
+        radius(def.base_radius, 1.0, "base_radius")?,
+        radius(def.apex_radius, 0.0, "apex_radius")?,
+    );
+    if r0 == 0.0 && r1 == 0.0 {
+        return fail(
+            path,
+            "a cone needs a radius above 0 at its base or its apex",
+        );
+    }
+    let placement = axis(def.base.as_ref(), def.apex.as_ref(), path)?;
+    Ok((Cone::new(r0, r1, !def.open.unwrap_or(false)), placement))
+}
+
+/// The placement of a cone's axis from `base` (default the origin) to `apex`
+/// (default one unit up).
+fn axis(base: Option<&Numbers<3>>, apex: Option<&Numbers<3>>, path: &Path) -> Result<Transform> {
+    let base = base.map_or(DVec3::ZERO, vec3);
+    let apex = apex.map_or(DVec3::Y, vec3);
+    Cone::between(base, apex)
+        .ok_or_else(|| BuildError::invalid(&path.key("apex"), "the apex must differ from the base"))
 }
 
 fn polyhedron(def: &ast::PolyhedronDef, path: &Path) -> Result<Polyhedron> {

@@ -22,8 +22,8 @@ use crate::limits::Limits;
 use crate::scene::SceneGraph;
 use std::path::Path as FsPath;
 
-/// The extensions read as scenes.
-pub const SCENE_EXTENSIONS: [&str; 3] = ["yaml", "yml", "json"];
+/// The extensions read as scenes: strahl's format, and NFF.
+pub const SCENE_EXTENSIONS: [&str; 4] = ["yaml", "yml", "json", "nff"];
 
 /// Reads and validates the scene file at `path`, with the default [`Limits`].
 pub fn load(path: &FsPath) -> Result<SceneGraph, Box<LoadError>> {
@@ -54,7 +54,7 @@ pub fn load_with(path: &FsPath, limits: &Limits) -> Result<SceneGraph, Box<LoadE
     if !SCENE_EXTENSIONS.contains(&ext.as_str()) {
         return Err(LoadError::file(
             &shown,
-            format!("unknown scene format {ext:?}: expected a .yaml, .yml or .json file"),
+            format!("unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"),
         ));
     }
     if meta.len() > limits.max_scene_bytes {
@@ -86,7 +86,42 @@ pub fn load_with(path: &FsPath, limits: &Limits) -> Result<SceneGraph, Box<LoadE
             return Err(err);
         }
     };
+    if ext == "nff" {
+        return load_nff(path, text, &shown, limits);
+    }
     load_str_with(text, &shown, limits)
+}
+
+/// An NFF scene (see [`crate::models::load_nff`] for how it maps to strahl's).
+fn load_nff(
+    path: &FsPath,
+    text: &str,
+    shown: &str,
+    limits: &Limits,
+) -> Result<SceneGraph, Box<LoadError>> {
+    let (mut graph, notes) = crate::models::load_nff(path, text).map_err(|e| {
+        let mut err = LoadError::file(shown, e.message);
+        let line = e
+            .place
+            .as_deref()
+            .and_then(|p| p.strip_prefix("line "))
+            .and_then(|l| l.parse().ok());
+        if let Some(line) = line {
+            err.location = Some(Location { line, column: 1 });
+            err.source_line = text
+                .lines()
+                .nth(line as usize - 1)
+                .map(|l| l.trim_end().to_owned());
+        } else if let Some(place) = e.place {
+            err.path = Some(place);
+        }
+        err
+    })?;
+    graph.notes.extend(notes);
+    limits
+        .check(&graph.settings)
+        .map_err(|m| LoadError::file(shown, m))?;
+    Ok(graph)
 }
 
 fn io_message(e: &std::io::Error) -> String {
@@ -117,5 +152,6 @@ pub fn load_str_with(
     let tree = tree::Tree::parse(text, tree_limits).map_err(located)?;
     let root = tree.root();
     let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-    build::build(&ast, root, limits).map_err(located)
+    let base = FsPath::new(file).parent().unwrap_or(FsPath::new(""));
+    build::build(&ast, root, limits, base).map_err(located)
 }

@@ -131,7 +131,7 @@ impl Mesh {
                     return false;
                 }
                 let area = (p[1] - p[0]).cross(p[2] - p[0]).length();
-                if !(area > 0.0) {
+                if area.is_nan() || area <= 0.0 {
                     report.degenerate += 1;
                     return false;
                 }

@@ -7,12 +7,14 @@
 //! only. `occludes` answers whether anything lies in `(0, t_max)` (shadow rays)
 //! and `bounds` gives an object-space box (`None` for the unbounded plane).
 
+mod cone;
 mod cuboid;
 mod mesh;
 mod plane;
 mod polyhedron;
 mod sphere;
 
+pub use cone::Cone;
 pub use cuboid::Cuboid;
 pub use mesh::{Mesh, MeshReport};
 pub use plane::Plane;
@@ -95,12 +97,15 @@ pub enum Primitive {
     Polyhedron(Polyhedron),
     /// A triangle mesh, shared by every copy.
     Mesh(std::sync::Arc<Mesh>),
+    /// A cone or cylinder.
+    Cone(Cone),
 }
 
 impl Primitive {
     /// The names of the kinds, as the scene format spells them, in the order of
     /// [`Primitive::kind_index`].
-    pub const KIND_NAMES: [&'static str; 5] = ["sphere", "plane", "box", "polyhedron", "mesh"];
+    pub const KIND_NAMES: [&'static str; 6] =
+        ["sphere", "plane", "box", "polyhedron", "mesh", "cone"];
 
     /// The same shape moved by `t`, if it can be written exactly as a shape of
     /// the same kind in the parent space: a sphere under a similarity (rotation,
@@ -138,7 +143,7 @@ impl Primitive {
                 let point = t.apply_point(-p.offset * p.normal);
                 Some(Primitive::Plane(Plane::through(point, normal)))
             }
-            Primitive::Polyhedron(_) | Primitive::Mesh(_) => None,
+            Primitive::Polyhedron(_) | Primitive::Mesh(_) | Primitive::Cone(_) => None,
         }
     }
 
@@ -151,6 +156,7 @@ impl Primitive {
             Primitive::Cuboid(_) => 2,
             Primitive::Polyhedron(_) => 3,
             Primitive::Mesh(_) => 4,
+            Primitive::Cone(_) => 5,
         }
     }
 }
@@ -163,6 +169,7 @@ macro_rules! dispatch {
             Primitive::Cuboid($s) => $e,
             Primitive::Polyhedron($s) => $e,
             Primitive::Mesh($s) => $e,
+            Primitive::Cone($s) => $e,
         }
     };
 }

@@ -132,6 +132,9 @@ pub struct SceneGraph {
     pub defines: Vec<Node>,
     /// The root nodes.
     pub objects: Vec<Node>,
+    /// What the loader skipped or changed that the user should hear about
+    /// (triangles without area in a model file, say).
+    pub notes: Vec<String>,
 }
 
 impl SceneGraph {
@@ -147,6 +150,7 @@ impl SceneGraph {
             materials: vec![Material::default()],
             defines: Vec::new(),
             objects: Vec::new(),
+            notes: Vec::new(),
         }
     }
 

@@ -1,0 +1,397 @@
+//! NFF, Eric Haines' Neutral File Format of the Standard Procedural Databases.
+//!
+//! The mapping to strahl's scene:
+//! - `v`: the camera at `from` looking at `at` with `up`; `angle` is the field
+//!   of view between the centres of the first and last rows, so the vertical
+//!   field of view is `2 atan(tan(angle / 2) * yres / (yres - 1))`; `resolution`
+//!   is the picture's size (`hither` is ignored: nothing lies that close).
+//! - `b`: the background. `l`: point lights; without a colour each gets
+//!   `sqrt(n) / (2 n)` for n lights, as the SPD's README suggests, and so does
+//!   the ambient light.
+//! - `f R G B Kd Ks Shine T ior`: colour RGB, diffuse Kd (and ambient Kd), specular
+//!   and reflection Ks, shininess Shine, transparency T, index of refraction ior.
+//! - `s`: spheres; `c`: open cones and cylinders; `p`: polygons, cut into
+//!   triangles (concave ones too) and gathered into one flat mesh per material;
+//!   `pp`: polygonal patches, the same with their vertex normals (smooth).
+//!
+//! NFF's coordinates are taken as right-handed, as NFF.TXT describes its
+//! vertex order; triangles are double-sided in strahl anyway.
+
+use super::{ModelError, Smoothing, build_mesh, triangulate};
+use crate::camera::{Camera, Projection};
+use crate::geometry::{Cone, Primitive, Sphere};
+use crate::light::{Light, LightKind};
+use crate::material::{Material, MaterialId};
+use crate::math::{DVec3, Rgb};
+use crate::scene::{Node, SceneGraph};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Words of the file with the line each is on; `#` starts a comment.
+struct Tokens<'a> {
+    words: Vec<(&'a str, usize)>,
+    next: usize,
+    path: &'a Path,
+}
+
+impl<'a> Tokens<'a> {
+    fn new(text: &'a str, path: &'a Path) -> Self {
+        let words = text
+            .lines()
+            .enumerate()
+            .flat_map(|(i, line)| {
+                let code = line.split('#').next().unwrap_or("");
+                code.split_whitespace().map(move |w| (w, i + 1))
+            })
+            .collect();
+        Tokens {
+            words,
+            next: 0,
+            path,
+        }
+    }
+
+    fn line(&self) -> usize {
+        self.words
+            .get(self.next)
+            .or_else(|| self.words.last())
+            .map_or(1, |w| w.1)
+    }
+
+    fn error(&self, message: impl Into<String>) -> ModelError {
+        ModelError::new(self.path, Some(format!("line {}", self.line())), message)
+    }
+
+    fn word(&mut self) -> Option<&'a str> {
+        let w = self.words.get(self.next)?.0;
+        self.next += 1;
+        Some(w)
+    }
+
+    fn number(&mut self, what: &str) -> Result<f64, ModelError> {
+        let here = self.next;
+        let word = self
+            .word()
+            .ok_or_else(|| self.error(format!("the file ends where {what} should be")))?;
+        match word.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => {
+                self.next = here;
+                Err(self.error(format!("expected {what}, found `{word}`")))
+            }
+        }
+    }
+
+    fn vector(&mut self, what: &str) -> Result<DVec3, ModelError> {
+        Ok(DVec3::new(
+            self.number(what)?,
+            self.number(what)?,
+            self.number(what)?,
+        ))
+    }
+
+    fn keyword(&mut self, expected: &str) -> Result<(), ModelError> {
+        match self.word() {
+            Some(w) if w == expected => Ok(()),
+            Some(w) => {
+                self.next -= 1;
+                Err(self.error(format!(
+                    "expected `{expected}` in the view block, found `{w}`"
+                )))
+            }
+            None => Err(self.error(format!("the file ends where `{expected}` should be"))),
+        }
+    }
+
+    fn count(&mut self, what: &str) -> Result<usize, ModelError> {
+        let n = self.number(what)?;
+        if n.fract() != 0.0 || !(0.0..=1e7).contains(&n) {
+            return Err(self.error(format!("expected {what}, found {n}")));
+        }
+        Ok(n as usize)
+    }
+}
+
+/// The view block.
+struct View {
+    from: DVec3,
+    at: DVec3,
+    up: DVec3,
+    angle: f64,
+    resolution: (u32, u32),
+}
+
+/// Triangles gathered per material and kind (flat or smooth).
+#[derive(Default)]
+struct MeshParts {
+    vertices: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+}
+
+/// Reads an NFF file into a scene.
+pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), ModelError> {
+    let mut t = Tokens::new(text, path);
+    let mut view: Option<View> = None;
+    let mut background = Rgb::ZERO;
+    let mut lights: Vec<(DVec3, Option<Rgb>)> = Vec::new();
+    let mut materials: Vec<Material> = Vec::new();
+    // Shapes with the index of their fill material, mapped to ids at the end.
+    let mut objects: Vec<(Node, Option<usize>)> = Vec::new();
+    let mut meshes: BTreeMap<(usize, bool), MeshParts> = BTreeMap::new();
+    let current = |materials: &Vec<Material>| materials.len().checked_sub(1);
+
+    while let Some(word) = t.word() {
+        match word {
+            "v" => {
+                t.keyword("from")?;
+                let from = t.vector("a number of `from`")?;
+                t.keyword("at")?;
+                let at = t.vector("a number of `at`")?;
+                t.keyword("up")?;
+                let up = t.vector("a number of `up`")?;
+                t.keyword("angle")?;
+                let angle = t.number("the angle in degrees")?;
+                t.keyword("hither")?;
+                let _hither = t.number("the hither distance")?;
+                t.keyword("resolution")?;
+                let (w, h) = (
+                    t.count("the width in pixels")?,
+                    t.count("the height in pixels")?,
+                );
+                if w == 0 || h == 0 || w > 65_536 || h > 65_536 {
+                    return Err(t.error(format!("a resolution of {w}x{h} is out of range")));
+                }
+                view = Some(View {
+                    from,
+                    at,
+                    up,
+                    angle,
+                    resolution: (w as u32, h as u32),
+                });
+            }
+            "b" => background = t.vector("a background colour component")?,
+            "l" => {
+                let position = t.vector("a light coordinate")?;
+                // The colour is optional: three more numbers on the same line.
+                let line = t.words[t.next - 1].1;
+                let color = if t.words.get(t.next).is_some_and(|w| w.1 == line) {
+                    Some(t.vector("a light colour component")?)
+                } else {
+                    None
+                };
+                lights.push((position, color));
+            }
+            "f" => {
+                let color = t.vector("a colour component")?;
+                let kd = t.number("Kd")?;
+                let ks = t.number("Ks")?;
+                let shine = t.number("Shine")?;
+                let transmittance = t.number("T")?;
+                let ior = t.number("the index of refraction")?;
+                materials.push(Material {
+                    color,
+                    ambient: Rgb::splat(kd.max(0.0)),
+                    diffuse: Rgb::splat(kd.max(0.0)),
+                    specular: Rgb::splat(ks.max(0.0)),
+                    shininess: shine.max(0.0),
+                    reflective: ks.clamp(0.0, 1.0),
+                    transparency: transmittance.clamp(0.0, 1.0),
+                    ior: if ior > 0.0 { ior } else { 1.0 },
+                    fresnel: false,
+                });
+            }
+            "s" => {
+                let center = t.vector("a sphere coordinate")?;
+                let radius = t.number("the sphere's radius")?.abs();
+                if radius > 0.0 {
+                    objects.push((
+                        Node::shape(Primitive::Sphere(Sphere::new(center, radius))),
+                        current(&materials),
+                    ));
+                }
+            }
+            "c" => {
+                let base = t.vector("a cone coordinate")?;
+                let base_radius = t.number("the base radius")?.abs();
+                let apex = t.vector("a cone coordinate")?;
+                let apex_radius = t.number("the apex radius")?.abs();
+                if let Some(placement) = Cone::between(base, apex)
+                    && (base_radius > 0.0 || apex_radius > 0.0)
+                {
+                    let cone =
+                        Node::shape(Primitive::Cone(Cone::new(base_radius, apex_radius, false)))
+                            .with_transform(placement);
+                    objects.push((cone, current(&materials)));
+                }
+            }
+            "p" | "pp" => {
+                let smooth = word == "pp";
+                let n = t.count("the number of vertices")?;
+                let mut corners = Vec::with_capacity(n);
+                let mut normals = Vec::with_capacity(if smooth { n } else { 0 });
+                for _ in 0..n {
+                    corners.push(t.vector("a vertex coordinate")?);
+                    if smooth {
+                        normals.push(t.vector("a normal component")?);
+                    }
+                }
+                let parts = meshes
+                    .entry((current(&materials).map_or(usize::MAX, |m| m), smooth))
+                    .or_default();
+                let first = parts.vertices.len() as u32;
+                for tri in triangulate(&corners) {
+                    parts.triangles.push(tri.map(|k| first + k));
+                }
+                parts.vertices.extend(corners);
+                parts.normals.extend(normals);
+            }
+            other => {
+                return Err({
+                    t.next -= 1;
+                    t.error(format!(
+                        "unknown entity `{other}`: expected v, b, l, f, s, c, p or pp"
+                    ))
+                });
+            }
+        }
+    }
+
+    let Some(view) = view else {
+        return Err(ModelError::new(
+            path,
+            None,
+            "the file has no view block (`v`)",
+        ));
+    };
+    let (w, h) = view.resolution;
+    let rows = f64::from(h.max(2));
+    let fov = 2.0 * ((0.5 * view.angle.to_radians()).tan() * rows / (rows - 1.0)).atan();
+    let camera = Camera::look_at(
+        view.from,
+        view.at,
+        view.up,
+        Projection::Perspective { fov_y: fov },
+    )
+    .map_err(|e| ModelError::new(path, Some("view".into()), e.to_string()))?;
+    if !(fov > 0.0 && fov < std::f64::consts::PI) {
+        return Err(ModelError::new(
+            path,
+            Some("view".into()),
+            format!("the angle {} is out of range", view.angle),
+        ));
+    }
+    let mut graph = SceneGraph::new(camera);
+    graph.settings.width = w;
+    graph.settings.height = h;
+    graph.background = background;
+    let n = lights.len().max(1) as f64;
+    let intensity = n.sqrt() / (2.0 * n);
+    graph.ambient = Rgb::splat(intensity);
+    for (position, color) in lights {
+        let c = color.unwrap_or(Rgb::splat(intensity));
+        graph.lights.push(Light {
+            kind: LightKind::Point { position },
+            diffuse: c,
+            specular: c,
+        });
+    }
+    let ids: Vec<MaterialId> = materials
+        .into_iter()
+        .map(|m| graph.add_material(m))
+        .collect();
+    let mut notes = Vec::new();
+    for (mut node, material) in objects {
+        node.material = material.and_then(|m| ids.get(m).copied());
+        graph.objects.push(node);
+    }
+    for ((material, smooth), parts) in meshes {
+        let normals = smooth.then_some(parts.normals);
+        let smoothing = if smooth {
+            Smoothing::AsInFile
+        } else {
+            Smoothing::Flat
+        };
+        let name = format!(
+            "{} polygons of material {material}",
+            if smooth { "smooth" } else { "flat" }
+        );
+        let loaded = build_mesh(
+            name,
+            parts.vertices,
+            normals,
+            parts.triangles,
+            smoothing,
+            None,
+        );
+        if let Some(note) = super::report_note(&path.display().to_string(), &loaded) {
+            notes.push(note);
+        }
+        let mut node = Node::shape(Primitive::Mesh(loaded.mesh));
+        node.material = ids.get(material).copied();
+        graph.objects.push(node);
+    }
+    Ok((graph, notes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SAMPLE: &str = "b 0.1 0.2 0.3\nv\nfrom 0 0 -5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 32 24\n\
+        l 1 2 3\nl 4 5 6 0.5 0.5 0.5\nf 1 0 0 0.7 0.3 10 0 1\ns 0 0 0 1\nc 0 0 0 1 0 1 0 0.5\n\
+        p 4\n-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n# a comment\npp 3\n0 0 1 0 0 1\n1 0 1 0 0 1\n0 1 1 0 0 1\n";
+
+    #[test]
+    fn reads_every_entity() {
+        let (g, notes) = load_nff(Path::new("sample.nff"), SAMPLE).unwrap();
+        assert!(notes.is_empty());
+        assert_eq!((g.settings.width, g.settings.height), (32, 24));
+        assert_eq!(g.background, Rgb::new(0.1, 0.2, 0.3));
+        assert_eq!(g.lights.len(), 2);
+        let default = 2f64.sqrt() / 4.0;
+        assert_eq!(g.lights[0].diffuse, Rgb::splat(default));
+        assert_eq!(g.lights[1].diffuse, Rgb::splat(0.5));
+        assert_eq!(g.objects.len(), 4, "sphere, cone, a flat and a smooth mesh");
+        let m = &g.materials[1];
+        assert_eq!(
+            (
+                m.color,
+                m.diffuse.x,
+                m.specular.x,
+                m.shininess,
+                m.reflective
+            ),
+            (Rgb::X, 0.7, 0.3, 10.0, 0.3)
+        );
+        assert!(g.objects.iter().all(|o| o.material == Some(MaterialId(1))));
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let broken = SAMPLE.replace("s 0 0 0 1", "s 0 0 zero 1");
+        let e = load_nff(Path::new("x.nff"), &broken).unwrap_err();
+        assert_eq!(e.place.as_deref(), Some("line 12"));
+        assert!(e.message.contains("found `zero`"), "{e}");
+        let unknown = SAMPLE.replace("s 0 0 0 1", "t 0 0 0 1");
+        assert!(
+            load_nff(Path::new("x.nff"), &unknown)
+                .unwrap_err()
+                .message
+                .contains("unknown entity `t`")
+        );
+        let cut = &SAMPLE[..SAMPLE.len() - 10];
+        assert!(
+            load_nff(Path::new("x.nff"), cut)
+                .unwrap_err()
+                .message
+                .contains("the file ends")
+        );
+        assert!(
+            load_nff(Path::new("x.nff"), "s 0 0 0 1\n")
+                .unwrap_err()
+                .message
+                .contains("no view block")
+        );
+    }
+}

@@ -1,0 +1,139 @@
+//! Wavefront OBJ with its MTL materials, read by tobj.
+//!
+//! Materials map to Phong as follows: `Kd` is the colour (diffuse weight 1),
+//! `Ks` the specular colour, `Ns` the shininess, `d` (dissolve) gives
+//! transparency `1 - d` and `Ni` the index of refraction; illumination models 3
+//! and above (ray-traced reflection) make the surface reflect by the mean of
+//! `Ks`. `Ka` and textures are not used.
+
+use super::{LoadedMesh, ModelError, Smoothing, build_mesh};
+use crate::material::Material;
+use crate::math::{DVec3, Rgb};
+use std::path::Path;
+
+pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ..tobj::LoadOptions::default()
+    };
+    let (models, materials) = tobj::load_obj(path, &options).map_err(|e| locate(path, e))?;
+    // A missing or broken .mtl leaves the meshes without materials.
+    let materials: Vec<tobj::Material> = materials.unwrap_or_default();
+    let mut out = Vec::with_capacity(models.len());
+    for model in models {
+        let m = model.mesh;
+        let vertices: Vec<DVec3> = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+            .collect();
+        let normals = (m.normals.len() == m.positions.len() && !m.normals.is_empty()).then(|| {
+            m.normals
+                .chunks_exact(3)
+                .map(|n| DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
+                .collect()
+        });
+        let triangles = m
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        let material = m.material_id.and_then(|i| materials.get(i)).map(phong);
+        out.push(build_mesh(
+            model.name, vertices, normals, triangles, smoothing, material,
+        ));
+    }
+    Ok(out)
+}
+
+fn rgb(c: [f32; 3]) -> Rgb {
+    Rgb::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]))
+}
+
+fn phong(m: &tobj::Material) -> Material {
+    let d = Material::default();
+    let specular = m.specular.map_or(d.specular, rgb);
+    let reflects = m.illumination_model.is_some_and(|i| i >= 3);
+    Material {
+        color: m.diffuse.map_or(d.color, rgb),
+        diffuse: Rgb::ONE,
+        specular,
+        shininess: m.shininess.map_or(d.shininess, |s| f64::from(s).max(0.0)),
+        reflective: if reflects {
+            (specular.element_sum() / 3.0).clamp(0.0, 1.0)
+        } else {
+            0.0
+        },
+        transparency: m
+            .dissolve
+            .map_or(0.0, |a| (1.0 - f64::from(a)).clamp(0.0, 1.0)),
+        ior: m
+            .optical_density
+            .map_or(d.ior, |n| if n > 0.0 { f64::from(n) } else { d.ior }),
+        ..d
+    }
+}
+
+/// tobj reports what went wrong but not where: find the first line of the
+/// kind the error is about that does not parse, so the message can name it.
+fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
+    let prefix = match e {
+        tobj::LoadError::PositionParseError | tobj::LoadError::ScalingByZeroError => Some("v"),
+        tobj::LoadError::NormalParseError => Some("vn"),
+        tobj::LoadError::TexcoordParseError => Some("vt"),
+        tobj::LoadError::FaceParseError
+        | tobj::LoadError::InvalidPolygon
+        | tobj::LoadError::FaceVertexOutOfBounds
+        | tobj::LoadError::FaceNormalOutOfBounds
+        | tobj::LoadError::FaceTexCoordOutOfBounds => Some("f"),
+        _ => None,
+    };
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let counts = counts(&text);
+    let line = prefix.and_then(|p| {
+        text.lines().position(|l| {
+            let mut words = l.split_whitespace();
+            words.next() == Some(p) && !line_is_valid(p, words.collect(), &counts)
+        })
+    });
+    ModelError::new(path, line.map(|l| format!("line {}", l + 1)), e.to_string())
+}
+
+/// How many positions, texture coordinates and normals the file defines.
+fn counts(text: &str) -> [usize; 3] {
+    let mut c = [0; 3];
+    for l in text.lines() {
+        match l.split_whitespace().next() {
+            Some("v") => c[0] += 1,
+            Some("vt") => c[1] += 1,
+            Some("vn") => c[2] += 1,
+            _ => {}
+        }
+    }
+    c
+}
+
+fn line_is_valid(kind: &str, words: Vec<&str>, counts: &[usize; 3]) -> bool {
+    let numbers = |min: usize, max: usize| {
+        (min..=max).contains(&words.len()) && words.iter().all(|w| w.parse::<f32>().is_ok())
+    };
+    match kind {
+        "v" => numbers(3, 7),
+        "vt" => numbers(1, 3),
+        "vn" => numbers(3, 3),
+        "f" => {
+            words.len() >= 3
+                && words.iter().all(|w| {
+                    w.split('/').enumerate().all(|(k, part)| {
+                        part.is_empty() && k > 0
+                            || part.parse::<i64>().is_ok_and(|i| {
+                                let n = counts[[0, 1, 2][k.min(2)]] as i64;
+                                i != 0 && i.abs() <= n
+                            })
+                    })
+                })
+        }
+        _ => true,
+    }
+}
