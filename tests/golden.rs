@@ -97,6 +97,31 @@ fn sphereflake() {
 }
 
 #[test]
+fn obj_meshes() {
+    compare("obj", "tests/data/obj.yaml", 64, 48);
+}
+
+#[test]
+fn ply_meshes() {
+    compare("ply", "tests/data/ply.yaml", 64, 48);
+}
+
+#[test]
+fn stl_meshes() {
+    compare("stl", "tests/data/stl.yaml", 64, 48);
+}
+
+#[test]
+fn gltf_import() {
+    compare("gltf", "tests/data/gltf.yaml", 64, 48);
+}
+
+#[test]
+fn nff_scene() {
+    compare("nff", "tests/data/sample.nff", 48, 48);
+}
+
+#[test]
 fn the_comparison_catches_a_changed_picture() {
     // The golden test must be able to fail: a picture with one material changed
     // differs from the seed golden by far more than the tolerance.
