@@ -18,7 +18,7 @@ const MAX_LEAF: usize = 4;
 /// SAH bins per axis.
 const BINS: usize = 16;
 /// Cost of visiting an interior node relative to testing one item.
-const TRAVERSAL_COST: f64 = 0.3;
+const TRAVERSAL_COST: f64 = 1.0;
 /// Subtrees above this many items are built on two threads.
 const PARALLEL_THRESHOLD: usize = 4096;
 /// Traversal keeps pending nodes on a fixed stack; the build keeps the depth

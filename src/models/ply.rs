@@ -4,26 +4,97 @@
 
 use super::{LoadedMesh, ModelError, Smoothing, build_mesh, triangulate};
 use crate::math::DVec3;
-use ply_rs::ply::{DefaultElement, Property};
+use ply_rs::parser::Parser;
+use ply_rs::ply::{DefaultElement, Property, PropertyAccess};
 use std::path::Path;
+
+/// A vertex as read: position and, if the file has them, normal.
+#[derive(Default)]
+struct PlyVertex {
+    position: [Option<f64>; 3],
+    normal: [Option<f64>; 3],
+}
+
+impl PropertyAccess for PlyVertex {
+    fn new() -> Self {
+        PlyVertex::default()
+    }
+
+    fn set_property(&mut self, name: String, property: Property) {
+        let slot = match name.as_str() {
+            "x" => &mut self.position[0],
+            "y" => &mut self.position[1],
+            "z" => &mut self.position[2],
+            "nx" => &mut self.normal[0],
+            "ny" => &mut self.normal[1],
+            "nz" => &mut self.normal[2],
+            _ => return,
+        };
+        *slot = scalar(&property);
+    }
+}
+
+/// A face as read: its vertex indices.
+#[derive(Default)]
+struct PlyFace {
+    indices: Option<Vec<u32>>,
+}
+
+impl PropertyAccess for PlyFace {
+    fn new() -> Self {
+        PlyFace::default()
+    }
+
+    fn set_property(&mut self, name: String, property: Property) {
+        if name == "vertex_indices" || name == "vertex_index" {
+            self.indices = list(&property);
+        }
+    }
+}
+
+/// A ply-rs error as a model error; for text files it says "Line N: ...".
+fn ply_error(path: &Path, e: &std::io::Error) -> ModelError {
+    let text = e.to_string();
+    let first = text.lines().next().unwrap_or(&text).trim().to_owned();
+    match first.split_once(": ") {
+        Some((place, rest)) if place.starts_with("Line ") => {
+            ModelError::new(path, Some(place.to_lowercase()), rest.to_owned())
+        }
+        _ => ModelError::new(path, None, format!("not a valid PLY file: {first}")),
+    }
+}
 
 pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
     let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
     let mut reader = std::io::BufReader::new(file);
-    let parser = ply_rs::parser::Parser::<DefaultElement>::new();
-    let ply = parser.read_ply(&mut reader).map_err(|e| {
-        // ply-rs says "Line N: ..." for errors in text files: keep the line as the place.
-        let text = e.to_string();
-        let first = text.lines().next().unwrap_or(&text).trim().to_owned();
-        match first.split_once(": ") {
-            Some((place, rest)) if place.starts_with("Line ") => {
-                ModelError::new(path, Some(place.to_lowercase()), rest.to_owned())
+    // One parser per kind of element keeps each vertex and face small (the
+    // default element of ply-rs is a map of names for every vertex).
+    let vertex_parser = Parser::<PlyVertex>::new();
+    let face_parser = Parser::<PlyFace>::new();
+    let other_parser = Parser::<DefaultElement>::new();
+    let header = vertex_parser
+        .read_header(&mut reader)
+        .map_err(|e| ply_error(path, &e))?;
+    let (mut vertex_elements, mut face_elements) = (Vec::new(), Vec::new());
+    for element in header.elements.values() {
+        match element.name.as_str() {
+            "vertex" => {
+                vertex_elements = vertex_parser
+                    .read_payload_for_element(&mut reader, element, &header)
+                    .map_err(|e| ply_error(path, &e))?;
             }
-            _ => ModelError::new(path, None, format!("not a valid PLY file: {first}")),
+            "face" => {
+                face_elements = face_parser
+                    .read_payload_for_element(&mut reader, element, &header)
+                    .map_err(|e| ply_error(path, &e))?;
+            }
+            _ => {
+                other_parser
+                    .read_payload_for_element(&mut reader, element, &header)
+                    .map_err(|e| ply_error(path, &e))?;
+            }
         }
-    })?;
-    let empty = Vec::new();
-    let vertex_elements = ply.payload.get("vertex").unwrap_or(&empty);
+    }
     if vertex_elements.is_empty() {
         return Err(ModelError::new(
             path,
@@ -35,8 +106,7 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
     let mut normals = Vec::with_capacity(vertex_elements.len());
     let mut has_normals = true;
     for (i, v) in vertex_elements.iter().enumerate() {
-        let coord = |name: &str| v.get(name).and_then(scalar);
-        let (Some(x), Some(y), Some(z)) = (coord("x"), coord("y"), coord("z")) else {
+        let [Some(x), Some(y), Some(z)] = v.position else {
             return Err(ModelError::new(
                 path,
                 Some(format!("vertex {i}")),
@@ -44,24 +114,25 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
             ));
         };
         vertices.push(DVec3::new(x, y, z));
-        match (coord("nx"), coord("ny"), coord("nz")) {
-            (Some(a), Some(b), Some(c)) => normals.push(DVec3::new(a, b, c)),
+        match v.normal {
+            [Some(a), Some(b), Some(c)] => normals.push(DVec3::new(a, b, c)),
             _ => has_normals = false,
         }
     }
-    let mut triangles = Vec::new();
-    for (i, f) in ply.payload.get("face").unwrap_or(&empty).iter().enumerate() {
-        let Some(indices) = f
-            .get("vertex_indices")
-            .or_else(|| f.get("vertex_index"))
-            .and_then(list)
-        else {
+    drop(vertex_elements);
+    let mut triangles = Vec::with_capacity(face_elements.len());
+    for (i, f) in face_elements.iter().enumerate() {
+        let Some(indices) = &f.indices else {
             return Err(ModelError::new(
                 path,
                 Some(format!("face {i}")),
                 "a face needs a list `vertex_indices`",
             ));
         };
+        if indices.len() == 3 {
+            triangles.push([indices[0], indices[1], indices[2]]);
+            continue;
+        }
         let Some(corners) = indices
             .iter()
             .map(|&k| vertices.get(k as usize).copied())
