@@ -54,7 +54,8 @@ RENDER_TIMEOUT_S = 20 * 60
 GNU_TIME = "/usr/bin/time"
 
 SPHERE_COUNTS = (1000, 10_000, 100_000, 1_000_000)
-ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake")
+MESH_TRIANGLES = (10_000, 1_000_000)
+ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES))
 QUICK_SCENES = ("seed", "spheres-1000", "spheres-10000", "sphereflake")
 REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml"}
 # The scenes on which strahl's 1-to-2-thread efficiency is measured.
@@ -202,6 +203,42 @@ def write_sphere_scene(n: int, path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+def mesh_triangles(scene: str) -> int | None:
+    """The triangle count of a generated `mesh-N` scene."""
+    return int(scene.split("-", 1)[1]) if scene.startswith("mesh-") else None
+
+
+def write_mesh_scene(triangles: int, path: Path) -> None:
+    """A wavy terrain of about `triangles` triangles (a square grid, two per
+    cell) written as OBJ beside the scene, shaded smooth, lit by two lights."""
+    n = max(1, round(math.sqrt(triangles / 2)))
+    obj = path.with_suffix(".obj")
+    with obj.open("w") as f:
+        f.write(f"# A {n}x{n} terrain grid, written by bench/run.py.\n")
+        for j in range(n + 1):
+            for i in range(n + 1):
+                x, z = i / n * 20 - 10, j / n * 20 - 10
+                y = 0.6 * math.sin(1.3 * x) * math.cos(1.1 * z) + 0.2 * math.sin(3.1 * x + 2.3 * z)
+                f.write(f"v {x:.5f} {y:.5f} {z:.5f}\n")
+        for j in range(n):
+            for i in range(n):
+                a = j * (n + 1) + i + 1
+                b, c = a + 1, a + n + 1
+                f.write(f"f {a} {c} {b}\nf {b} {c} {c + 1}\n")
+    path.write_text("\n".join([
+        f"# A terrain mesh of {2 * n * n} triangles, written by bench/run.py.",
+        f"image: {{ width: {WIDTH}, height: {HEIGHT}, samples: {SAMPLES}, max_depth: 3 }}",
+        "background: [0.55, 0.7, 0.9]",
+        "camera: { position: [0, 6, -14], look_at: [0, 0, 0], fov: 50 }",
+        "lights:",
+        "  - point: { position: [-10, 12, -8], color: [0.9, 0.9, 0.85] }",
+        "  - point: { position: [12, 8, -4], color: [0.3, 0.3, 0.35] }",
+        "objects:",
+        f"  - mesh: {{ file: {obj.name}, smooth: true }}",
+        "    material: { color: [0.5, 0.7, 0.4], specular: 0.2, shininess: 30 }",
+    ]) + "\n")
+
+
 def image_block_span(lines: list[str]) -> tuple[int, int]:
     """The line range [start, end) of the top-level `image:` entry, flow or block."""
     for start, line in enumerate(lines):
@@ -242,6 +279,9 @@ def prepare_scene(scene: str, scene_dir: Path) -> Path:
     if n is not None:
         log(f"[{scene}] generating {n} spheres")
         write_sphere_scene(n, path)
+    elif (t := mesh_triangles(scene)) is not None:
+        log(f"[{scene}] generating a terrain of {t} triangles")
+        write_mesh_scene(t, path)
     else:
         write_resized_copy(REPO_SCENES[scene], path)
     return path
