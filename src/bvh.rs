@@ -562,8 +562,9 @@ mod tests {
             .collect()
     }
 
-    /// The nearest box along the ray, found through the BVH and by brute force.
-    fn nearest_both_ways(boxes: &[Aabb], ray: &Ray) -> (Option<usize>, Option<usize>) {
+    /// The distance to the nearest box along the ray, found through the BVH and
+    /// by brute force (distances, not boxes: overlapping boxes can tie).
+    fn nearest_both_ways(boxes: &[Aabb], ray: &Ray) -> (Option<f64>, Option<f64>) {
         let (bvh, order) = Bvh::build(boxes.iter().copied());
         let stored: Vec<Aabb> = order.iter().map(|&i| boxes[i as usize]).collect();
         let hit = |b: &Aabb| crate::geometry::Cuboid::new(b.min, b.max);
@@ -584,7 +585,7 @@ mod tests {
             .enumerate()
             .filter_map(|(i, b)| hit(b).intersect(ray, f64::INFINITY).map(|h| (h.t, i)))
             .min_by(|a, b| a.0.total_cmp(&b.0));
-        (best.map(|b| b.1), brute.map(|b| b.1))
+        (best.map(|b| b.0), brute.map(|b| b.0))
     }
 
     #[test]

@@ -351,8 +351,9 @@ impl Builder {
             )?)
         } else if let Some(f) = &def.import {
             let root = self.import_root(&f.file, &path.key("import").key("file"))?;
+            // A node's own material replaces the file's in all it imports.
             let root = if def.material.is_some() {
-                without_materials(&root)
+                root.map_materials(&|_| None)
             } else {
                 root
             };
@@ -592,20 +593,6 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
             &path.key("max_depth"),
         )?,
     })
-}
-
-/// A subtree with no materials of its own: the node above decides.
-fn without_materials(node: &Node) -> Node {
-    let mut out = match &node.content {
-        NodeContent::Group(children) => {
-            Node::group(children.iter().map(without_materials).collect())
-        }
-        NodeContent::Shape(p) => Node::shape(p.clone()),
-        NodeContent::Instance(d) => Node::instance(*d),
-    }
-    .with_transform(node.transform());
-    out.name = node.name.clone();
-    out
 }
 
 fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Camera> {

@@ -27,7 +27,7 @@ use crate::geometry::Primitive;
 use crate::light::{Light, LightKind};
 use crate::material::{Material, MaterialId};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
-use crate::scene::{Node, NodeContent, SceneGraph};
+use crate::scene::{Node, SceneGraph};
 use base64::Engine as _;
 use std::collections::HashMap;
 use std::path::Path;
@@ -73,33 +73,14 @@ impl GltfScene {
             .iter()
             .map(|m| graph.add_material(m.clone()))
             .collect();
-        fn remap(node: &Node, ids: &[MaterialId]) -> Node {
-            let mut out = match &node.content {
-                NodeContent::Group(children) => {
-                    Node::group(children.iter().map(|c| remap(c, ids)).collect())
-                }
-                NodeContent::Shape(p) => Node::shape(p.clone()),
-                NodeContent::Instance(d) => Node::instance(*d),
-            }
-            .with_transform(node.transform());
-            out.material = node.material.and_then(|m| ids.get(m.0 as usize).copied());
-            out.name = node.name.clone();
-            out
-        }
-        remap(&self.root, &ids)
+        self.root
+            .map_materials(&|m| m.and_then(|m| ids.get(m.0 as usize).copied()))
     }
 }
 
 /// Reads the glTF file at `path`.
 pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
-    if !path.is_file() {
-        let why = if path.exists() {
-            "not a file"
-        } else {
-            "no such file"
-        };
-        return Err(ModelError::new(path, None, why));
-    }
+    super::require_file(path)?;
     let gltf = gltf::Gltf::open(path)
         .map_err(|e| ModelError::new(path, None, format!("not a valid glTF file: {e}")))?;
     let buffers = load_buffers(path, &gltf)?;

@@ -89,14 +89,7 @@ pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
-    if !path.is_file() {
-        let why = if path.exists() {
-            "not a file"
-        } else {
-            "no such file"
-        };
-        return Err(ModelError::new(path, None, why));
-    }
+    require_file(path)?;
     match ext.as_str() {
         "obj" => obj::load(path, smoothing),
         "ply" => ply::load(path, smoothing),
@@ -109,6 +102,19 @@ pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
             ),
         )),
     }
+}
+
+/// Refuses a path that is not a readable file, saying which.
+pub(crate) fn require_file(path: &Path) -> Result<(), ModelError> {
+    if path.is_file() {
+        return Ok(());
+    }
+    let why = if path.exists() {
+        "not a file"
+    } else {
+        "no such file"
+    };
+    Err(ModelError::new(path, None, why))
 }
 
 /// Builds a mesh from flat arrays, choosing its normals by `smoothing`.

@@ -96,6 +96,24 @@ impl Node {
         self
     }
 
+    /// A copy of this subtree with every node's material replaced by `f` of it
+    /// (to move materials from one table to another, or to drop them).
+    #[must_use]
+    pub fn map_materials(&self, f: &impl Fn(Option<MaterialId>) -> Option<MaterialId>) -> Node {
+        let content = match &self.content {
+            NodeContent::Group(children) => {
+                NodeContent::Group(children.iter().map(|c| c.map_materials(f)).collect())
+            }
+            other => other.clone(),
+        };
+        Node {
+            content,
+            placement: self.placement.clone(),
+            material: f(self.material),
+            name: self.name.clone(),
+        }
+    }
+
     /// `parent_from_node`: where the node's space sits in its parent's.
     #[must_use]
     pub fn transform(&self) -> Transform {
