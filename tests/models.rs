@@ -11,7 +11,9 @@ use strahl::scene::NodeContent;
 use strahl::{LightKind, Projection, format};
 
 fn data(file: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(file)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file)
 }
 
 fn only_mesh(file: &str, smoothing: Smoothing) -> Arc<Mesh> {
@@ -24,21 +26,37 @@ fn only_mesh(file: &str, smoothing: Smoothing) -> Arc<Mesh> {
 fn assert_unit_cube(mesh: &Mesh) {
     assert_eq!(mesh.triangle_count(), 12);
     let b = mesh.bounds().unwrap();
-    assert!((b.min - DVec3::ZERO).length() < 1e-6 && (b.max - DVec3::ONE).length() < 1e-6, "{b:?}");
+    assert!(
+        (b.min - DVec3::ZERO).length() < 1e-6 && (b.max - DVec3::ONE).length() < 1e-6,
+        "{b:?}"
+    );
 }
 
 #[test]
 fn every_mesh_format_reads_the_same_cube() {
-    for file in ["cube.obj", "cube_ascii.ply", "cube_binary.ply", "cube_ascii.stl", "cube_binary.stl"] {
+    for file in [
+        "cube.obj",
+        "cube_ascii.ply",
+        "cube_binary.ply",
+        "cube_ascii.stl",
+        "cube_binary.stl",
+    ] {
         let mesh = only_mesh(file, Smoothing::AsInFile);
         assert_unit_cube(&mesh);
         assert!(!mesh.is_smooth(), "{file} has no vertex normals");
         // Closed and watertight: a ray from inside always meets it.
         for i in 0..100 {
             let h = strahl::sampling::mix(i);
-            let dir = DVec3::new((h & 0xff) as f64 - 127.5, ((h >> 8) & 0xff) as f64 - 127.5, ((h >> 16) & 0xff) as f64 - 127.5);
+            let dir = DVec3::new(
+                (h & 0xff) as f64 - 127.5,
+                ((h >> 8) & 0xff) as f64 - 127.5,
+                ((h >> 16) & 0xff) as f64 - 127.5,
+            );
             let ray = strahl::math::Ray::new(DVec3::splat(0.5), dir);
-            assert!(mesh.intersect(&ray, f64::INFINITY).is_some(), "{file}: ray {i} escaped");
+            assert!(
+                mesh.intersect(&ray, f64::INFINITY).is_some(),
+                "{file}: ray {i} escaped"
+            );
         }
     }
     // Asked to, the cube is shaded smooth with computed normals.
@@ -48,8 +66,14 @@ fn every_mesh_format_reads_the_same_cube() {
 #[test]
 fn obj_materials_and_normals_come_from_the_files() {
     let loaded = load_meshes(&data("cube.obj"), Smoothing::AsInFile).unwrap();
-    let m = loaded[0].material.as_ref().expect("cube.mtl gives a material");
-    assert_eq!(m.color, Rgb::new(0.8f32 as f64, 0.1f32 as f64, 0.1f32 as f64));
+    let m = loaded[0]
+        .material
+        .as_ref()
+        .expect("cube.mtl gives a material");
+    assert_eq!(
+        m.color,
+        Rgb::new(0.8f32 as f64, 0.1f32 as f64, 0.1f32 as f64)
+    );
     assert_eq!((m.specular.x as f32, m.shininess), (0.3, 50.0));
     let octahedron = only_mesh("octahedron.obj", Smoothing::AsInFile);
     assert!(octahedron.is_smooth());
@@ -61,9 +85,13 @@ fn gltf_nodes_materials_cameras_and_lights() {
     for file in ["cubes.gltf", "cubes.glb"] {
         let scene = load_gltf(&data(file)).unwrap_or_else(|e| panic!("{e}"));
         // The scene's three root nodes; the first holds the two cubes.
-        let NodeContent::Group(roots) = &scene.root.content else { panic!() };
+        let NodeContent::Group(roots) = &scene.root.content else {
+            panic!()
+        };
         assert_eq!(roots.len(), 3);
-        let NodeContent::Group(cubes) = &roots[0].content else { panic!() };
+        let NodeContent::Group(cubes) = &roots[0].content else {
+            panic!()
+        };
         let mesh_of = |n: &strahl::Node| match &n.content {
             NodeContent::Group(parts) => match &parts[0].content {
                 NodeContent::Shape(Primitive::Mesh(m)) => m.clone(),
@@ -74,7 +102,10 @@ fn gltf_nodes_materials_cameras_and_lights() {
         let (left, right) = (mesh_of(&cubes[0]), mesh_of(&cubes[1]));
         assert!(Arc::ptr_eq(&left, &right), "{file}: nodes share their mesh");
         assert_unit_cube(&left);
-        assert!((cubes[0].transform().apply_point(DVec3::ZERO) - DVec3::new(-1.5, 0.0, 0.0)).length() < 1e-6);
+        assert!(
+            (cubes[0].transform().apply_point(DVec3::ZERO) - DVec3::new(-1.5, 0.0, 0.0)).length()
+                < 1e-6
+        );
         // The gold material: metallic 0.5, roughness 0.4.
         let gold = &scene.materials[0];
         assert!((gold.color - Rgb::new(1.0, 0.75, 0.3)).length() < 1e-6);
@@ -84,9 +115,13 @@ fn gltf_nodes_materials_cameras_and_lights() {
         assert_eq!(eye.name, "eye");
         assert!((eye.position - DVec3::new(0.0, 1.5, 6.0)).length() < 1e-6);
         assert!((eye.forward - -DVec3::Z).length() < 1e-6);
-        assert!(matches!(eye.projection, Projection::Perspective { fov_y } if (fov_y - 0.7).abs() < 1e-6));
+        assert!(
+            matches!(eye.projection, Projection::Perspective { fov_y } if (fov_y - 0.7).abs() < 1e-6)
+        );
         assert_eq!(scene.lights.len(), 1);
-        assert!(matches!(scene.lights[0].kind, LightKind::Point { position } if (position - DVec3::new(2.0, 5.0, 4.0)).length() < 1e-6));
+        assert!(
+            matches!(scene.lights[0].kind, LightKind::Point { position } if (position - DVec3::new(2.0, 5.0, 4.0)).length() < 1e-6)
+        );
     }
 }
 
@@ -111,37 +146,71 @@ fn a_scene_takes_its_camera_and_lights_from_gltf() {
 
 fn load_error(yaml: &str) -> String {
     let path = data("error-scene.yaml");
-    format::load_str(yaml, path.to_str().unwrap()).map(|_| ()).unwrap_err().to_string()
+    format::load_str(yaml, path.to_str().unwrap())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
 }
 
 const CAMERA: &str = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
 
 #[test]
 fn model_errors_name_the_file_and_the_place() {
-    let e = load_error(&format!("{CAMERA}objects:\n  - mesh: {{ file: models/missing.obj }}\n"));
-    assert!(e.contains("objects[0].mesh.file: cannot use `models/missing.obj`"), "{e}");
-    assert!(e.contains(&format!("{}: no such file", data("models/missing.obj").display())), "the path tried: {e}");
-    let e = load_error(&format!("{CAMERA}objects:\n  - mesh: {{ file: broken.obj }}\n"));
+    let e = load_error(&format!(
+        "{CAMERA}objects:\n  - mesh: {{ file: models/missing.obj }}\n"
+    ));
+    assert!(
+        e.contains("objects[0].mesh.file: cannot use `models/missing.obj`"),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!(
+            "{}: no such file",
+            data("models/missing.obj").display()
+        )),
+        "the path tried: {e}"
+    );
+    let e = load_error(&format!(
+        "{CAMERA}objects:\n  - mesh: {{ file: broken.obj }}\n"
+    ));
     assert!(e.contains("broken.obj: line 4: "), "{e}");
-    let e = load_error(&format!("{CAMERA}objects:\n  - mesh: {{ file: broken.ply }}\n"));
+    let e = load_error(&format!(
+        "{CAMERA}objects:\n  - mesh: {{ file: broken.ply }}\n"
+    ));
     assert!(e.contains("broken.ply: line "), "{e}");
-    let e = load_error(&format!("{CAMERA}objects:\n  - import: {{ file: truncated.glb }}\n"));
+    let e = load_error(&format!(
+        "{CAMERA}objects:\n  - import: {{ file: truncated.glb }}\n"
+    ));
     assert!(e.contains("truncated.glb: not a valid glTF file"), "{e}");
-    let e = load_error(&format!("{CAMERA}objects:\n  - mesh: {{ file: cubes.gltf }}\n"));
+    let e = load_error(&format!(
+        "{CAMERA}objects:\n  - mesh: {{ file: cubes.gltf }}\n"
+    ));
     assert!(e.contains("for .gltf and .glb use `import`"), "{e}");
     let e = load_error("camera: { file: cubes.gltf, name: ey }\nobjects: []\n");
-    assert!(e.contains("has no camera `ey`") && e.contains("did you mean `eye`"), "{e}");
+    assert!(
+        e.contains("has no camera `ey`") && e.contains("did you mean `eye`"),
+        "{e}"
+    );
 }
 
 #[test]
 fn degenerate_and_nan_triangles_are_skipped_and_reported() {
     let loaded = load_meshes(&data("degenerate.obj"), Smoothing::AsInFile).unwrap();
     assert_eq!(loaded[0].mesh.triangle_count(), 1);
-    assert_eq!((loaded[0].report.degenerate, loaded[0].report.not_finite), (1, 1));
+    assert_eq!(
+        (loaded[0].report.degenerate, loaded[0].report.not_finite),
+        (1, 1)
+    );
     let yaml = format!("{CAMERA}objects:\n  - mesh: {{ file: degenerate.obj }}\n");
     let graph = format::load_str(&yaml, data("scene.yaml").to_str().unwrap()).unwrap();
     assert_eq!(graph.notes.len(), 1);
-    assert!(graph.notes[0].contains("skipped 2 of its triangles (1 without area, 1 with NaN or infinite coordinates)"), "{}", graph.notes[0]);
+    assert!(
+        graph.notes[0].contains(
+            "skipped 2 of its triangles (1 without area, 1 with NaN or infinite coordinates)"
+        ),
+        "{}",
+        graph.notes[0]
+    );
 }
 
 #[test]
@@ -159,7 +228,9 @@ fn nff_scenes_load_with_their_view_and_entities() {
         })
         .collect();
     assert_eq!(kinds, ["sphere", "cone", "mesh", "mesh"]);
-    let broken = std::fs::read_to_string(data("sample.nff")).unwrap().replace("s -1 0.6 0 0.6", "s -1 0.6 zero");
+    let broken = std::fs::read_to_string(data("sample.nff"))
+        .unwrap()
+        .replace("s -1 0.6 0 0.6", "s -1 0.6 zero");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("broken.nff");
     std::fs::write(&path, broken).unwrap();
@@ -172,7 +243,8 @@ fn nff_scenes_load_with_their_view_and_entities() {
 fn the_sample_nff_scene_renders() {
     let graph = format::load(Path::new(&data("sample.nff"))).unwrap();
     let scene = strahl::Scene::new(graph).unwrap();
-    let (frame, _) = strahl::render::render(&scene, &strahl::render::RenderOptions::default()).unwrap();
+    let (frame, _) =
+        strahl::render::render(&scene, &strahl::render::RenderOptions::default()).unwrap();
     let lit = frame.color.iter().filter(|c| c[0] > 0.3).count();
     assert!(lit > 100);
 }
