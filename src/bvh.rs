@@ -1,14 +1,15 @@
 //! A bounding volume hierarchy over anything with a box: built with the binned
-//! surface-area heuristic, flattened into 32-byte nodes in depth-first order,
+//! surface-area heuristic, flattened into 56-byte nodes in depth-first order,
 //! traversed nearest child first.
 //!
 //! The BVH knows items only by index and bounds. Its users keep their items in
 //! the order [`Bvh::build`] returns, so a leaf is a contiguous range of items.
 //!
-//! Node boxes are stored in `f32`, rounded outward from the `f64` geometry, which
-//! halves the memory traffic of traversal; the slab test itself runs in `f64` on
-//! the exactly widened values, with the far distance enlarged by a few ulps, so a
-//! ray can never miss a box that contains its hit.
+//! Node boxes are stored in `f64`, like the geometry: boxes rounded outward to
+//! `f32` halved the nodes' memory but made traversal 6 to 10% slower (the
+//! conversions cost more than the cache lines saved). The slab test enlarges
+//! the far distance by a few units of rounding, so a ray can never miss a box
+//! that contains its hit.
 
 use crate::math::{Aabb, DVec3, Ray};
 use std::ops::Range;
@@ -30,9 +31,9 @@ const STACK_SIZE: usize = 48;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 struct BvhNode {
-    min: [f32; 3],
+    min: [f64; 3],
     offset: u32,
-    max: [f32; 3],
+    max: [f64; 3],
     count: u32,
 }
 
@@ -123,16 +124,10 @@ fn unpack_pending(word: u64) -> (usize, f64) {
 /// Enlarges the far slab distance by a few units of rounding (pbrt's 1 + 2γ₃).
 const FAR_WIDENING: f64 = 1.0 + 2.0 * 3.0 * f64::EPSILON * 0.5 / (1.0 - 3.0 * f64::EPSILON * 0.5);
 
-/// Rounds a coordinate to `f32` towards negative infinity.
+/// Rounds a distance to `f32` towards negative infinity.
 fn round_down(x: f64) -> f32 {
     let f = x as f32;
     if f64::from(f) > x { f.next_down() } else { f }
-}
-
-/// Rounds a coordinate to `f32` towards positive infinity.
-fn round_up(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) < x { f.next_up() } else { f }
 }
 
 /// A node of the build tree, before flattening.
@@ -526,13 +521,9 @@ fn partition_by_bin(items: &mut [BuildItem], axis: usize, bin: usize, centroids:
 
 fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
     let to_node = |b: &Aabb, offset: u32, count: u32| BvhNode {
-        min: [
-            round_down(b.min.x),
-            round_down(b.min.y),
-            round_down(b.min.z),
-        ],
+        min: b.min.to_array(),
         offset,
-        max: [round_up(b.max.x), round_up(b.max.y), round_up(b.max.z)],
+        max: b.max.to_array(),
         count,
     };
     match node {
@@ -646,10 +637,11 @@ mod tests {
     }
 
     #[test]
-    fn outward_rounding_contains_the_f64_box() {
-        for x in [0.1, -0.1, 1e-30, 3.0e7 + 0.3, -123.456] {
+    fn pending_distances_round_down() {
+        for x in [0.1, 1e-30, 3.0e7 + 0.3, 123.456] {
             assert!(f64::from(round_down(x)) <= x);
-            assert!(f64::from(round_up(x)) >= x);
+            assert_eq!(unpack_pending(pack_pending(7, x)).0, 7);
+            assert!(unpack_pending(pack_pending(7, x)).1 <= x);
         }
     }
 
