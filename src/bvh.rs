@@ -90,7 +90,7 @@ impl RayBoxTest {
             };
             let o = self.origin[axis];
             let inv = self.inv_dir[axis];
-            ((f64::from(near) - o) * inv, (f64::from(far) - o) * inv)
+            ((near - o) * inv, (far - o) * inv)
         };
         let (nx, fx) = slab(0);
         let (ny, fy) = slab(1);
@@ -201,18 +201,7 @@ impl Bvh {
     #[must_use]
     pub fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, |n| {
-            Aabb::new(
-                DVec3::new(
-                    f64::from(n.min[0]),
-                    f64::from(n.min[1]),
-                    f64::from(n.min[2]),
-                ),
-                DVec3::new(
-                    f64::from(n.max[0]),
-                    f64::from(n.max[1]),
-                    f64::from(n.max[2]),
-                ),
-            )
+            Aabb::new(DVec3::from_array(n.min), DVec3::from_array(n.max))
         })
     }
 
