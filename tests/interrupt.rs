@@ -34,6 +34,24 @@ fn slow_args(out: &Path) -> Vec<String> {
     .collect()
 }
 
+/// Starts the slow render writing `out`, saving a checkpoint every 50 ms.
+fn spawn_checkpointed(out: &Path, checkpoint: &Path, stderr: Stdio, partial: bool) -> Child {
+    let mut command = strahl();
+    command
+        .args(slow_args(out))
+        .args([
+            "--checkpoint",
+            checkpoint.to_str().unwrap(),
+            "--checkpoint-interval",
+            "0.05",
+        ])
+        .stderr(stderr);
+    if partial {
+        command.arg("--partial");
+    }
+    command.spawn().unwrap()
+}
+
 fn wait_for(path: &Path, child: &mut Child) {
     let start = Instant::now();
     while !path.exists() {
@@ -106,17 +124,7 @@ fn resume(p: &Paths) {
 fn ctrl_c_stops_cleanly_and_the_render_resumes_exactly() {
     let p = paths();
     render_uninterrupted(&p.full);
-    let mut child = strahl()
-        .args(slow_args(&p.resumed))
-        .args([
-            "--checkpoint",
-            p.checkpoint.to_str().unwrap(),
-            "--checkpoint-interval",
-            "0.05",
-        ])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_checkpointed(&p.resumed, &p.checkpoint, Stdio::piped(), false);
     wait_for(&p.checkpoint, &mut child);
     let pid = child.id().to_string();
     assert!(
@@ -139,17 +147,7 @@ fn ctrl_c_stops_cleanly_and_the_render_resumes_exactly() {
 fn kill_9_loses_at_most_the_rows_since_the_last_checkpoint() {
     let p = paths();
     render_uninterrupted(&p.full);
-    let mut child = strahl()
-        .args(slow_args(&p.resumed))
-        .args([
-            "--checkpoint",
-            p.checkpoint.to_str().unwrap(),
-            "--checkpoint-interval",
-            "0.05",
-        ])
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_checkpointed(&p.resumed, &p.checkpoint, Stdio::null(), false);
     wait_for(&p.checkpoint, &mut child);
     std::thread::sleep(Duration::from_millis(100));
     child.kill().unwrap(); // SIGKILL: no chance to clean up
@@ -162,18 +160,7 @@ fn partial_writes_what_was_rendered() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("partial.ppm");
     let checkpoint = dir.path().join("marker.ckpt");
-    let mut child = strahl()
-        .args(slow_args(&out))
-        .args([
-            "--partial",
-            "--checkpoint",
-            checkpoint.to_str().unwrap(),
-            "--checkpoint-interval",
-            "0.05",
-        ])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_checkpointed(&out, &checkpoint, Stdio::piped(), true);
     wait_for(&checkpoint, &mut child);
     assert!(
         Command::new("kill")
@@ -195,17 +182,7 @@ fn partial_writes_what_was_rendered() {
 #[test]
 fn a_checkpoint_of_another_render_is_refused() {
     let p = paths();
-    let mut child = strahl()
-        .args(slow_args(&p.full))
-        .args([
-            "--checkpoint",
-            p.checkpoint.to_str().unwrap(),
-            "--checkpoint-interval",
-            "0.05",
-        ])
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_checkpointed(&p.full, &p.checkpoint, Stdio::null(), false);
     wait_for(&p.checkpoint, &mut child);
     child.kill().unwrap();
     child.wait().unwrap();

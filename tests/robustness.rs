@@ -60,38 +60,36 @@ fn no_shadow_acne_at_any_scale() {
     }
 }
 
-#[test]
-fn mirrors_do_not_reflect_themselves_at_any_scale() {
-    // A black mirror sphere in a white world: a convex mirror cannot see itself,
-    // so every pixel shows the white background.
-    let mirror = "{ color: 0, ambient: 0, diffuse: 0, specular: 0, reflective: 1 }";
+/// Renders the sphere in `material` in a white world at every scale, and
+/// asserts that every pixel of it shows exactly the white background.
+fn assert_sphere_shows_background(material: &str) {
     for (r, offset) in SCALES {
-        let frame = render_yaml(&lit_sphere(r, offset, mirror, 1.0));
+        let frame = render_yaml(&lit_sphere(r, offset, material, 1.0));
         for (x, y) in sphere_pixels() {
             let c = frame.pixel(x, y);
             assert!(
                 c.iter().all(|v| (v - 1.0).abs() < 1e-6),
-                "radius {r} at {offset:?}: ({x}, {y}) = {c:?}"
+                "{material}, radius {r} at {offset:?}: ({x}, {y}) = {c:?}"
             );
         }
     }
 }
 
 #[test]
+fn mirrors_do_not_reflect_themselves_at_any_scale() {
+    // A black mirror sphere: a convex mirror cannot see itself.
+    assert_sphere_shows_background(
+        "{ color: 0, ambient: 0, diffuse: 0, specular: 0, reflective: 1 }",
+    );
+}
+
+#[test]
 fn glass_does_not_trap_its_own_rays_at_any_scale() {
     // A clear glass sphere: rays enter and leave it at the same angle (no total
     // internal reflection in a sphere), so all of it shows the background.
-    let glass = "{ ambient: 0, diffuse: 0, specular: 0, transparency: 1, ior: 1.5 }";
-    for (r, offset) in SCALES {
-        let frame = render_yaml(&lit_sphere(r, offset, glass, 1.0));
-        for (x, y) in sphere_pixels() {
-            let c = frame.pixel(x, y);
-            assert!(
-                c.iter().all(|v| (v - 1.0).abs() < 1e-6),
-                "radius {r} at {offset:?}: ({x}, {y}) = {c:?}"
-            );
-        }
-    }
+    assert_sphere_shows_background(
+        "{ ambient: 0, diffuse: 0, specular: 0, transparency: 1, ior: 1.5 }",
+    );
 }
 
 #[test]
