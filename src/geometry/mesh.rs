@@ -75,7 +75,7 @@ impl ShearedRay {
 
     /// The hit of triangle `(p0, p1, p2)`: `t` and the barycentric weights of
     /// the three vertices, if the ray meets it within `(0, t_max)`.
-    #[inline]
+    #[inline(always)]
     fn hit(&self, p0: DVec3, p1: DVec3, p2: DVec3, t_max: f64) -> Option<(f64, [f64; 3])> {
         let [kx, ky, kz] = self.axes;
         let s = self.shear;

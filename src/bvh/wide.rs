@@ -1,0 +1,139 @@
+//! The 4-wide node layout the traversal reads, and the collapse of the binary
+//! build tree into it.
+//!
+//! A wide node holds the boxes of up to four children side by side, axis by
+//! axis (`min[axis][lane]`), so one ray is tested against all four with the
+//! same few vector instructions. Compared with the binary tree this halves the
+//! nodes a ray visits and their pointer chasing; the boxes per child are as
+//! large as before (`f64`, like the geometry).
+
+use super::build::BuildNode;
+use crate::math::Aabb;
+
+/// Children per node.
+pub(super) const WIDTH: usize = 4;
+
+/// One node: up to four children. A lane is a leaf (`count > 0` items from
+/// `child`), an interior child (`count == 0`, node index `child`), or empty
+/// (an inverted box that no ray enters).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub(super) struct WideNode {
+    pub(super) min: [[f64; WIDTH]; 3],
+    pub(super) max: [[f64; WIDTH]; 3],
+    pub(super) child: [u32; WIDTH],
+    pub(super) count: [u32; WIDTH],
+}
+
+impl WideNode {
+    /// A node with every lane empty: `min` above `max` on every axis, so the
+    /// slab test's entry distance is +∞ and its exit −∞ for any finite ray.
+    const EMPTY: WideNode = WideNode {
+        min: [[f64::INFINITY; WIDTH]; 3],
+        max: [[f64::NEG_INFINITY; WIDTH]; 3],
+        child: [0; WIDTH],
+        count: [0; WIDTH],
+    };
+
+    fn set_box(&mut self, lane: usize, b: &Aabb) {
+        for axis in 0..3 {
+            self.min[axis][lane] = b.min[axis];
+            self.max[axis][lane] = b.max[axis];
+        }
+    }
+
+    /// The union of the lanes' boxes.
+    pub(super) fn bounds(&self) -> Aabb {
+        (0..WIDTH)
+            .filter(|&lane| self.min[0][lane] <= self.max[0][lane])
+            .fold(Aabb::EMPTY, |acc, lane| {
+                acc.union(&Aabb::new(
+                    [0, 1, 2].map(|a| self.min[a][lane]).into(),
+                    [0, 1, 2].map(|a| self.max[a][lane]).into(),
+                ))
+            })
+    }
+}
+
+/// How many levels of wide nodes lie below the root on the longest path.
+pub(super) fn depth(nodes: &[WideNode]) -> usize {
+    fn below(nodes: &[WideNode], index: usize) -> usize {
+        let node = &nodes[index];
+        (0..WIDTH)
+            .filter(|&lane| node.count[lane] == 0 && node.min[0][lane] <= node.max[0][lane])
+            .map(|lane| 1 + below(nodes, node.child[lane] as usize))
+            .max()
+            .unwrap_or(0)
+    }
+    if nodes.is_empty() { 0 } else { below(nodes, 0) }
+}
+
+/// Collapses the binary tree under `root` into wide nodes, depth first (a
+/// node's first interior child follows it in memory). The root becomes node 0.
+pub(super) fn collapse(root: &BuildNode) -> Vec<WideNode> {
+    let mut nodes = Vec::new();
+    match root {
+        // A lone leaf still needs a node to hang from.
+        BuildNode::Leaf { .. } => {
+            let mut node = WideNode::EMPTY;
+            set_lane(&mut node, 0, root, &mut nodes);
+            nodes.push(node);
+        }
+        BuildNode::Interior { .. } => {
+            push_node(root, &mut nodes);
+        }
+    }
+    nodes
+}
+
+/// Adds the wide node standing for binary interior node `binary` (and, after
+/// it, its subtrees) and returns its index.
+fn push_node(binary: &BuildNode, nodes: &mut Vec<WideNode>) -> u32 {
+    let BuildNode::Interior { children, .. } = binary else {
+        unreachable!("only interior nodes become wide nodes");
+    };
+    // Start from the two children and keep opening the interior one with the
+    // largest surface area (the one rays are likeliest to enter) until four
+    // lanes are filled or only leaves are left.
+    let mut lanes: Vec<&BuildNode> = vec![&children[0], &children[1]];
+    while lanes.len() < WIDTH {
+        let widest = lanes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| matches!(n, BuildNode::Interior { .. }))
+            .max_by(|(_, a), (_, b)| {
+                a.bounds()
+                    .surface_area()
+                    .total_cmp(&b.bounds().surface_area())
+            })
+            .map(|(i, _)| i);
+        let Some(i) = widest else { break };
+        let BuildNode::Interior { children, .. } = lanes[i] else {
+            unreachable!("filtered to interior nodes");
+        };
+        lanes[i] = &children[0];
+        lanes.insert(i + 1, &children[1]);
+    }
+    let at = nodes.len();
+    nodes.push(WideNode::EMPTY);
+    for (lane, child) in lanes.into_iter().enumerate() {
+        let mut node = nodes[at];
+        set_lane(&mut node, lane, child, nodes);
+        nodes[at] = node;
+    }
+    at as u32
+}
+
+fn set_lane(node: &mut WideNode, lane: usize, child: &BuildNode, nodes: &mut Vec<WideNode>) {
+    node.set_box(lane, child.bounds());
+    match child {
+        BuildNode::Leaf { first, count, .. } => {
+            node.child[lane] = *first as u32;
+            node.count[lane] = *count as u32;
+        }
+        BuildNode::Interior { .. } => {
+            node.child[lane] = push_node(child, nodes);
+            node.count[lane] = 0;
+        }
+    }
+}
