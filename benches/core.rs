@@ -1,10 +1,11 @@
-//! Micro-benchmarks of the hot paths: ray-shape tests, BVH build and traversal.
+//! Micro-benchmarks of the hot paths: ray-shape tests, BVH build and traversal,
+//! and mesh traversal on the 1M-triangle terrain of bench/run.py.
 //! Run with `cargo bench`; the end-to-end comparison with POV-Ray is bench/run.py.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use strahl::bvh::{Bvh, RayBoxTest};
-use strahl::geometry::{Cuboid, Plane, Polyhedron, RegularSolid, Shape, Sphere};
+use strahl::geometry::{Cuboid, Mesh, Plane, Polyhedron, RegularSolid, Shape, Sphere};
 use strahl::math::{Aabb, DVec3, Ray};
 
 /// Rays from a fixed origin towards a grid of directions, about half of which
@@ -121,5 +122,82 @@ fn bvh(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, shapes, bvh);
+/// The wavy terrain of bench/run.py's `mesh-N` scenes: an `n`×`n` grid, two
+/// triangles per cell.
+fn terrain(n: u32) -> Mesh {
+    let at = |k: u32| f64::from(k) / f64::from(n) * 20.0 - 10.0;
+    let mut vertices = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, z) = (at(i), at(j));
+            let y = 0.6 * (1.3 * x).sin() * (1.1 * z).cos() + 0.2 * (3.1 * x + 2.3 * z).sin();
+            vertices.push(DVec3::new(x, y, z));
+        }
+    }
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i;
+            let (b, c) = (a + 1, a + n + 1);
+            triangles.push([a, c, b]);
+            triangles.push([b, c, c + 1]);
+        }
+    }
+    Mesh::new(vertices, None, triangles).0
+}
+
+/// The terrain scene's camera rays (a 64×64 grid over its 1280×720 picture)
+/// and, for those that hit, shadow rays towards its main light.
+fn terrain_rays(mesh: &Mesh) -> (Vec<Ray>, Vec<Ray>) {
+    let eye = DVec3::new(0.0, 6.0, -14.0);
+    let forward = (-eye).normalize();
+    let right = DVec3::Y.cross(forward).normalize();
+    let up = forward.cross(right);
+    let half_height = 25f64.to_radians().tan();
+    let half_width = half_height * 1280.0 / 720.0;
+    let primary: Vec<Ray> = (0..64)
+        .flat_map(|row| (0..64).map(move |column| (row, column)))
+        .map(|(row, column)| {
+            let u = (f64::from(column) + 0.5) / 32.0 - 1.0;
+            let v = 1.0 - (f64::from(row) + 0.5) / 32.0;
+            Ray::new(eye, forward + u * half_width * right + v * half_height * up)
+        })
+        .collect();
+    let light = DVec3::new(-10.0, 12.0, -8.0);
+    let shadow = primary
+        .iter()
+        .filter_map(|ray| {
+            let hit = mesh.intersect(ray, f64::INFINITY)?;
+            let surface = mesh.surface(ray, &hit);
+            let normal = surface.normal.normalize();
+            let lifted = surface.point + 1e-6 * normal * -normal.dot(ray.direction).signum();
+            Some(Ray::new(lifted, light - lifted))
+        })
+        .collect();
+    (primary, shadow)
+}
+
+fn mesh(c: &mut Criterion) {
+    let mut group = c.benchmark_group("mesh, 1M-triangle terrain");
+    group.sample_size(20);
+    let terrain = terrain(707);
+    let (primary, shadow) = terrain_rays(&terrain);
+    group.bench_function(
+        format!("closest hit, {} camera rays", primary.len()),
+        |bench| {
+            bench.iter(|| {
+                primary
+                    .iter()
+                    .filter(|r| terrain.intersect(r, f64::INFINITY).is_some())
+                    .count()
+            })
+        },
+    );
+    group.bench_function(format!("any hit, {} shadow rays", shadow.len()), |bench| {
+        bench.iter(|| shadow.iter().filter(|r| terrain.occludes(r, 1.0)).count())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, shapes, bvh, mesh);
 criterion_main!(benches);

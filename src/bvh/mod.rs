@@ -17,7 +17,7 @@ mod wide;
 use crate::math::{Aabb, DVec3, Ray};
 use build::{BuildItem, MAX_DEPTH, build_node};
 use std::ops::Range;
-use wide::{WIDTH, WideNode};
+use wide::{MAX, MIN, WIDTH, WideNode};
 
 /// Traversal keeps pending children on a fixed stack. A node pushes at most
 /// three of its four lanes, and a root-to-leaf path meets at most
@@ -31,7 +31,7 @@ const STACK_SIZE: usize = (WIDTH - 1) * MAX_DEPTH + 1;
 /// a few objects, and all but the deepest trees. The stack is zeroed for
 /// every ray, which for small scenes costs as much as the traversal itself.
 const TINY_STACK_SIZE: usize = 16;
-const SHORT_STACK_SIZE: usize = 48;
+const SHORT_STACK_SIZE: usize = 40;
 
 /// A reference to a child: an interior node's index, or with this bit set a
 /// leaf lane, as `node << 2 | lane`.
@@ -47,14 +47,15 @@ pub struct Bvh {
     stack_need: usize,
 }
 
-/// A ray prepared for box tests: the reciprocal direction and, per axis,
-/// whether the ray travels towards negative coordinates (so the near and far
-/// planes of every slab are known without comparing).
+/// A ray prepared for box tests: the reciprocal direction and, per axis, the
+/// side of a box the ray enters by (the max side when it travels towards
+/// negative coordinates), so the near and far planes of every slab are picked
+/// by index, without comparing.
 #[derive(Clone, Copy, Debug)]
 pub struct RayBoxTest {
     origin: DVec3,
     inv_dir: DVec3,
-    negative: [bool; 3],
+    near_side: [usize; 3],
 }
 
 /// Stands in for 1/0: large enough that any real distance times it is beyond
@@ -79,7 +80,7 @@ impl RayBoxTest {
         Self {
             origin: ray.origin,
             inv_dir,
-            negative: [inv_dir.x < 0.0, inv_dir.y < 0.0, inv_dir.z < 0.0],
+            near_side: [inv_dir.x, inv_dir.y, inv_dir.z].map(|i| if i < 0.0 { MAX } else { MIN }),
         }
     }
 
@@ -91,11 +92,9 @@ impl RayBoxTest {
         let mut near = [0.0f64; WIDTH];
         let mut far = [f64::INFINITY; WIDTH];
         for axis in 0..3 {
-            let (near_planes, far_planes) = if self.negative[axis] {
-                (&node.max[axis], &node.min[axis])
-            } else {
-                (&node.min[axis], &node.max[axis])
-            };
+            let near_side = self.near_side[axis];
+            let near_planes = &node.planes[near_side][axis];
+            let far_planes = &node.planes[near_side ^ 1][axis];
             let o = self.origin[axis];
             let inv = self.inv_dir[axis];
             for lane in 0..WIDTH {

@@ -12,6 +12,9 @@ use crate::math::Aabb;
 
 /// Children per node.
 pub(super) const WIDTH: usize = 4;
+/// The sides of a box, as indices into [`WideNode::planes`].
+pub(super) const MIN: usize = 0;
+pub(super) const MAX: usize = 1;
 
 /// One node: up to four children. A lane is a leaf (`count > 0` items from
 /// `child`), an interior child (`count == 0`, node index `child`), or empty
@@ -19,8 +22,9 @@ pub(super) const WIDTH: usize = 4;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
 pub(super) struct WideNode {
-    pub(super) min: [[f64; WIDTH]; 3],
-    pub(super) max: [[f64; WIDTH]; 3],
+    /// `planes[MIN][axis][lane]` and `planes[MAX][axis][lane]`: indexed by
+    /// side, so the traversal picks a ray's near and far side by index.
+    pub(super) planes: [[[f64; WIDTH]; 3]; 2],
     pub(super) child: [u32; WIDTH],
     pub(super) count: [u32; WIDTH],
 }
@@ -29,27 +33,30 @@ impl WideNode {
     /// A node with every lane empty: `min` above `max` on every axis, so the
     /// slab test's entry distance is +∞ and its exit −∞ for any finite ray.
     const EMPTY: WideNode = WideNode {
-        min: [[f64::INFINITY; WIDTH]; 3],
-        max: [[f64::NEG_INFINITY; WIDTH]; 3],
+        planes: [[[f64::INFINITY; WIDTH]; 3], [[f64::NEG_INFINITY; WIDTH]; 3]],
         child: [0; WIDTH],
         count: [0; WIDTH],
     };
 
     fn set_box(&mut self, lane: usize, b: &Aabb) {
         for axis in 0..3 {
-            self.min[axis][lane] = b.min[axis];
-            self.max[axis][lane] = b.max[axis];
+            self.planes[MIN][axis][lane] = b.min[axis];
+            self.planes[MAX][axis][lane] = b.max[axis];
         }
+    }
+
+    fn is_empty(&self, lane: usize) -> bool {
+        self.planes[MIN][0][lane] > self.planes[MAX][0][lane]
     }
 
     /// The union of the lanes' boxes.
     pub(super) fn bounds(&self) -> Aabb {
         (0..WIDTH)
-            .filter(|&lane| self.min[0][lane] <= self.max[0][lane])
+            .filter(|&lane| !self.is_empty(lane))
             .fold(Aabb::EMPTY, |acc, lane| {
                 acc.union(&Aabb::new(
-                    [0, 1, 2].map(|a| self.min[a][lane]).into(),
-                    [0, 1, 2].map(|a| self.max[a][lane]).into(),
+                    [0, 1, 2].map(|a| self.planes[MIN][a][lane]).into(),
+                    [0, 1, 2].map(|a| self.planes[MAX][a][lane]).into(),
                 ))
             })
     }
@@ -60,7 +67,7 @@ pub(super) fn depth(nodes: &[WideNode]) -> usize {
     fn below(nodes: &[WideNode], index: usize) -> usize {
         let node = &nodes[index];
         (0..WIDTH)
-            .filter(|&lane| node.count[lane] == 0 && node.min[0][lane] <= node.max[0][lane])
+            .filter(|&lane| node.count[lane] == 0 && !node.is_empty(lane))
             .map(|lane| 1 + below(nodes, node.child[lane] as usize))
             .max()
             .unwrap_or(0)
