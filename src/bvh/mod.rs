@@ -1,6 +1,6 @@
 //! A bounding volume hierarchy over anything with a box: built as a binary
-//! tree with the binned surface-area heuristic ([`build`]), collapsed into
-//! 4-wide nodes in depth-first order ([`wide`]), traversed nearest child first.
+//! tree with the binned surface-area heuristic (`build.rs`), collapsed into
+//! 4-wide nodes in depth-first order (`wide.rs`), traversed nearest child first.
 //!
 //! The BVH knows items only by index and bounds. Its users keep their items in
 //! the order [`Bvh::build`] returns, so a leaf is a contiguous range of items.
