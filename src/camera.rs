@@ -36,6 +36,9 @@ pub struct Camera {
     right: DVec3,
     up: DVec3,
     projection: Projection,
+    /// Half the screen's height at distance 1 (perspective) or at any
+    /// distance (orthographic): computed once, not per ray.
+    half_height: f64,
 }
 
 impl Camera {
@@ -56,12 +59,17 @@ impl Camera {
             return Err(CameraError::UpParallel);
         }
         let right = right.normalize();
+        let half_height = match projection {
+            Projection::Perspective { fov_y } => (0.5 * fov_y).tan(),
+            Projection::Orthographic { view_height } => 0.5 * view_height,
+        };
         Ok(Self {
             position,
             forward,
             right,
             up: right.cross(forward),
             projection,
+            half_height,
         })
     }
 
@@ -99,14 +107,13 @@ impl Camera {
         // Screen coordinates: -1..1 vertically, scaled by the aspect ratio horizontally.
         let sx = (2.0 * x / w - 1.0) * (w / h);
         let sy = 1.0 - 2.0 * y / h;
+        let half = self.half_height;
         match self.projection {
-            Projection::Perspective { fov_y } => {
-                let half = (0.5 * fov_y).tan();
+            Projection::Perspective { .. } => {
                 let dir = self.forward + (sx * half) * self.right + (sy * half) * self.up;
                 Ray::new(self.position, dir.normalize())
             }
-            Projection::Orthographic { view_height } => {
-                let half = 0.5 * view_height;
+            Projection::Orthographic { .. } => {
                 let origin = self.position + (sx * half) * self.right + (sy * half) * self.up;
                 Ray::new(origin, self.forward)
             }

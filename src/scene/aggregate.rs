@@ -328,13 +328,21 @@ impl Aggregate {
             t_best = instance.closer(ray, t_best, &mut best);
         }
         let bounded = &self.bounded;
-        self.bvh
-            .closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
-                for instance in &bounded[range] {
-                    t = instance.closer(ray, t, &mut best);
-                }
-                t
-            });
+        if let [only] = bounded.as_slice() {
+            // One object (a scene of one mesh, say): a hierarchy over it
+            // would only add a box test (and the ray's setup for it) to the
+            // object's own test, which a mesh or nested collection starts
+            // with its own hierarchy's root anyway.
+            only.closer(ray, t_best, &mut best);
+        } else {
+            self.bvh
+                .closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
+                    for instance in &bounded[range] {
+                        t = instance.closer(ray, t, &mut best);
+                    }
+                    t
+                });
+        }
         best.map(|c| c.finish(ray))
     }
 
@@ -358,11 +366,15 @@ impl Aggregate {
             .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed));
         if !blocked {
             let bounded = &self.bounded;
-            blocked = self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
-                bounded[range]
-                    .iter()
-                    .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed))
-            });
+            blocked = if let [only] = bounded.as_slice() {
+                only.filter(ray, t_max, materials, inherited, &mut passed)
+            } else {
+                self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+                    bounded[range]
+                        .iter()
+                        .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed))
+                })
+            };
         }
         if blocked { Rgb::ZERO } else { passed }
     }
