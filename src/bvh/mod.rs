@@ -19,13 +19,12 @@ use build::{BuildItem, MAX_DEPTH, build_node};
 use std::ops::Range;
 use wide::{MAX, MIN, WIDTH, WideNode};
 
-/// Traversal keeps pending children on a fixed stack. A node pushes at most
-/// three of its four lanes, and a root-to-leaf path meets at most
-/// [`MAX_DEPTH`] wide nodes (each stands for at least one binary level).
-///
-/// The any-hit traversal pushes all the lanes it enters before popping one,
-/// hence the spare slot.
-const STACK_SIZE: usize = (WIDTH - 1) * MAX_DEPTH + 1;
+/// Traversal keeps pending children on a fixed stack. Each interior node on
+/// the path to the current one may have left three of its four lanes there,
+/// and a root-to-leaf path meets at most [`MAX_DEPTH`] interior wide nodes
+/// (each stands for at least one binary level, and binary interior nodes lie
+/// above depth `MAX_DEPTH`).
+const STACK_SIZE: usize = (WIDTH - 1) * MAX_DEPTH;
 
 /// Shorter stacks for the trees whose pending children fit in them: scenes of
 /// a few objects, and all but the deepest trees. The stack is zeroed for
@@ -42,8 +41,8 @@ const LEAF_BIT: u32 = 1 << 31;
 pub struct Bvh {
     nodes: Vec<WideNode>,
     bounds: Aabb,
-    /// The stack slots traversal may write: three per wide level below the
-    /// root, plus the spare one.
+    /// The stack slots traversal may write: three per interior node on the
+    /// longest path (the root and the wide levels below it).
     stack_need: usize,
 }
 
@@ -159,7 +158,7 @@ impl Bvh {
         rayon::spawn(move || drop(root));
         let order = items.iter().map(|i| i.index).collect();
         let bounds = nodes[0].bounds();
-        let stack_need = (WIDTH - 1) * wide::depth(&nodes) + 1;
+        let stack_need = (WIDTH - 1) * (wide::depth(&nodes) + 1);
         debug_assert!(stack_need <= STACK_SIZE);
         let bvh = Bvh {
             nodes,
@@ -623,6 +622,57 @@ mod tests {
             }
             assert!(agreed_hits > 0, "the rays must meet some boxes");
         }
+    }
+
+    /// A ray along a row of boxes meets all of them, so a traversal told to
+    /// go on visits every leaf and fills its stack as far as the tree allows.
+    #[test]
+    fn visits_every_leaf_of_rows_of_every_size() {
+        let mut needs = Vec::new();
+        for count in [
+            1usize, 2, 3, 4, 5, 8, 16, 17, 63, 64, 65, 255, 256, 257, 1000, 1023, 1024, 1025, 4096,
+            4097, 20_000,
+        ] {
+            let centres: Vec<DVec3> = (0..count).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+            // Boxes that touch, and a crowding row whose tree is lopsided.
+            for boxes in [
+                unit_boxes(&centres),
+                (0..count.min(300))
+                    .map(|k| {
+                        let x = 0.9f64.powi(k as i32);
+                        Aabb::new(DVec3::new(x * 0.95, -1.0, -1.0), DVec3::new(x, 1.0, 1.0))
+                    })
+                    .collect(),
+            ] {
+                let (bvh, _) = Bvh::build(boxes.iter().copied());
+                needs.push(bvh.stack_need);
+                let ray = RayBoxTest::new(&Ray::new(DVec3::new(-2.0, 0.0, 0.0), DVec3::X));
+                let mut seen = vec![false; boxes.len()];
+                assert!(!bvh.any(&ray, f64::INFINITY, |range| {
+                    range.for_each(|i| seen[i] = true);
+                    false
+                }));
+                assert!(seen.iter().all(|&s| s), "any-hit, {} boxes", boxes.len());
+                let mut seen = vec![false; boxes.len()];
+                bvh.closest(&ray, f64::INFINITY, |range, t_max| {
+                    range.for_each(|i| seen[i] = true);
+                    t_max
+                });
+                assert!(
+                    seen.iter().all(|&s| s),
+                    "closest hit, {} boxes",
+                    boxes.len()
+                );
+            }
+        }
+        // Every stack size was used.
+        assert!(needs.iter().any(|&n| n <= TINY_STACK_SIZE));
+        assert!(
+            needs
+                .iter()
+                .any(|&n| n > TINY_STACK_SIZE && n <= SHORT_STACK_SIZE)
+        );
+        assert!(needs.iter().any(|&n| n > SHORT_STACK_SIZE), "{needs:?}");
     }
 
     #[test]
