@@ -2,7 +2,8 @@
 //! and mesh traversal on the 1M-triangle terrain of bench/run.py.
 //! Run with `cargo bench`; the end-to-end comparison with POV-Ray is bench/run.py.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use strahl::bvh::{Bvh, RayBoxTest};
 use strahl::geometry::{Cuboid, Mesh, Plane, Polyhedron, RegularSolid, Shape, Sphere};
@@ -21,6 +22,22 @@ fn rays() -> Vec<Ray> {
         .collect()
 }
 
+/// Counts the hits of `rays` on `shape`.
+fn bench_shape(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    shape: &impl Shape,
+    rays: &[Ray],
+) {
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| shape.intersect(black_box(r), f64::INFINITY).is_some())
+                .count()
+        })
+    });
+}
+
 fn shapes(c: &mut Criterion) {
     let rays = rays();
     let mut group = c.benchmark_group("shape intersect (4096 rays)");
@@ -28,38 +45,10 @@ fn shapes(c: &mut Criterion) {
     let cuboid = Cuboid::new(-DVec3::ONE, DVec3::ONE);
     let plane = Plane::through(DVec3::ZERO, DVec3::new(0.0, 0.3, -1.0));
     let dodecahedron = Polyhedron::regular(RegularSolid::Dodecahedron);
-    group.bench_function("sphere", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|r| sphere.intersect(black_box(r), f64::INFINITY).is_some())
-                .count()
-        })
-    });
-    group.bench_function("box", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|r| cuboid.intersect(black_box(r), f64::INFINITY).is_some())
-                .count()
-        })
-    });
-    group.bench_function("plane", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|r| plane.intersect(black_box(r), f64::INFINITY).is_some())
-                .count()
-        })
-    });
-    group.bench_function("dodecahedron", |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter(|r| {
-                    dodecahedron
-                        .intersect(black_box(r), f64::INFINITY)
-                        .is_some()
-                })
-                .count()
-        })
-    });
+    bench_shape(&mut group, "sphere", &sphere, &rays);
+    bench_shape(&mut group, "box", &cuboid, &rays);
+    bench_shape(&mut group, "plane", &plane, &rays);
+    bench_shape(&mut group, "dodecahedron", &dodecahedron, &rays);
     group.finish();
 }
 
@@ -182,17 +171,8 @@ fn mesh(c: &mut Criterion) {
     group.sample_size(20);
     let terrain = terrain(707);
     let (primary, shadow) = terrain_rays(&terrain);
-    group.bench_function(
-        format!("closest hit, {} camera rays", primary.len()),
-        |bench| {
-            bench.iter(|| {
-                primary
-                    .iter()
-                    .filter(|r| terrain.intersect(r, f64::INFINITY).is_some())
-                    .count()
-            })
-        },
-    );
+    let name = format!("closest hit, {} camera rays", primary.len());
+    bench_shape(&mut group, &name, &terrain, &primary);
     group.bench_function(format!("any hit, {} shadow rays", shadow.len()), |bench| {
         bench.iter(|| shadow.iter().filter(|r| terrain.occludes(r, 1.0)).count())
     });

@@ -179,6 +179,20 @@ fn partial_writes_what_was_rendered() {
     assert!(pixels[pixels.len() - 160 * 3..].iter().all(|b| *b == 0));
 }
 
+/// Resuming the slow render into `p.resumed` from `p.checkpoint`, with
+/// `extra` arguments, fails with status 1 and an error containing `expected`.
+fn assert_resume_refused(p: &Paths, extra: &[&str], expected: &str) {
+    let result = strahl()
+        .args(slow_args(&p.resumed))
+        .args(extra)
+        .args(["--resume", p.checkpoint.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains(expected), "{stderr}");
+}
+
 #[test]
 fn a_checkpoint_of_another_render_is_refused() {
     let p = paths();
@@ -187,35 +201,14 @@ fn a_checkpoint_of_another_render_is_refused() {
     child.kill().unwrap();
     child.wait().unwrap();
     // Same scene, other settings: refused, and the checkpoint is kept.
-    let result = strahl()
-        .args(slow_args(&p.resumed))
-        .args([
-            "--max-depth",
-            "1",
-            "--resume",
-            p.checkpoint.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(result.status.code(), Some(1));
-    assert!(
-        text(&result.stderr).contains("different scene or different settings"),
-        "{}",
-        text(&result.stderr)
+    assert_resume_refused(
+        &p,
+        &["--max-depth", "1"],
+        "different scene or different settings",
     );
     assert!(p.checkpoint.exists());
     // A damaged checkpoint is refused too.
     std::fs::write(&p.checkpoint, b"STRAHLCK garbage").unwrap();
-    let result = strahl()
-        .args(slow_args(&p.resumed))
-        .args(["--resume", p.checkpoint.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(result.status.code(), Some(1));
-    assert!(
-        text(&result.stderr).contains("damaged"),
-        "{}",
-        text(&result.stderr)
-    );
+    assert_resume_refused(&p, &[], "damaged");
     assert!(!p.resumed.exists());
 }

@@ -170,22 +170,22 @@ fn model_errors_name_the_file_and_the_place() {
         )),
         "the path tried: {e}"
     );
-    let e = load_error(&format!(
-        "{CAMERA}objects:\n  - mesh: {{ file: broken.obj }}\n"
-    ));
-    assert!(e.contains("broken.obj: line 4: "), "{e}");
-    let e = load_error(&format!(
-        "{CAMERA}objects:\n  - mesh: {{ file: broken.ply }}\n"
-    ));
-    assert!(e.contains("broken.ply: line "), "{e}");
-    let e = load_error(&format!(
-        "{CAMERA}objects:\n  - import: {{ file: truncated.glb }}\n"
-    ));
-    assert!(e.contains("truncated.glb: not a valid glTF file"), "{e}");
-    let e = load_error(&format!(
-        "{CAMERA}objects:\n  - mesh: {{ file: cubes.gltf }}\n"
-    ));
-    assert!(e.contains("for .gltf and .glb use `import`"), "{e}");
+    // One object each: what it says, and what the error must contain.
+    for (object, expected) in [
+        ("mesh: { file: broken.obj }", "broken.obj: line 4: "),
+        ("mesh: { file: broken.ply }", "broken.ply: line "),
+        (
+            "import: { file: truncated.glb }",
+            "truncated.glb: not a valid glTF file",
+        ),
+        (
+            "mesh: { file: cubes.gltf }",
+            "for .gltf and .glb use `import`",
+        ),
+    ] {
+        let e = load_error(&format!("{CAMERA}objects:\n  - {object}\n"));
+        assert!(e.contains(expected), "{object}: {e}");
+    }
     let e = load_error("camera: { file: cubes.gltf, name: ey }\nobjects: []\n");
     assert!(
         e.contains("has no camera `ey`") && e.contains("did you mean `eye`"),

@@ -33,7 +33,8 @@ const TINY_STACK_SIZE: usize = 16;
 const SHORT_STACK_SIZE: usize = 40;
 
 /// A reference to a child: an interior node's index, or with this bit set a
-/// leaf lane, as `node << 2 | lane`.
+/// leaf lane, as `node << 2 | lane` (so at most 2^29 nodes, which takes more
+/// than 2^29 items; `--max-shapes` allows 10^8 by default).
 const LEAF_BIT: u32 = 1 << 31;
 
 /// A bounding volume hierarchy.
@@ -134,10 +135,11 @@ fn unpack_pending(word: u64) -> (u32, f64) {
 const FAR_WIDENING: f64 = 1.0 + 2.0 * 3.0 * f64::EPSILON * 0.5 / (1.0 - 3.0 * f64::EPSILON * 0.5);
 
 impl Bvh {
-    /// Builds a hierarchy over items with the given bounds (which must not be
-    /// empty). Returns it with the order in which the caller must store the
-    /// items: position `i` holds original item `order[i]`. The result depends only
-    /// on the input, never on thread timing.
+    /// Builds a hierarchy over items with the given bounds (none gives an
+    /// empty hierarchy that every ray misses). Returns it with the order in
+    /// which the caller must store the items: position `i` holds original
+    /// item `order[i]`. The result depends only on the input, never on thread
+    /// timing.
     #[must_use]
     pub fn build(bounds: impl IntoIterator<Item = Aabb>) -> (Bvh, Vec<u32>) {
         let mut items: Vec<BuildItem> = bounds
@@ -153,6 +155,10 @@ impl Bvh {
         }
         let root = build_node(&mut items, 0, 0);
         let nodes = wide::collapse(&root);
+        debug_assert!(
+            nodes.len() < 1 << 29,
+            "leaf references need the node index in 29 bits"
+        );
         // Freeing the build tree node by node takes a while for big trees,
         // and nothing waits for it: another thread does it.
         rayon::spawn(move || drop(root));
@@ -214,12 +220,8 @@ impl Bvh {
     ) -> f64 {
         if self.nodes.is_empty() {
             t_max
-        } else if self.stack_need <= TINY_STACK_SIZE {
-            self.closest_with_stack::<TINY_STACK_SIZE>(ray, t_max, leaf)
-        } else if self.stack_need <= SHORT_STACK_SIZE {
-            self.closest_with_stack::<SHORT_STACK_SIZE>(ray, t_max, leaf)
         } else {
-            self.closest_with_stack::<STACK_SIZE>(ray, t_max, leaf)
+            with_fitting_stack!(self, closest_with_stack, ray, t_max, leaf)
         }
     }
 
@@ -284,12 +286,8 @@ impl Bvh {
     ) -> bool {
         if self.nodes.is_empty() {
             false
-        } else if self.stack_need <= TINY_STACK_SIZE {
-            self.any_with_stack::<TINY_STACK_SIZE>(ray, t_max, leaf)
-        } else if self.stack_need <= SHORT_STACK_SIZE {
-            self.any_with_stack::<SHORT_STACK_SIZE>(ray, t_max, leaf)
         } else {
-            self.any_with_stack::<STACK_SIZE>(ray, t_max, leaf)
+            with_fitting_stack!(self, any_with_stack, ray, t_max, leaf)
         }
     }
 
@@ -327,6 +325,21 @@ impl Bvh {
         }
     }
 }
+
+/// Calls `$bvh.$traverse::<N>(args)` with the shortest stack size `N` that
+/// holds the tree's pending children (see [`SHORT_STACK_SIZE`]).
+macro_rules! with_fitting_stack {
+    ($bvh:expr, $traverse:ident, $($arg:expr),*) => {
+        if $bvh.stack_need <= TINY_STACK_SIZE {
+            $bvh.$traverse::<TINY_STACK_SIZE>($($arg),*)
+        } else if $bvh.stack_need <= SHORT_STACK_SIZE {
+            $bvh.$traverse::<SHORT_STACK_SIZE>($($arg),*)
+        } else {
+            $bvh.$traverse::<STACK_SIZE>($($arg),*)
+        }
+    };
+}
+use with_fitting_stack;
 
 /// Calls `$visit::<MASK, N>(args)` for the (non-zero) lane mask `$mask`:
 /// one jump on the mask per node, and code for its lanes compiled for that
