@@ -146,3 +146,51 @@ objects:
     let frame = render_yaml(&scene);
     assert!(frame.pixel(0, 0)[0] > 0.9);
 }
+
+#[test]
+fn smooth_meshes_are_lit_across_the_shadow_terminator() {
+    // A smooth octahedron (vertex normals pointing out from its centre) lit
+    // from a direction that the facets seen near the vertex (1, 0, 0) face
+    // away from while their interpolated normals face it. A shadow ray from
+    // the flat facet runs into the solid; from the point lifted to the
+    // smooth surface it gets out, so those points are lit as their normals
+    // say (ambient 0.1 + diffuse 0.9 n·l with the default material).
+    let yaml = r#"
+image: { width: 64, height: 64 }
+camera: { position: [0, 0, -5], look_at: [0, 0, 0], fov: 30 }
+lights: [ { directional: { direction: [-1, 1.2, -0.3] } } ]
+objects:
+  - mesh: { file: tests/data/octahedron.obj }
+    material: { specular: 0 }
+"#;
+    let scene = common::scene(yaml);
+    let frame = render_yaml(yaml);
+    let to_light = strahl::math::DVec3::new(1.0, -1.2, 0.3).normalize();
+    let (mut terminator, mut lit) = (0, 0);
+    for y in 0..64 {
+        for x in 0..64 {
+            let ray = scene
+                .camera
+                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, 64, 64);
+            let Some(hit) = scene.intersect(&ray, f64::INFINITY) else {
+                continue;
+            };
+            let shading = hit.shading_normal.dot(to_light);
+            if hit.normal.dot(to_light) >= 0.0 || shading < 0.3 {
+                continue;
+            }
+            terminator += 1;
+            let expected = 0.1 + 0.9 * shading;
+            let got = f64::from(frame.pixel(x, y)[0]);
+            lit += usize::from((got - expected).abs() < 1e-4);
+        }
+    }
+    assert!(
+        terminator >= 20,
+        "{terminator} pixels across the terminator"
+    );
+    assert!(
+        lit * 10 >= terminator * 9,
+        "{lit} of {terminator} terminator pixels lit"
+    );
+}

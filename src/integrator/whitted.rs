@@ -192,12 +192,13 @@ impl<'s> Whitted<'s> {
                 continue;
             }
             counts.shadow += 1;
+            // From the point lifted to the smooth surface (the hit point
+            // itself on flat surfaces), so that smooth meshes do not show
+            // their facets where the shadow terminator crosses them.
+            let from = hit.shadow_origin;
             let (shadow_ray, t_max) = match sample.position {
-                Some(p) => (spawn_ray_to(hit.point, hit.normal, hit.error, p), 1.0),
-                None => (
-                    spawn_ray(hit.point, hit.normal, hit.error, l),
-                    f64::INFINITY,
-                ),
+                Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
+                None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
             };
             let passed = scene.transmittance(&shadow_ray, t_max);
             if passed == Rgb::ZERO {
