@@ -135,9 +135,29 @@ fn terrain(n: u32) -> Mesh {
     Mesh::new(vertices, None, triangles).0
 }
 
-/// The terrain scene's camera rays (a 64×64 grid over its 1280×720 picture)
-/// and, for those that hit, shadow rays towards its main light.
-fn terrain_rays(mesh: &Mesh) -> (Vec<Ray>, Vec<Ray>) {
+/// Where 64×64 camera rays go through the terrain scene's 1280×720 picture,
+/// as screen coordinates (u, v) in [-1, 1] for (row, column).
+type RayPattern = fn(u32, u32) -> (f64, f64);
+
+/// Spread over the whole picture in a grid, every 20 pixels: rays that share
+/// little but the top of the tree.
+const SPREAD: RayPattern = |row, column| {
+    (
+        (f64::from(column) + 0.5) / 32.0 - 1.0,
+        1.0 - (f64::from(row) + 0.5) / 32.0,
+    )
+};
+
+/// A block of neighbouring pixels at the centre of the picture, as a render
+/// traces them: rays that meet nearly the same nodes, mostly in cache.
+const NEIGHBOURS: RayPattern = |row, column| {
+    let (x, y) = (f64::from(608 + column) + 0.5, f64::from(328 + row) + 0.5);
+    (x / 640.0 - 1.0, 1.0 - y / 360.0)
+};
+
+/// The terrain scene's camera rays in `pattern` and, for those that hit,
+/// shadow rays towards its main light.
+fn terrain_rays(mesh: &Mesh, pattern: RayPattern) -> (Vec<Ray>, Vec<Ray>) {
     let eye = DVec3::new(0.0, 6.0, -14.0);
     let forward = (-eye).normalize();
     let right = DVec3::Y.cross(forward).normalize();
@@ -147,8 +167,7 @@ fn terrain_rays(mesh: &Mesh) -> (Vec<Ray>, Vec<Ray>) {
     let primary: Vec<Ray> = (0..64)
         .flat_map(|row| (0..64).map(move |column| (row, column)))
         .map(|(row, column)| {
-            let u = (f64::from(column) + 0.5) / 32.0 - 1.0;
-            let v = 1.0 - (f64::from(row) + 0.5) / 32.0;
+            let (u, v) = pattern(row, column);
             Ray::new(eye, forward + u * half_width * right + v * half_height * up)
         })
         .collect();
@@ -170,12 +189,15 @@ fn mesh(c: &mut Criterion) {
     let mut group = c.benchmark_group("mesh, 1M-triangle terrain");
     group.sample_size(20);
     let terrain = terrain(707);
-    let (primary, shadow) = terrain_rays(&terrain);
-    let name = format!("closest hit, {} camera rays", primary.len());
-    bench_shape(&mut group, &name, &terrain, &primary);
-    group.bench_function(format!("any hit, {} shadow rays", shadow.len()), |bench| {
-        bench.iter(|| shadow.iter().filter(|r| terrain.occludes(r, 1.0)).count())
-    });
+    for (pattern, kind) in [(SPREAD, ""), (NEIGHBOURS, "neighbouring ")] {
+        let (primary, shadow) = terrain_rays(&terrain, pattern);
+        let name = format!("closest hit, {} {kind}camera rays", primary.len());
+        bench_shape(&mut group, &name, &terrain, &primary);
+        let name = format!("any hit, {} {kind}shadow rays", shadow.len());
+        group.bench_function(name, |bench| {
+            bench.iter(|| shadow.iter().filter(|r| terrain.occludes(r, 1.0)).count())
+        });
+    }
     group.finish();
 }
 
