@@ -76,7 +76,7 @@ impl Shape for Cone {
         let mut best: Option<ShapeHit> = None;
         let mut consider = |t: f64, face: u32| {
             if t > 0.0 && t < best.map_or(t_max, |h| h.t) {
-                best = Some(ShapeHit { t, face });
+                best = Some(ShapeHit::at(t, face));
             }
         };
         if a.abs() > f64::EPSILON * (d.length_squared()) {

@@ -66,7 +66,7 @@ impl Shape for Cuboid {
         } else {
             (t_exit, exit_face)
         };
-        (t > 0.0 && t < t_max).then_some(ShapeHit { t, face })
+        (t > 0.0 && t < t_max).then_some(ShapeHit::at(t, face))
     }
 
     #[inline]

@@ -226,11 +226,12 @@ impl Shape for Mesh {
             .closest(&RayBoxTest::new(ray), t_max, |range, mut t_best| {
                 for face in range {
                     let [a, b, c] = self.corners(face as u32);
-                    if let Some((t, _)) = sheared.hit(a, b, c, t_best) {
+                    if let Some((t, weights)) = sheared.hit(a, b, c, t_best) {
                         t_best = t;
                         best = Some(ShapeHit {
                             t,
                             face: face as u32,
+                            weights,
                         });
                     }
                 }
@@ -252,11 +253,8 @@ impl Shape for Mesh {
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
         let [a, b, c] = self.corners(hit.face);
         let geometric = (b - a).cross(c - a);
-        let sheared = ShearedRay::new(ray);
-        // The weights of the winning hit (the test repeats exactly).
-        let weights = sheared
-            .hit(a, b, c, f64::INFINITY)
-            .map_or([1.0 / 3.0; 3], |(_, w)| w);
+        // The weights the intersection found.
+        let weights = hit.weights;
         let point = weights[0] * a + weights[1] * b + weights[2] * c;
         let Some(normals) = &self.normals else {
             return SurfacePoint::flat(point, geometric);

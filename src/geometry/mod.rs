@@ -30,6 +30,23 @@ pub struct ShapeHit {
     pub t: f64,
     /// Which face was hit (shape specific: a plane index, a box side).
     pub face: u32,
+    /// Where on the face, for shapes whose first phase finds it anyway: a
+    /// mesh triangle's barycentric weights of its three corners, which its
+    /// second phase would otherwise have to find again. Zero for the others.
+    pub weights: [f64; 3],
+}
+
+impl ShapeHit {
+    /// A hit on `face` at `t`, with no weights.
+    #[must_use]
+    #[inline]
+    pub fn at(t: f64, face: u32) -> Self {
+        ShapeHit {
+            t,
+            face,
+            weights: [0.0; 3],
+        }
+    }
 }
 
 /// The surface at a hit, in the shape's object space.

@@ -45,7 +45,7 @@ impl Shape for Plane {
             return None; // parallel: no contact
         }
         let t = -(self.normal.dot(ray.origin) + self.offset) / denom;
-        (t > 0.0 && t < t_max).then_some(ShapeHit { t, face: 0 })
+        (t > 0.0 && t < t_max).then_some(ShapeHit::at(t, 0))
     }
 
     #[inline]

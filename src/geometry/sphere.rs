@@ -55,7 +55,7 @@ impl Shape for Sphere {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
         let (t0, t1) = self.roots(ray)?;
         let t = if t0 > 0.0 { t0 } else { t1 };
-        (t > 0.0 && t < t_max).then_some(ShapeHit { t, face: 0 })
+        (t > 0.0 && t < t_max).then_some(ShapeHit::at(t, 0))
     }
 
     #[inline]
