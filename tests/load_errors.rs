@@ -531,3 +531,24 @@ fn snippet_points_at_the_column() {
     assert_eq!(lines[1], "3 |   - sphere: { radius: -1 }");
     assert_eq!(lines[2].find('^'), Some("3 | ".len() + 22));
 }
+
+#[test]
+fn a_shape_key_with_nothing_after_it_is_the_default_shape() {
+    // `sphere:` stands for `sphere: {}`, and likewise for the other shapes
+    // whose keys all have defaults.
+    let camera = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
+    let bare = format::load_str(
+        &format!("{camera}objects:\n  - sphere:\n  - box:\n  - cylinder:\n"),
+        "bare.yaml",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let braces = format::load_str(
+        &format!("{camera}objects:\n  - sphere: {{}}\n  - box: {{}}\n  - cylinder: {{}}\n"),
+        "braces.yaml",
+    )
+    .unwrap();
+    assert_eq!(format!("{bare:?}"), format!("{braces:?}"));
+    // A shape that needs a key still says which.
+    let e = format::load_str(&format!("{camera}objects:\n  - mesh:\n"), "mesh.yaml").unwrap_err();
+    assert!(e.to_string().contains("file"), "{e}");
+}

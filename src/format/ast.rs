@@ -151,15 +151,25 @@ impl<'de> Deserialize<'de> for MaterialRef {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeDef {
+    // A shape key with nothing after it (`sphere:`) is the shape with all
+    // its defaults, not an absent key.
+    #[serde(default, deserialize_with = "present")]
     pub sphere: Option<SphereDef>,
+    #[serde(default, deserialize_with = "present")]
     pub plane: Option<PlaneDef>,
-    #[serde(rename = "box")]
+    #[serde(rename = "box", default, deserialize_with = "present")]
     pub cuboid: Option<BoxDef>,
+    #[serde(default, deserialize_with = "present")]
     pub ellipsoid: Option<EllipsoidDef>,
+    #[serde(default, deserialize_with = "present")]
     pub polyhedron: Option<PolyhedronDef>,
+    #[serde(default, deserialize_with = "present")]
     pub cylinder: Option<CylinderDef>,
+    #[serde(default, deserialize_with = "present")]
     pub cone: Option<ConeDef>,
+    #[serde(default, deserialize_with = "present")]
     pub mesh: Option<MeshDef>,
+    #[serde(default, deserialize_with = "present")]
     pub import: Option<FileDef>,
     pub group: Option<Vec<NodeDef>>,
     pub instance: Option<String>,
@@ -354,6 +364,12 @@ impl<'de> Deserialize<'de> for ColorDef {
 }
 
 /// `#rrggbb` or `#rgb`, sRGB-encoded, to linear RGB.
+/// A key that is there, whatever its value: an empty value is read as the
+/// type's empty mapping (all defaults) rather than as no key at all.
+fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
+}
+
 fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
     let hex = s.strip_prefix('#')?;
     if !hex.chars().all(|c| c.is_ascii_hexdigit()) {
