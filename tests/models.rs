@@ -144,6 +144,32 @@ fn a_scene_takes_its_camera_and_lights_from_gltf() {
     assert!(file.iter().any(Option::is_some));
 }
 
+#[test]
+fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
+    // A glTF file of a camera and a spot light (drawn as a point light, which
+    // the loader notes), used only for its camera and lights, twice.
+    let dir = tempfile::tempdir().unwrap();
+    let gltf = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"camera": 0, "translation": [0, 0, 5]},
+                  {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [2, 5, 4]}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "spot": {}}]}}}"#;
+    std::fs::write(dir.path().join("spot.gltf"), gltf).unwrap();
+    let scene = dir.path().join("scene.yaml");
+    std::fs::write(
+        &scene,
+        "camera: { file: spot.gltf }\n\
+         lights: [ { import: { file: spot.gltf } }, { import: { file: spot.gltf } } ]\n\
+         objects: [ { sphere: {} } ]\n",
+    )
+    .unwrap();
+    let graph = format::load(&scene).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(graph.lights.len(), 2);
+    let spot: Vec<_> = graph.notes.iter().filter(|n| n.contains("spot")).collect();
+    assert_eq!(spot.len(), 1, "{:?}", graph.notes);
+}
+
 fn load_error(yaml: &str) -> String {
     let path = data("error-scene.yaml");
     format::load_str(yaml, path.to_str().unwrap())

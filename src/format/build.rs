@@ -182,7 +182,9 @@ fn build_graph(
         let built = builder.node(&def, &path, 1)?;
         builder.graph.objects.push(built);
     }
-    Ok(builder.graph)
+    let mut graph = builder.graph;
+    graph.notes.append(&mut builder.models.notes);
+    Ok(graph)
 }
 
 /// The value of a top-level key.
@@ -234,6 +236,9 @@ struct Builder {
 struct Models {
     base: std::path::PathBuf,
     gltf: HashMap<std::path::PathBuf, Arc<GltfScene>>,
+    /// What the glTF files read so far had to leave out, once per file,
+    /// whatever the scene takes from them (objects, lights or a camera).
+    notes: Vec<String>,
 }
 
 impl Models {
@@ -241,6 +246,7 @@ impl Models {
         Models {
             base: base.to_path_buf(),
             gltf: HashMap::new(),
+            notes: Vec::new(),
         }
     }
 
@@ -261,6 +267,7 @@ impl Models {
             return fail(path, format!("`{file}` is not a glTF file (.gltf or .glb)"));
         }
         let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
+        self.notes.extend(scene.notes.iter().cloned());
         self.gltf.insert(resolved, scene.clone());
         Ok(scene)
     }
@@ -429,7 +436,6 @@ impl Builder {
             return Ok(root.clone());
         }
         let scene = self.models.gltf(file, path)?;
-        self.graph.notes.extend(scene.notes.iter().cloned());
         let root = scene.place_in(&mut self.graph);
         self.placed_imports.insert(resolved, root.clone());
         Ok(root)
