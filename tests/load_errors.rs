@@ -361,6 +361,24 @@ error_kind!(
     None
 );
 error_kind!(
+    camera_settings_do_not_go_with_a_gltf_camera,
+    "camera: { file: eye.gltf, fov: 10 }\nobjects: []\n",
+    1,
+    32,
+    "camera.fov",
+    "`fov` does not go with `file`",
+    None
+);
+error_kind!(
+    camera_name_needs_a_gltf_file,
+    "camera: { position: [0, 2, -8], look_at: [0, 1, 0], name: eye }\nobjects: []\n",
+    1,
+    59,
+    "camera.name",
+    "give the `file` too",
+    None
+);
+error_kind!(
     camera_up_parallel_to_view,
     "camera: { position: [0, 0, 0], look_at: [0, 5, 0], up: [0, 2, 0] }\nobjects: []\n",
     1,

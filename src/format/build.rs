@@ -602,11 +602,33 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
 }
 
 fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Camera> {
+    if def.file.is_none() && def.name.is_some() {
+        return fail(
+            &path.key("name"),
+            "`name` picks one of the cameras of a glTF `file`; give the `file` too",
+        );
+    }
     if let Some(file) = &def.file {
         if def.position.is_some() || def.look_at.is_some() {
             return fail(
                 path,
                 "give the camera either `file` or `position` and `look_at`, not both",
+            );
+        }
+        // The file's camera comes whole: its own settings would be ignored.
+        let own = [
+            ("up", def.up.is_some()),
+            ("fov", def.fov.is_some()),
+            ("projection", def.projection.is_some()),
+            ("view_height", def.view_height.is_some()),
+        ];
+        if let Some((key, _)) = own.iter().find(|(_, given)| *given) {
+            return fail(
+                &path.key(key),
+                format!(
+                    "`{key}` does not go with `file`: the camera is taken from the \
+                     glTF file as it is (its projection and field of view included)"
+                ),
             );
         }
         let scene = models.gltf(file, &path.key("file"))?;
