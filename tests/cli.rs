@@ -77,6 +77,48 @@ fn quiet_prints_nothing() {
 }
 
 #[test]
+fn quiet_leaves_out_warnings_too() {
+    // A mesh with degenerate triangles draws a warning, except with --quiet.
+    let dir = temp();
+    let scene = dir.path().join("scene.yaml");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/degenerate.obj");
+    std::fs::write(
+        &scene,
+        format!(
+            "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0] }}\n\
+             objects: [ {{ mesh: {{ file: {} }} }} ]\n",
+            model.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out.png");
+    let args = [
+        "render",
+        path_str(&scene),
+        "-o",
+        path_str(&out),
+        "--width",
+        "8",
+        "--height",
+        "8",
+    ];
+    let loud = strahl(&args);
+    assert!(loud.status.success(), "{}", text(&loud.stderr));
+    assert!(
+        text(&loud.stderr).contains("warning:"),
+        "{}",
+        text(&loud.stderr)
+    );
+    let quiet = strahl(&[&args[..], &["--quiet"]].concat());
+    assert!(quiet.status.success());
+    assert!(
+        quiet.stderr.is_empty() && quiet.stdout.is_empty(),
+        "{}",
+        text(&quiet.stderr)
+    );
+}
+
+#[test]
 fn exr_carries_the_aovs_unclamped() {
     let dir = temp();
     let out = dir.path().join("seed.exr");

@@ -96,7 +96,7 @@ struct RenderArgs {
     /// Extra EXR channels, comma-separated: normal, depth, albedo.
     #[arg(long, value_name = "LIST", value_parser = parse_aovs)]
     aov: Option<AovSet>,
-    /// Print nothing but errors: no progress bar, no closing line.
+    /// Print nothing but errors: no warnings, no progress bar, no closing line.
     #[arg(short, long)]
     quiet: bool,
     /// When stopped with Ctrl-C, write the rows rendered so far (the rest black).
@@ -190,11 +190,14 @@ fn describe_load_error(e: &LoadError) -> String {
     out
 }
 
-/// Loads a scene, printing what the loader skipped or changed as warnings.
-fn load(scene: &Path, limits: &Limits) -> Result<SceneGraph, String> {
+/// Loads a scene, printing what the loader skipped or changed as warnings
+/// unless `quiet`.
+fn load(scene: &Path, limits: &Limits, quiet: bool) -> Result<SceneGraph, String> {
     let graph = format::load_with(scene, limits).map_err(|e| describe_load_error(&e))?;
-    for note in &graph.notes {
-        eprintln!("warning: {note}");
+    if !quiet {
+        for note in &graph.notes {
+            eprintln!("warning: {note}");
+        }
     }
     Ok(graph)
 }
@@ -237,7 +240,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     }
 
     let limits = args.limits.limits();
-    let mut graph = load(&args.scene, &limits)?;
+    let mut graph = load(&args.scene, &limits, args.quiet)?;
     let s = &mut graph.settings;
     s.width = args.width.unwrap_or(s.width);
     s.height = args.height.unwrap_or(s.height);
@@ -325,7 +328,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
 
 fn run_check(scene_path: &Path, limits: &Limits) -> Result<(), String> {
     use std::fmt::Write as _;
-    let graph = load(scene_path, limits)?;
+    let graph = load(scene_path, limits, false)?;
     let scene = compile(graph, scene_path, limits)?;
     let summary = scene.summary();
     let s = scene.settings;
