@@ -77,6 +77,48 @@ fn quiet_prints_nothing() {
 }
 
 #[test]
+fn the_command_line_replaces_an_image_over_the_limits() {
+    // The file asks for more pixels and samples than the default limits
+    // allow; the command line's own size and samples are what is rendered.
+    let dir = temp();
+    let scene = dir.path().join("big.yaml");
+    std::fs::write(
+        &scene,
+        "image: { width: 16384, height: 8192, samples: 5000 }\n\
+         camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n\
+         objects: [ { sphere: {} } ]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out.png");
+    let (scene, out) = (path_str(&scene), path_str(&out));
+    let small = ["--width", "8", "--height", "6", "--samples", "1", "-q"];
+    let result = strahl(&[&["render", scene, "-o", out][..], &small].concat());
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    // Replacing only the size leaves the file's samples over the limit.
+    let result = strahl(&["render", scene, "-o", out, "--width", "8", "--height", "6"]);
+    assert_eq!(result.status.code(), Some(1));
+    assert!(
+        text(&result.stderr).contains("--max-samples"),
+        "{}",
+        text(&result.stderr)
+    );
+    // An override over the limit is refused too.
+    let result = strahl(
+        &[
+            &["render", scene, "-o", out, "--samples", "5000"][..],
+            &small[..4],
+        ]
+        .concat(),
+    );
+    assert_eq!(result.status.code(), Some(1));
+    assert!(
+        text(&result.stderr).contains("--max-samples"),
+        "{}",
+        text(&result.stderr)
+    );
+}
+
+#[test]
 fn quiet_leaves_out_warnings_too() {
     // A mesh with degenerate triangles draws a warning, except with --quiet.
     let dir = temp();

@@ -240,7 +240,16 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     }
 
     let limits = args.limits.limits();
-    let mut graph = load(&args.scene, &limits, args.quiet)?;
+    // A field the command line replaces is checked only once replaced: the
+    // file's own value, never rendered, may be over the limit.
+    let mut file_limits = limits;
+    if args.width.is_some() || args.height.is_some() {
+        file_limits.max_pixels = u64::MAX;
+    }
+    if args.samples.is_some() {
+        file_limits.max_samples = u32::MAX;
+    }
+    let mut graph = load(&args.scene, &file_limits, args.quiet)?;
     let s = &mut graph.settings;
     s.width = args.width.unwrap_or(s.width);
     s.height = args.height.unwrap_or(s.height);
