@@ -212,3 +212,65 @@ fn a_checkpoint_of_another_render_is_refused() {
     assert_resume_refused(&p, &[], "damaged");
     assert!(!p.resumed.exists());
 }
+
+#[test]
+fn a_checkpoint_is_refused_once_a_model_file_it_used_has_changed() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("octahedron.obj");
+    let original =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/octahedron.obj"))
+            .unwrap();
+    std::fs::write(&model, &original).unwrap();
+    let scene = dir.path().join("scene.yaml");
+    std::fs::write(
+        &scene,
+        "camera: { position: [0, 1, -4], look_at: [0, 0, 0] }\n\
+         lights: [ { point: { position: [-3, 5, -4] } } ]\n\
+         objects: [ { mesh: { file: octahedron.obj } } ]\n",
+    )
+    .unwrap();
+    let (out, checkpoint) = (dir.path().join("out.ppm"), dir.path().join("render.ckpt"));
+    let args = |extra: &[&str]| -> Vec<String> {
+        [
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--samples",
+            "2048",
+            "--threads",
+            "2",
+        ]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let ck = checkpoint.to_str().unwrap();
+    let mut child = strahl()
+        .args(args(&["--checkpoint", ck, "--checkpoint-interval", "0.05"]))
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for(&checkpoint, &mut child);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The same picture's model, one comment longer: its bytes changed.
+    std::fs::write(&model, [&original[..], b"# edited\n"].concat()).unwrap();
+    let refused = strahl().args(args(&["--resume", ck])).output().unwrap();
+    assert_eq!(refused.status.code(), Some(1), "{}", text(&refused.stderr));
+    assert!(
+        text(&refused.stderr).contains("different scene"),
+        "{}",
+        text(&refused.stderr)
+    );
+    // Put back, the model matches the checkpoint again.
+    std::fs::write(&model, &original).unwrap();
+    let resumed = strahl().args(args(&["--resume", ck])).output().unwrap();
+    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+    assert!(text(&resumed.stderr).contains("rows resumed"));
+}

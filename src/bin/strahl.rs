@@ -190,6 +190,33 @@ fn describe_load_error(e: &LoadError) -> String {
     out
 }
 
+/// The fingerprint that ties a checkpoint to the files its picture is made
+/// from and to the settings that change it.
+fn checkpoint_fingerprint(
+    scene: &Path,
+    sources: &[std::path::PathBuf],
+    settings: strahl::scene::RenderSettings,
+    aovs: AovSet,
+) -> Result<u64, String> {
+    let read =
+        |file: &Path| std::fs::read(file).map_err(|e| format!("error: {}: {e}", file.display()));
+    let mut files = vec![read(scene)?];
+    for source in sources {
+        files.push(read(source)?);
+    }
+    let print = format!(
+        "{} {}x{} {} {} {aovs:?}",
+        env!("CARGO_PKG_VERSION"),
+        settings.width,
+        settings.height,
+        settings.samples,
+        settings.max_depth
+    );
+    let mut pieces: Vec<&[u8]> = files.iter().map(Vec::as_slice).collect();
+    pieces.push(print.as_bytes());
+    Ok(fingerprint(&pieces))
+}
+
 /// Loads a scene, printing what the loader skipped or changed as warnings
 /// unless `quiet`.
 fn load(scene: &Path, limits: &Limits, quiet: bool) -> Result<SceneGraph, String> {
@@ -257,22 +284,16 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
     limits.check(s).map_err(|e| format!("error: {e}"))?;
     let settings = *s;
+    let sources = std::mem::take(&mut graph.sources);
     let scene = compile(graph, &args.scene, &limits)?;
 
-    // A checkpoint belongs to the scene file's exact text and to everything
-    // that changes the picture.
-    let scene_text =
-        std::fs::read(&args.scene).map_err(|e| format!("error: {}: {e}", args.scene.display()))?;
-    let print = format!(
-        "{} {}x{} {} {} {aovs:?}",
-        env!("CARGO_PKG_VERSION"),
-        settings.width,
-        settings.height,
-        settings.samples,
-        settings.max_depth
-    );
-    let print = fingerprint(&[&scene_text, print.as_bytes()]);
+    // A checkpoint belongs to the exact bytes of the scene file and of the
+    // model files it names, and to everything else that changes the picture.
     let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
+    let print = match checkpoint_path {
+        Some(_) => checkpoint_fingerprint(&args.scene, &sources, settings, aovs)?,
+        None => 0,
+    };
     let resume = match &args.resume {
         Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
         None => None,

@@ -184,6 +184,7 @@ fn build_graph(
     }
     let mut graph = builder.graph;
     graph.notes.append(&mut builder.models.notes);
+    graph.sources = builder.models.sources;
     Ok(graph)
 }
 
@@ -239,6 +240,8 @@ struct Models {
     /// What the glTF files read so far had to leave out, once per file,
     /// whatever the scene takes from them (objects, lights or a camera).
     notes: Vec<String>,
+    /// Every model file read, once, in order (see [`SceneGraph::sources`]).
+    sources: Vec<std::path::PathBuf>,
 }
 
 impl Models {
@@ -247,6 +250,7 @@ impl Models {
             base: base.to_path_buf(),
             gltf: HashMap::new(),
             notes: Vec::new(),
+            sources: Vec::new(),
         }
     }
 
@@ -268,6 +272,7 @@ impl Models {
         }
         let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
         self.notes.extend(scene.notes.iter().cloned());
+        self.sources.push(resolved.clone());
         self.gltf.insert(resolved, scene.clone());
         Ok(scene)
     }
@@ -410,6 +415,9 @@ impl Builder {
         if !self.placed_meshes.contains_key(&key) {
             let loaded =
                 load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
+            if !self.models.sources.contains(&resolved) {
+                self.models.sources.push(resolved.clone());
+            }
             let shown = resolved.display().to_string();
             let mut placed = Vec::with_capacity(loaded.len());
             for mesh in loaded {
