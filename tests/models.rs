@@ -170,6 +170,92 @@ fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
     assert_eq!(spot.len(), 1, "{:?}", graph.notes);
 }
 
+#[test]
+fn malformed_gltf_files_are_errors_naming_the_element() {
+    // Each case breaks tests/data/cubes.gltf in one place the `gltf` crate
+    // itself would trust (several of them made it panic, and the last made
+    // a 2^40-node scene from a 2 KB file).
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(Edit, &str); 8] = [
+        (
+            |g| g["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 9.into(),
+            "POSITION names accessor 9, but the file has 2",
+        ),
+        (
+            |g| g["bufferViews"][0]["byteStride"] = 4.into(),
+            "byteStride of 4, less than the 12 bytes",
+        ),
+        (
+            |g| g["accessors"][1]["componentType"] = 5126.into(),
+            "accessor 1 (indices) holds Scalar F32 values",
+        ),
+        (
+            |g| g["accessors"][1]["count"] = 100.into(),
+            "accessor 1 (indices) has 100 elements from byte 0, more than buffer view 1",
+        ),
+        (
+            |g| g["bufferViews"][1]["byteOffset"] = 1000.into(),
+            "buffer view 1 runs from byte 1000 for 72 bytes, past the end of buffer 0",
+        ),
+        (
+            |g| g["accessors"][0]["type"] = "VEC2".into(),
+            "accessor 0 (POSITION) holds Vec2 F32 values",
+        ),
+        (
+            |g| g["cameras"][0]["perspective"]["yfov"] = 0.0.into(),
+            "camera 0: its field of view must lie strictly between 0 and π",
+        ),
+        (
+            |g| {
+                // Node 1 becomes the child of node 0 twice over.
+                g["nodes"][0]["children"] = serde_json::json!([1, 1]);
+            },
+            "node 1: the node is reached twice",
+        ),
+    ];
+    let original: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (edit, expected)) in cases.iter().enumerate() {
+        let mut broken = original.clone();
+        edit(&mut broken);
+        let file = dir.path().join(format!("broken{i}.gltf"));
+        std::fs::write(&file, serde_json::to_vec(&broken).unwrap()).unwrap();
+        let message = match load_gltf(&file) {
+            Ok(_) => panic!("case {i} loaded; expected: {expected}"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            message.contains(expected) && message.contains(&format!("broken{i}.gltf")),
+            "case {i}: {message}\nexpected to contain: {expected}"
+        );
+    }
+    // The file unbroken still loads.
+    let file = dir.path().join("fine.gltf");
+    std::fs::write(&file, serde_json::to_vec(&original).unwrap()).unwrap();
+    load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn gltf_buffer_uris_are_percent_decoded() {
+    // A buffer in `my buf.bin`, named `my%20buf.bin` as URIs must write it.
+    let mut gltf: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
+    let uri = gltf["buffers"][0]["uri"].as_str().unwrap().to_owned();
+    let base64 = uri.split_once(",").unwrap().1;
+    use base64::Engine as _;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(base64)
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("my buf.bin"), bytes).unwrap();
+    gltf["buffers"][0]["uri"] = "my%20buf.bin".into();
+    let file = dir.path().join("spaced.gltf");
+    std::fs::write(&file, serde_json::to_vec(&gltf).unwrap()).unwrap();
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!scene.cameras.is_empty());
+}
+
 fn load_error(yaml: &str) -> String {
     let path = data("error-scene.yaml");
     format::load_str(yaml, path.to_str().unwrap())

@@ -21,6 +21,7 @@
 //! is its glTF colour times its intensity, at most 1; spot lights shine in all
 //! directions.
 
+use super::gltf_checks::{self, Use};
 use super::{MeshPart, ModelError, Smoothing, build_mesh, report_note};
 use crate::camera::Projection;
 use crate::geometry::Primitive;
@@ -81,8 +82,7 @@ impl GltfScene {
 /// Reads the glTF file at `path`.
 pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
     super::require_file(path)?;
-    let gltf = gltf::Gltf::open(path)
-        .map_err(|e| ModelError::new(path, None, format!("not a valid glTF file: {e}")))?;
+    let gltf = gltf_checks::open(path)?;
     let buffers = load_buffers(path, &gltf)?;
     let shown = path.display().to_string();
     let mut notes = Vec::new();
@@ -97,10 +97,25 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
         let mut parts = Vec::new();
         for (p, primitive) in mesh.primitives().enumerate() {
             let place = format!("mesh {} primitive {p}", mesh.index());
-            let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-            let Some(positions) = reader.read_positions() else {
+            let Some(position_accessor) = primitive.get(&gltf::Semantic::Positions) else {
                 notes.push(format!("{shown}: {place}: has no positions, skipped"));
                 continue;
+            };
+            // What the reader below would trust, checked first.
+            let malformed = |m: String| ModelError::new(path, Some(place.clone()), m);
+            let accessors = [
+                Some((position_accessor, Use::Positions)),
+                primitive
+                    .get(&gltf::Semantic::Normals)
+                    .map(|a| (a, Use::Normals)),
+                primitive.indices().map(|a| (a, Use::Indices)),
+            ];
+            for (accessor, what) in accessors.into_iter().flatten() {
+                gltf_checks::check_accessor(&accessor, what, &buffers).map_err(malformed)?;
+            }
+            let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+            let Some(positions) = reader.read_positions() else {
+                return Err(malformed("its positions cannot be read".into()));
             };
             let vertices: Vec<DVec3> = positions
                 .map(|p| DVec3::from_array(p.map(f64::from)))
@@ -164,6 +179,7 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
         cameras: Vec::new(),
         lights: Vec::new(),
         notes,
+        visited: vec![false; gltf.nodes().len()],
     };
     let mut children = Vec::new();
     for node in scene.nodes() {
@@ -184,6 +200,11 @@ struct Import<'a> {
     cameras: Vec<GltfCamera>,
     lights: Vec<Light>,
     notes: Vec<String>,
+    /// The nodes placed so far, by index: glTF nodes form trees, so a node
+    /// reached twice (two parents, or listed twice) is an error. Without the
+    /// check, a chain of nodes each naming the next twice doubles the scene
+    /// at every level.
+    visited: Vec<bool>,
 }
 
 impl Import<'_> {
@@ -196,6 +217,14 @@ impl Import<'_> {
         depth: usize,
     ) -> Result<Node, ModelError> {
         let place = || Some(format!("node {}", node.index()));
+        if std::mem::replace(&mut self.visited[node.index()], true) {
+            return Err(ModelError::new(
+                self.path,
+                place(),
+                "the node is reached twice (glTF nodes form trees: one parent at most, \
+                 and no cycles)",
+            ));
+        }
         if depth > crate::scene::Scene::MAX_NESTING {
             return Err(ModelError::new(
                 self.path,
@@ -218,7 +247,7 @@ impl Import<'_> {
             }
         };
         if let Some(camera) = node.camera() {
-            self.camera(&camera, &world);
+            self.camera(&camera, &world)?;
         }
         if let Some(light) = node.light() {
             self.light(&light, &world);
@@ -239,23 +268,35 @@ impl Import<'_> {
         Ok(out)
     }
 
-    fn camera(&mut self, camera: &gltf::Camera, world: &DMat4) {
+    fn camera(&mut self, camera: &gltf::Camera, world: &DMat4) -> Result<(), ModelError> {
         let name = camera
             .name()
             .map_or_else(|| format!("camera {}", camera.index()), str::to_owned);
-        let projection = match camera.projection() {
-            gltf::camera::Projection::Perspective(p) => Projection::Perspective {
-                fov_y: f64::from(p.yfov()),
-            },
-            gltf::camera::Projection::Orthographic(o) => Projection::Orthographic {
-                view_height: 2.0 * f64::from(o.ymag()),
-            },
+        let (projection, usable) = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                let fov_y = f64::from(p.yfov());
+                let usable = fov_y > 0.0 && fov_y < std::f64::consts::PI;
+                (Projection::Perspective { fov_y }, usable)
+            }
+            gltf::camera::Projection::Orthographic(o) => {
+                let view_height = 2.0 * f64::from(o.ymag());
+                let usable = view_height > 0.0 && view_height.is_finite();
+                (Projection::Orthographic { view_height }, usable)
+            }
         };
+        if !usable {
+            return Err(ModelError::new(
+                self.path,
+                Some(format!("camera {}", camera.index())),
+                "its field of view must lie strictly between 0 and π (yfov, radians), \
+                 or its height (ymag) be positive",
+            ));
+        }
         let (Some(forward), Some(up)) = (
             world.transform_vector3(-DVec3::Z).try_normalize(),
             world.transform_vector3(DVec3::Y).try_normalize(),
         ) else {
-            return;
+            return Ok(());
         };
         self.cameras.push(GltfCamera {
             name,
@@ -264,6 +305,7 @@ impl Import<'_> {
             up,
             projection,
         });
+        Ok(())
     }
 
     fn light(&mut self, light: &gltf::khr_lights_punctual::Light, world: &DMat4) {
@@ -322,7 +364,9 @@ fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, ModelErr
                     })?
             }
             gltf::buffer::Source::Uri(uri) => {
-                let file = path.parent().unwrap_or(Path::new(".")).join(uri);
+                // A URI, so `%20` stands for a space and so on.
+                let decoded = percent_encoding::percent_decode_str(uri).decode_utf8_lossy();
+                let file = path.parent().unwrap_or(Path::new(".")).join(&*decoded);
                 std::fs::read(&file).map_err(|e| {
                     ModelError::new(
                         path,

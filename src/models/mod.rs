@@ -4,6 +4,7 @@
 //! well-kept crates read them (tobj, ply-rs, stl_io, gltf) except NFF, whose
 //! grammar is a dozen lines.
 
+mod gltf_checks;
 mod gltf_import;
 mod nff;
 mod obj;

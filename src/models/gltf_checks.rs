@@ -1,0 +1,159 @@
+//! Checks on a glTF file that the `gltf` crate leaves to its caller. The
+//! crate trusts a few things the format requires and panics where a
+//! malformed file breaks them: an accessor index out of range inside its own
+//! validation, a buffer view's stride shorter than the elements read through
+//! it, index types the format does not allow. Each check here turns such a
+//! file into an error that names the element, before the crate looks.
+
+use super::ModelError;
+use gltf::accessor::{DataType, Dimensions};
+use gltf::json::validation::Validate;
+use std::path::Path;
+
+/// Reads and validates the glTF (or GLB) file at `path`.
+pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
+    let invalid = |m: String| ModelError::new(path, None, format!("not a valid glTF file: {m}"));
+    let file = std::fs::File::open(path).map_err(|e| invalid(e.to_string()))?;
+    let gltf = gltf::Gltf::from_reader_without_validation(std::io::BufReader::new(file))
+        .map_err(|e| invalid(e.to_string()))?;
+    let root = gltf.document.as_json();
+    check_attribute_accessors_exist(root).map_err(invalid)?;
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |at, error| {
+        errors.push(format!("{}: {error}", at()));
+    });
+    if let Some(first) = errors.first() {
+        let more = match errors.len() {
+            1 => String::new(),
+            n => format!(" (and {} more)", n - 1),
+        };
+        return Err(invalid(format!("{first}{more}")));
+    }
+    Ok(gltf)
+}
+
+/// The crate's validation looks up each primitive's POSITION accessor without
+/// checking its index; so every attribute's index is checked first.
+fn check_attribute_accessors_exist(root: &gltf::json::Root) -> Result<(), String> {
+    let count = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &primitive.attributes {
+                if index.value() >= count {
+                    let name = match semantic {
+                        gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                        gltf::json::validation::Checked::Invalid => "an attribute".into(),
+                    };
+                    return Err(format!(
+                        "meshes[{m}].primitives[{p}].attributes: {name} names accessor {}, \
+                         but the file has {count}",
+                        index.value()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// What a mesh primitive's accessor is read as, and the types the format
+/// allows for it.
+#[derive(Clone, Copy)]
+pub(super) enum Use {
+    Positions,
+    Normals,
+    Indices,
+}
+
+impl Use {
+    fn name(self) -> &'static str {
+        match self {
+            Use::Positions => "POSITION",
+            Use::Normals => "NORMAL",
+            Use::Indices => "indices",
+        }
+    }
+
+    fn allows(self, data: DataType, dimensions: Dimensions) -> bool {
+        match self {
+            Use::Positions | Use::Normals => {
+                matches!((data, dimensions), (DataType::F32, Dimensions::Vec3))
+            }
+            Use::Indices => matches!(
+                (data, dimensions),
+                (
+                    DataType::U8 | DataType::U16 | DataType::U32,
+                    Dimensions::Scalar
+                )
+            ),
+        }
+    }
+}
+
+/// Checks that `accessor`, read as `what`, has a type the format allows there
+/// and lies within its buffer view, and the view within its buffer (of which
+/// `buffers` holds the bytes, by index).
+pub(super) fn check_accessor(
+    accessor: &gltf::Accessor,
+    what: Use,
+    buffers: &[Vec<u8>],
+) -> Result<(), String> {
+    let (i, name) = (accessor.index(), what.name());
+    if !what.allows(accessor.data_type(), accessor.dimensions()) {
+        return Err(format!(
+            "accessor {i} ({name}) holds {:?} {:?} values, which the format does not allow there",
+            accessor.dimensions(),
+            accessor.data_type()
+        ));
+    }
+    if accessor.sparse().is_some() {
+        return Err(format!(
+            "accessor {i} ({name}) is sparse, which strahl does not read"
+        ));
+    }
+    let Some(view) = accessor.view() else {
+        return Err(format!("accessor {i} ({name}) has no buffer view"));
+    };
+    let element = accessor.size();
+    let stride = view.stride().unwrap_or(element);
+    if stride < element {
+        return Err(format!(
+            "buffer view {} has a byteStride of {stride}, less than the {element} bytes of \
+             an element of accessor {i} ({name})",
+            view.index()
+        ));
+    }
+    let needed = match accessor.count() {
+        0 => Some(0),
+        n => (n - 1)
+            .checked_mul(stride)
+            .and_then(|b| b.checked_add(element))
+            .and_then(|b| b.checked_add(accessor.offset())),
+    };
+    if needed.is_none_or(|needed| needed > view.length()) {
+        return Err(format!(
+            "accessor {i} ({name}) has {} elements from byte {}, more than buffer view {} \
+             ({} bytes) holds",
+            accessor.count(),
+            accessor.offset(),
+            view.index(),
+            view.length()
+        ));
+    }
+    let buffer = view.buffer().index();
+    let bytes = buffers.get(buffer).map_or(0, Vec::len);
+    if view
+        .offset()
+        .checked_add(view.length())
+        .is_none_or(|end| end > bytes)
+    {
+        return Err(format!(
+            "buffer view {} runs from byte {} for {} bytes, past the end of buffer {buffer} \
+             ({bytes} bytes)",
+            view.index(),
+            view.offset(),
+            view.length()
+        ));
+    }
+    Ok(())
+}
