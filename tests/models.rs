@@ -17,7 +17,9 @@ fn data(file: &str) -> PathBuf {
 }
 
 fn only_mesh(file: &str, smoothing: Smoothing) -> Arc<Mesh> {
-    let loaded = load_meshes(&data(file), smoothing).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = load_meshes(&data(file), smoothing)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .meshes;
     assert_eq!(loaded.len(), 1, "{file}");
     assert_eq!(loaded[0].report.skipped(), 0, "{file}");
     loaded[0].mesh.clone()
@@ -65,7 +67,9 @@ fn every_mesh_format_reads_the_same_cube() {
 
 #[test]
 fn obj_materials_and_normals_come_from_the_files() {
-    let loaded = load_meshes(&data("cube.obj"), Smoothing::AsInFile).unwrap();
+    let loaded = load_meshes(&data("cube.obj"), Smoothing::AsInFile)
+        .unwrap()
+        .meshes;
     let m = loaded[0]
         .material
         .as_ref()
@@ -256,6 +260,48 @@ fn gltf_buffer_uris_are_percent_decoded() {
     assert!(!scene.cameras.is_empty());
 }
 
+#[test]
+fn what_a_mesh_file_lacks_is_said() {
+    // Good files say nothing; an OBJ whose material library is missing names
+    // the path tried; a file of no triangles says so.
+    for good in [
+        "cube.obj",
+        "octahedron.obj",
+        "cube_binary.ply",
+        "cube_ascii.stl",
+    ] {
+        let file = load_meshes(&data(good), Smoothing::AsInFile).unwrap();
+        assert!(file.notes.is_empty(), "{good}: {:?}", file.notes);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("lost.obj");
+    std::fs::write(
+        &obj,
+        "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let file = load_meshes(&obj, Smoothing::AsInFile).unwrap();
+    let tried = dir.path().join("gone.mtl").display().to_string();
+    assert!(
+        file.notes.len() == 1 && file.notes[0].contains(&tried),
+        "{:?}",
+        file.notes
+    );
+    assert_eq!(
+        file.meshes[0].mesh.triangle_count(),
+        1,
+        "the mesh still loads"
+    );
+    let empty = dir.path().join("points.obj");
+    std::fs::write(&empty, "v 0 0 0\nv 1 0 0\n").unwrap();
+    let file = load_meshes(&empty, Smoothing::AsInFile).unwrap();
+    assert!(
+        file.notes.iter().any(|n| n.contains("has no triangles")),
+        "{:?}",
+        file.notes
+    );
+}
+
 fn load_error(yaml: &str) -> String {
     let path = data("error-scene.yaml");
     format::load_str(yaml, path.to_str().unwrap())
@@ -307,7 +353,9 @@ fn model_errors_name_the_file_and_the_place() {
 
 #[test]
 fn degenerate_and_nan_triangles_are_skipped_and_reported() {
-    let loaded = load_meshes(&data("degenerate.obj"), Smoothing::AsInFile).unwrap();
+    let loaded = load_meshes(&data("degenerate.obj"), Smoothing::AsInFile)
+        .unwrap()
+        .meshes;
     assert_eq!(loaded[0].mesh.triangle_count(), 1);
     assert_eq!(
         (loaded[0].report.degenerate, loaded[0].report.not_finite),

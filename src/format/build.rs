@@ -413,8 +413,10 @@ impl Builder {
         let resolved = self.models.resolve(&def.file);
         let key = (resolved.clone(), smoothing);
         if !self.placed_meshes.contains_key(&key) {
-            let loaded =
+            let file =
                 load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
+            self.graph.notes.extend(file.notes);
+            let loaded = file.meshes;
             if !self.models.sources.contains(&resolved) {
                 self.models.sources.push(resolved.clone());
             }

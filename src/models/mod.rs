@@ -83,18 +83,49 @@ pub struct LoadedMesh {
     pub report: MeshReport,
 }
 
+/// The meshes of a model file, and what the user should hear about the file
+/// beyond each mesh's own report (a material library that could not be read,
+/// say).
+#[derive(Debug)]
+pub struct MeshFile {
+    /// The meshes, in the file's order.
+    pub meshes: Vec<LoadedMesh>,
+    /// Warnings about the file as a whole, each naming it.
+    pub notes: Vec<String>,
+}
+
 /// Reads the meshes of an `.obj`, `.ply` or `.stl` file.
-pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
+pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
+    let mut file = read_meshes(path, smoothing)?;
+    let triangles: usize = file
+        .meshes
+        .iter()
+        .map(|m| m.mesh.triangle_count() + m.report.skipped())
+        .sum();
+    if triangles == 0 {
+        file.notes.push(format!(
+            "{}: has no triangles; nothing of it is drawn",
+            path.display()
+        ));
+    }
+    Ok(file)
+}
+
+fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     require_file(path)?;
+    let without_notes = |meshes| MeshFile {
+        meshes,
+        notes: Vec::new(),
+    };
     match ext.as_str() {
         "obj" => obj::load(path, smoothing),
-        "ply" => ply::load(path, smoothing),
-        "stl" => stl::load(path, smoothing),
+        "ply" => ply::load(path, smoothing).map(without_notes),
+        "stl" => stl::load(path, smoothing).map(without_notes),
         _ => Err(ModelError::new(
             path,
             None,

@@ -6,20 +6,25 @@
 //! and above (ray-traced reflection) make the surface reflect by the mean of
 //! `Ks`. `Ka` and textures are not used.
 
-use super::{LoadedMesh, ModelError, Smoothing, build_mesh};
+use super::{MeshFile, ModelError, Smoothing, build_mesh};
 use crate::material::Material;
 use crate::math::{DVec3, Rgb};
 use std::path::Path;
 
-pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
+pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
         ..tobj::LoadOptions::default()
     };
     let (models, materials) = tobj::load_obj(path, &options).map_err(|e| locate(path, e))?;
-    // A missing or broken .mtl leaves the meshes without materials.
-    let materials: Vec<tobj::Material> = materials.unwrap_or_default();
+    // A missing or broken .mtl leaves the meshes without materials (they
+    // take the scene's), which the user hears about.
+    let mut notes = Vec::new();
+    let materials: Vec<tobj::Material> = materials.unwrap_or_else(|e| {
+        notes.push(material_library_note(path, &e));
+        Vec::new()
+    });
     let mut out = Vec::with_capacity(models.len());
     for model in models {
         let m = model.mesh;
@@ -44,7 +49,34 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
             model.name, vertices, normals, triangles, smoothing, material,
         ));
     }
-    Ok(out)
+    Ok(MeshFile { meshes: out, notes })
+}
+
+/// Says that the material libraries the file names (`mtllib`, found again
+/// in its text: tobj does not say which one failed) could not be read, and
+/// where they were looked for.
+fn material_library_note(path: &Path, e: &tobj::LoadError) -> String {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tried: Vec<String> = std::fs::read(path)
+        .map(|bytes| {
+            String::from_utf8_lossy(&bytes)
+                .lines()
+                .filter_map(|line| line.trim_start().strip_prefix("mtllib"))
+                .flat_map(str::split_whitespace)
+                .map(|name| dir.join(name).display().to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    format!(
+        "{}: its materials could not be read ({e}; tried {}); its meshes get the \
+         scene's material",
+        path.display(),
+        if tried.is_empty() {
+            "no mtllib line".to_owned()
+        } else {
+            tried.join(", ")
+        }
+    )
 }
 
 fn rgb(c: [f32; 3]) -> Rgb {
