@@ -331,7 +331,8 @@ fn model_errors_name_the_file_and_the_place() {
     // One object each: what it says, and what the error must contain.
     for (object, expected) in [
         ("mesh: { file: broken.obj }", "broken.obj: line 4: "),
-        ("mesh: { file: broken.ply }", "broken.ply: line "),
+        // `1 1 one`, the eighth vertex, on the file's line 18.
+        ("mesh: { file: broken.ply }", "broken.ply: line 18: "),
         (
             "import: { file: truncated.glb }",
             "truncated.glb: not a valid glTF file",

@@ -52,16 +52,85 @@ impl PropertyAccess for PlyFace {
     }
 }
 
-/// A ply-rs error as a model error; for text files it says "Line N: ...".
+/// A ply-rs error as a model error. For text files ply-rs says "Line N: ...":
+/// in the header, N is the file's line; in the data ("Couln't read element
+/// line", sic), it counts one element's lines from 0 without saying which
+/// element, and [`file_line`] finds the line of the file it means.
 fn ply_error(path: &Path, e: &std::io::Error) -> ModelError {
     let text = e.to_string();
     let first = text.lines().next().unwrap_or(&text).trim().to_owned();
-    match first.split_once(": ") {
-        Some((place, rest)) if place.starts_with("Line ") => {
-            ModelError::new(path, Some(place.to_lowercase()), rest.to_owned())
-        }
-        _ => ModelError::new(path, None, format!("not a valid PLY file: {first}")),
+    let Some((line, rest)) = first.split_once(": ").and_then(|(place, rest)| {
+        Some((place.strip_prefix("Line ")?.parse::<usize>().ok()?, rest))
+    }) else {
+        return ModelError::new(path, None, format!("not a valid PLY file: {first}"));
+    };
+    if !rest.starts_with("Couln't read element line")
+        && !rest.starts_with("Couldn't read element line")
+    {
+        return ModelError::new(path, Some(format!("line {line}")), rest.to_owned());
     }
+    let place = match std::fs::read(path).ok().and_then(|b| file_line(&b, line)) {
+        Some(line) => format!("line {line}"),
+        None => format!("data line {line} of an element"),
+    };
+    ModelError::new(
+        path,
+        Some(place),
+        "cannot read the element's values there (expected finite numbers, as many as the \
+         header's properties)",
+    )
+}
+
+/// The line of an ASCII PLY file (from 1) that holds data line `index` of the
+/// element whose data does not parse there. Each element with more than
+/// `index` entries has one candidate line; the first that is not a row of
+/// finite numbers of the element's length is it, or the only candidate.
+fn file_line(bytes: &[u8], index: usize) -> Option<usize> {
+    let text = String::from_utf8_lossy(bytes);
+    let lines: Vec<&str> = text.lines().collect();
+    let header = lines.iter().position(|l| l.trim() == "end_header")? + 1;
+    // (count, scalar properties, has a list) per element, in order.
+    let mut elements: Vec<(usize, usize, bool)> = Vec::new();
+    for line in &lines[..header] {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["element", _, count] => elements.push((count.parse().ok()?, 0, false)),
+            ["property", "list", ..] => elements.last_mut()?.2 = true,
+            ["property", ..] => elements.last_mut()?.1 += 1,
+            _ => {}
+        }
+    }
+    let mut start = header;
+    let mut candidates = Vec::new();
+    for &(count, scalars, has_list) in &elements {
+        if index < count {
+            candidates.push((start + index, scalars, has_list));
+        }
+        start = start.checked_add(count)?;
+    }
+    let broken = |&&(at, scalars, has_list): &&(usize, usize, bool)| {
+        let Some(line) = lines.get(at) else {
+            return true;
+        };
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let numbers = words
+            .iter()
+            .all(|w| w.parse::<f64>().is_ok_and(f64::is_finite));
+        // A list (taken to be the last property) holds its length first.
+        let length = match has_list {
+            false => Some(scalars),
+            true => words
+                .get(scalars)
+                .and_then(|n| n.parse::<usize>().ok())
+                .and_then(|n| n.checked_add(scalars + 1)),
+        };
+        !numbers || length != Some(words.len())
+    };
+    let chosen = match candidates.as_slice() {
+        [only] => only,
+        many => many.iter().find(broken)?,
+    };
+    Some(chosen.0 + 1)
 }
 
 pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
