@@ -106,6 +106,8 @@ impl<'a> Tokens<'a> {
     fn count(&mut self, what: &str) -> Result<usize, ModelError> {
         let n = self.number(what)?;
         if n.fract() != 0.0 || !(0.0..=1e7).contains(&n) {
+            // Back on the word, so that the error names its line.
+            self.next -= 1;
             return Err(self.error(format!("expected {what}, found {n}")));
         }
         Ok(n as usize)
@@ -160,6 +162,7 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                     t.count("the height in pixels")?,
                 );
                 if w == 0 || h == 0 || w > 65_536 || h > 65_536 {
+                    t.next -= 1;
                     return Err(t.error(format!("a resolution of {w}x{h} is out of range")));
                 }
                 view = Some(View {
@@ -373,6 +376,14 @@ mod tests {
         let e = load_nff(Path::new("x.nff"), &broken).unwrap_err();
         assert_eq!(e.place.as_deref(), Some("line 12"));
         assert!(e.message.contains("found `zero`"), "{e}");
+        // Counts that are not counts: the line of the count, not the next.
+        for (from, to, line) in [
+            ("p 4\n", "p 4.5\n", "line 14"),
+            ("resolution 32 24", "resolution 0 24", "line 8"),
+        ] {
+            let e = load_nff(Path::new("x.nff"), &SAMPLE.replace(from, to)).unwrap_err();
+            assert_eq!(e.place.as_deref(), Some(line), "{to}: {e}");
+        }
         let unknown = SAMPLE.replace("s 0 0 0 1", "t 0 0 0 1");
         assert!(
             load_nff(Path::new("x.nff"), &unknown)
