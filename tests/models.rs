@@ -334,6 +334,10 @@ fn model_errors_name_the_file_and_the_place() {
         // `1 1 one`, the eighth vertex, on the file's line 18.
         ("mesh: { file: broken.ply }", "broken.ply: line 18: "),
         (
+            "mesh: { file: broken.stl }",
+            "broken.stl: line 5: expected `vertex`",
+        ),
+        (
             "import: { file: truncated.glb }",
             "truncated.glb: not a valid glTF file",
         ),

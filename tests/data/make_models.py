@@ -74,6 +74,11 @@ def stl():
                 f.write("      vertex %g %g %g\n" % CUBE_V[i])
             f.write("    endloop\n  endfacet\n")
         f.write("endsolid cube\n")
+    # The first facet's second vertex misspelt, on line 5.
+    with open("broken.stl", "w") as f:
+        f.write("solid broken\n  facet normal 0 0 1\n    outer loop\n")
+        f.write("      vertex 0 0 0\n      vertx 1 0 0\n      vertex 0 1 0\n")
+        f.write("    endloop\n  endfacet\nendsolid broken\n")
     with open("cube_binary.stl", "wb") as f:
         f.write(b"binary unit cube".ljust(80, b" "))
         f.write(struct.pack("<I", len(CUBE_T)))
