@@ -292,6 +292,18 @@ fn what_a_mesh_file_lacks_is_said() {
         1,
         "the mesh still loads"
     );
+    // A PLY face of two vertices has no area: skipped and counted.
+    let ply = dir.path().join("pair.ply");
+    std::fs::write(
+        &ply,
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+         property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n\
+         0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n",
+    )
+    .unwrap();
+    let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
+    assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
+    assert_eq!(file.meshes[0].report.degenerate, 1);
     let empty = dir.path().join("points.obj");
     std::fs::write(&empty, "v 0 0 0\nv 1 0 0\n").unwrap();
     let file = load_meshes(&empty, Smoothing::AsInFile).unwrap();

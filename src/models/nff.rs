@@ -141,6 +141,8 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
     // Shapes with the index of their fill material, mapped to ids at the end.
     let mut objects: Vec<(Node, Option<usize>)> = Vec::new();
     let mut meshes: BTreeMap<(usize, bool), MeshParts> = BTreeMap::new();
+    // Entities that cannot be drawn, by kind, for the user to hear of.
+    let mut skipped: BTreeMap<&str, usize> = BTreeMap::new();
     let current = |materials: &Vec<Material>| materials.len().checked_sub(1);
 
     while let Some(word) = t.word() {
@@ -212,6 +214,8 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                         Node::shape(Primitive::Sphere(Sphere::new(center, radius))),
                         current(&materials),
                     ));
+                } else {
+                    *skipped.entry("spheres of radius 0").or_default() += 1;
                 }
             }
             "c" => {
@@ -226,6 +230,10 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                         Node::shape(Primitive::Cone(Cone::new(base_radius, apex_radius, false)))
                             .with_transform(placement);
                     objects.push((cone, current(&materials)));
+                } else {
+                    *skipped
+                        .entry("cones of radius 0 or with both ends at one point")
+                        .or_default() += 1;
                 }
             }
             "p" | "pp" => {
@@ -243,6 +251,11 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                     .entry((current(&materials).map_or(usize::MAX, |m| m), smooth))
                     .or_default();
                 let first = parts.vertices.len() as u32;
+                if corners.len() < 3 {
+                    *skipped
+                        .entry("polygons of fewer than three vertices")
+                        .or_default() += 1;
+                }
                 for tri in triangulate(&corners) {
                     parts.triangles.push(tri.map(|k| first + k));
                 }
@@ -303,7 +316,10 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         .into_iter()
         .map(|m| graph.add_material(m))
         .collect();
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = skipped
+        .into_iter()
+        .map(|(what, n)| format!("{}: {what} skipped: {n}", path.display()))
+        .collect();
     for (mut node, material) in objects {
         node.material = material.and_then(|m| ids.get(m).copied());
         graph.objects.push(node);
@@ -375,6 +391,16 @@ mod tests {
         let broken = SAMPLE.replace("s 0 0 0 1", "s 0 0 zero 1");
         let e = load_nff(Path::new("x.nff"), &broken).unwrap_err();
         assert_eq!(e.place.as_deref(), Some("line 12"));
+        // What cannot be drawn is said, not an error.
+        let empty = SAMPLE.replace("s 0 0 0 1", "s 0 0 0 0\np 2\n0 0 0\n1 1 1");
+        let (_, notes) = load_nff(Path::new("x.nff"), &empty).unwrap();
+        assert_eq!(
+            notes,
+            [
+                "x.nff: polygons of fewer than three vertices skipped: 1",
+                "x.nff: spheres of radius 0 skipped: 1"
+            ]
+        );
         assert!(e.message.contains("found `zero`"), "{e}");
         // Counts that are not counts: the line of the count, not the next.
         for (from, to, line) in [

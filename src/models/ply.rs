@@ -202,6 +202,11 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
             triangles.push([indices[0], indices[1], indices[2]]);
             continue;
         }
+        if indices.len() < 3 {
+            // No area: the mesh drops it and counts it as such.
+            triangles.push([indices.first().copied().unwrap_or(0); 3]);
+            continue;
+        }
         let Some(corners) = indices
             .iter()
             .map(|&k| vertices.get(k as usize).copied())
