@@ -15,6 +15,12 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// Asserts that the program's error output contains `needle`.
+fn assert_says(result: &Output, needle: &str) {
+    let stderr = text(&result.stderr);
+    assert!(stderr.contains(needle), "expected {needle:?} in: {stderr}");
+}
+
 fn temp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
 }
@@ -97,11 +103,7 @@ fn the_command_line_replaces_an_image_over_the_limits() {
     // Replacing only the size leaves the file's samples over the limit.
     let result = strahl(&["render", scene, "-o", out, "--width", "8", "--height", "6"]);
     assert_eq!(result.status.code(), Some(1));
-    assert!(
-        text(&result.stderr).contains("--max-samples"),
-        "{}",
-        text(&result.stderr)
-    );
+    assert_says(&result, "--max-samples");
     // An override over the limit is refused too.
     let result = strahl(
         &[
@@ -111,11 +113,7 @@ fn the_command_line_replaces_an_image_over_the_limits() {
         .concat(),
     );
     assert_eq!(result.status.code(), Some(1));
-    assert!(
-        text(&result.stderr).contains("--max-samples"),
-        "{}",
-        text(&result.stderr)
-    );
+    assert_says(&result, "--max-samples");
 }
 
 #[test]
@@ -146,11 +144,7 @@ fn quiet_leaves_out_warnings_too() {
     ];
     let loud = strahl(&args);
     assert!(loud.status.success(), "{}", text(&loud.stderr));
-    assert!(
-        text(&loud.stderr).contains("warning:"),
-        "{}",
-        text(&loud.stderr)
-    );
+    assert_says(&loud, "warning:");
     let quiet = strahl(&[&args[..], &["--quiet"]].concat());
     assert!(quiet.status.success());
     assert!(
