@@ -180,7 +180,11 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     // itself would trust (several of them made it panic, and the last made
     // a 2^40-node scene from a 2 KB file).
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(Edit, &str); 8] = [
+    let cases: [(Edit, &str); 9] = [
+        (
+            |g| g["asset"]["version"] = "1.0".into(),
+            "asset.version is \"1.0\"; strahl reads glTF 2.0",
+        ),
         (
             |g| g["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 9.into(),
             "POSITION names accessor 9, but the file has 2",
@@ -311,6 +315,56 @@ fn what_a_mesh_file_lacks_is_said() {
         file.notes.iter().any(|n| n.contains("has no triangles")),
         "{:?}",
         file.notes
+    );
+}
+
+#[test]
+fn empty_truncated_and_misnamed_model_files_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    };
+    let mesh_error = |path: &Path| {
+        load_meshes(path, Smoothing::AsInFile)
+            .unwrap_err()
+            .to_string()
+    };
+    let gltf_error = |path: &Path| match load_gltf(path) {
+        Ok(_) => panic!("{} loaded", path.display()),
+        Err(e) => e.to_string(),
+    };
+    for name in ["empty.obj", "empty.ply", "empty.stl"] {
+        assert!(mesh_error(&write(name, b"")).contains("the file is empty"));
+    }
+    for name in ["empty.gltf", "empty.glb"] {
+        assert!(gltf_error(&write(name, b"")).contains("the file is empty"));
+    }
+    let json = std::fs::read(data("cubes.gltf")).unwrap();
+    let misnamed = gltf_error(&write("json.glb", &json));
+    assert!(
+        misnamed.contains("starts with the bytes `glTF`"),
+        "{misnamed}"
+    );
+    let cut = |file: &str| {
+        let bytes = std::fs::read(data(file)).unwrap();
+        write(&format!("cut-{file}"), &bytes[..bytes.len() - 20])
+    };
+    let glb = gltf_error(&cut("cubes.glb"));
+    assert!(
+        glb.contains("ends before its header and chunks say"),
+        "{glb}"
+    );
+    let stl = mesh_error(&cut("cube_binary.stl"));
+    assert!(
+        stl.contains("ends before the triangles its header counts"),
+        "{stl}"
+    );
+    let ply = mesh_error(&cut("cube_binary.ply"));
+    assert!(
+        ply.contains("ends before the elements its header announces"),
+        "{ply}"
     );
 }
 

@@ -13,10 +13,41 @@ use std::path::Path;
 /// Reads and validates the glTF (or GLB) file at `path`.
 pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
     let invalid = |m: String| ModelError::new(path, None, format!("not a valid glTF file: {m}"));
-    let file = std::fs::File::open(path).map_err(|e| invalid(e.to_string()))?;
-    let gltf = gltf::Gltf::from_reader_without_validation(std::io::BufReader::new(file))
-        .map_err(|e| invalid(e.to_string()))?;
+    let mut file = std::fs::File::open(path).map_err(|e| invalid(e.to_string()))?;
+    // A .glb that is not binary glTF would otherwise be read as JSON, and
+    // refused with a message about JSON syntax.
+    let glb = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if glb {
+        use std::io::{Read, Seek};
+        let mut magic = [0u8; 4];
+        let read = file.read(&mut magic).map_err(|e| invalid(e.to_string()))?;
+        if read < 4 || &magic != b"glTF" {
+            return Err(invalid(
+                "a .glb file starts with the bytes `glTF`, and this one does not".into(),
+            ));
+        }
+        file.rewind().map_err(|e| invalid(e.to_string()))?;
+    }
+    let gltf =
+        gltf::Gltf::from_reader_without_validation(std::io::BufReader::new(file)).map_err(|e| {
+            match &e {
+                gltf::Error::Io(io) | gltf::Error::Binary(gltf::binary::Error::Io(io))
+                    if io.kind() == std::io::ErrorKind::UnexpectedEof =>
+                {
+                    invalid("the file ends before its header and chunks say it does".into())
+                }
+                _ => invalid(e.to_string()),
+            }
+        })?;
     let root = gltf.document.as_json();
+    if !root.asset.version.starts_with("2.") {
+        return Err(invalid(format!(
+            "asset.version is {:?}; strahl reads glTF 2.0",
+            root.asset.version
+        )));
+    }
     check_attribute_accessors_exist(root).map_err(invalid)?;
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |at, error| {

@@ -139,6 +139,11 @@ fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError
 /// Refuses a path that is not a readable file, saying which.
 pub(crate) fn require_file(path: &Path) -> Result<(), ModelError> {
     if path.is_file() {
+        // An empty model file is a mistake (a failed export, say), whatever
+        // its format; the formats' readers would only say that they ran out.
+        if path.metadata().is_ok_and(|m| m.len() == 0) {
+            return Err(ModelError::new(path, None, "the file is empty"));
+        }
         return Ok(());
     }
     let why = if path.exists() {

@@ -57,6 +57,17 @@ impl PropertyAccess for PlyFace {
 /// line", sic), it counts one element's lines from 0 without saying which
 /// element, and [`file_line`] finds the line of the file it means.
 fn ply_error(path: &Path, e: &std::io::Error) -> ModelError {
+    // ply-rs says either when binary data stops short: an early end, or a
+    // list whose last values are missing.
+    if e.kind() == std::io::ErrorKind::UnexpectedEof
+        || e.to_string().starts_with("Couldn't find a list element")
+    {
+        return ModelError::new(
+            path,
+            None,
+            "not a valid PLY file: it ends before the elements its header announces",
+        );
+    }
     let text = e.to_string();
     let first = text.lines().next().unwrap_or(&text).trim().to_owned();
     let Some((line, rest)) = first.split_once(": ").and_then(|(place, rest)| {

@@ -18,6 +18,11 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
                 Some(format!("line {line}")),
                 format!("expected {expected} ({e})"),
             ),
+            _ if e.kind() == std::io::ErrorKind::UnexpectedEof => ModelError::new(
+                path,
+                None,
+                "not a valid STL file: it ends before the triangles its header counts",
+            ),
             _ => ModelError::new(path, None, format!("not a valid STL file: {e}")),
         }
     })?;
