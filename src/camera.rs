@@ -26,6 +26,12 @@ pub enum CameraError {
     /// The up vector is zero or parallel to the view direction.
     #[error("the camera's up vector is zero or parallel to the view direction")]
     UpParallel,
+    /// A perspective field of view outside (0°, 180°).
+    #[error("the camera's field of view must lie strictly between 0 and 180 degrees")]
+    FieldOfView,
+    /// An orthographic view height that is not positive and finite.
+    #[error("the camera's view height must be positive")]
+    ViewHeight,
 }
 
 /// A camera looking from `position` towards a point, with an orthonormal basis.
@@ -59,9 +65,18 @@ impl Camera {
             return Err(CameraError::UpParallel);
         }
         let right = right.normalize();
+        // Checked here, where every camera passes (scene files, glTF, NFF).
         let half_height = match projection {
-            Projection::Perspective { fov_y } => (0.5 * fov_y).tan(),
-            Projection::Orthographic { view_height } => 0.5 * view_height,
+            Projection::Perspective { fov_y } if fov_y > 0.0 && fov_y < std::f64::consts::PI => {
+                (0.5 * fov_y).tan()
+            }
+            Projection::Perspective { .. } => return Err(CameraError::FieldOfView),
+            Projection::Orthographic { view_height }
+                if view_height > 0.0 && view_height.is_finite() =>
+            {
+                0.5 * view_height
+            }
+            Projection::Orthographic { .. } => return Err(CameraError::ViewHeight),
         };
         Ok(Self {
             position,
@@ -124,6 +139,28 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn projections_outside_their_range_are_refused() {
+        let at = |projection| Camera::look_at(DVec3::ZERO, DVec3::Z, DVec3::Y, projection);
+        let pi = std::f64::consts::PI;
+        for fov_y in [0.0, -0.1, pi, 7.0, f64::NAN] {
+            assert_eq!(
+                at(Projection::Perspective { fov_y }),
+                Err(CameraError::FieldOfView),
+                "{fov_y}"
+            );
+        }
+        for view_height in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            assert_eq!(
+                at(Projection::Orthographic { view_height }),
+                Err(CameraError::ViewHeight),
+                "{view_height}"
+            );
+        }
+        assert!(at(Projection::Perspective { fov_y: 1.0 }).is_ok());
+        assert!(at(Projection::Orthographic { view_height: 2.0 }).is_ok());
+    }
 
     #[test]
     fn centre_pixel_looks_at_the_target() {

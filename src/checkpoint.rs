@@ -69,17 +69,46 @@ pub enum CheckpointError {
 /// outlives the process needs.
 #[must_use]
 pub fn fingerprint(pieces: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for piece in pieces {
+    let mut print = Fingerprint::new();
+    pieces.iter().for_each(|piece| print.add(piece));
+    print.finish()
+}
+
+/// [`fingerprint`] a piece at a time, so that large pieces (model files) need
+/// not all be in memory together.
+#[derive(Clone, Copy, Debug)]
+pub struct Fingerprint(u64);
+
+impl Fingerprint {
+    /// The hash of no pieces.
+    #[must_use]
+    pub fn new() -> Self {
+        Fingerprint(0xcbf2_9ce4_8422_2325)
+    }
+
+    /// Adds a piece (its bytes, then its length, so that pieces cannot run
+    /// into each other).
+    pub fn add(&mut self, piece: &[u8]) {
         for &b in piece
             .iter()
             .chain((piece.len() as u64).to_le_bytes().iter())
         {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
         }
     }
-    h
+
+    /// The hash of the pieces added.
+    #[must_use]
+    pub fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for Fingerprint {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 fn aov_bits(a: AovSet) -> u32 {
@@ -301,5 +330,9 @@ mod tests {
     fn fingerprints_tell_inputs_apart() {
         assert_eq!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"abc", b"d"]));
         assert_ne!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"ab", b"cd"]));
+        let mut print = Fingerprint::new();
+        print.add(b"abc");
+        print.add(b"d");
+        assert_eq!(print.finish(), fingerprint(&[b"abc", b"d"]));
     }
 }

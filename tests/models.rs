@@ -180,7 +180,7 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     // itself would trust (several of them made it panic, and the last made
     // a 2^40-node scene from a 2 KB file).
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(Edit, &str); 9] = [
+    let cases: [(Edit, &str); 8] = [
         (
             |g| g["asset"]["version"] = "1.0".into(),
             "asset.version is \"1.0\"; strahl reads glTF 2.0",
@@ -208,10 +208,6 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
         (
             |g| g["accessors"][0]["type"] = "VEC2".into(),
             "accessor 0 (POSITION) holds Vec2 F32 values",
-        ),
-        (
-            |g| g["cameras"][0]["perspective"]["yfov"] = 0.0.into(),
-            "camera 0: its field of view must lie strictly between 0 and π",
         ),
         (
             |g| {
@@ -242,6 +238,37 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     let file = dir.path().join("fine.gltf");
     std::fs::write(&file, serde_json::to_vec(&original).unwrap()).unwrap();
     load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn a_gltf_camera_is_checked_where_it_is_used() {
+    // A file whose camera has no field of view: refused as the scene's
+    // camera, while its objects import as ever.
+    let mut gltf: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
+    gltf["cameras"][0]["perspective"]["yfov"] = 0.0.into();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("flat.gltf"),
+        serde_json::to_vec(&gltf).unwrap(),
+    )
+    .unwrap();
+    let scene = |text: &str| {
+        let path = dir.path().join("scene.yaml");
+        std::fs::write(&path, text).unwrap();
+        format::load(&path)
+    };
+    let e = scene("camera: { file: flat.gltf }\nobjects: []\n").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("field of view must lie strictly between 0 and 180 degrees"),
+        "{e}"
+    );
+    scene(
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n\
+         objects: [ { import: { file: flat.gltf } } ]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
-use strahl::checkpoint::{Checkpoint, fingerprint};
+use strahl::checkpoint::{Checkpoint, Fingerprint};
 use strahl::format::{self, LoadError};
 use strahl::image::{self, AovSet, OutputFormat};
 use strahl::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
@@ -198,13 +198,13 @@ fn checkpoint_fingerprint(
     settings: strahl::scene::RenderSettings,
     aovs: AovSet,
 ) -> Result<u64, String> {
-    let read =
-        |file: &Path| std::fs::read(file).map_err(|e| format!("error: {}: {e}", file.display()));
-    let mut files = vec![read(scene)?];
-    for source in sources {
-        files.push(read(source)?);
+    let mut print = Fingerprint::new();
+    // One file in memory at a time: model files can be large.
+    for file in std::iter::once(scene).chain(sources.iter().map(|p| p.as_path())) {
+        let bytes = std::fs::read(file).map_err(|e| format!("error: {}: {e}", file.display()))?;
+        print.add(&bytes);
     }
-    let print = format!(
+    let settings = format!(
         "{} {}x{} {} {} {aovs:?}",
         env!("CARGO_PKG_VERSION"),
         settings.width,
@@ -212,9 +212,8 @@ fn checkpoint_fingerprint(
         settings.samples,
         settings.max_depth
     );
-    let mut pieces: Vec<&[u8]> = files.iter().map(Vec::as_slice).collect();
-    pieces.push(print.as_bytes());
-    Ok(fingerprint(&pieces))
+    print.add(settings.as_bytes());
+    Ok(print.finish())
 }
 
 /// Loads a scene, printing what the loader skipped or changed as warnings

@@ -363,13 +363,13 @@ impl<'de> Deserialize<'de> for ColorDef {
     }
 }
 
-/// `#rrggbb` or `#rgb`, sRGB-encoded, to linear RGB.
 /// A key that is there, whatever its value: an empty value is read as the
 /// type's empty mapping (all defaults) rather than as no key at all.
 fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
     T::deserialize(d).map(Some)
 }
 
+/// `#rrggbb` or `#rgb`, sRGB-encoded, to linear RGB.
 fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
     let hex = s.strip_prefix('#')?;
     if !hex.chars().all(|c| c.is_ascii_hexdigit()) {

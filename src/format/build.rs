@@ -712,6 +712,10 @@ fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Came
             crate::camera::CameraError::NoDirection => path.key("look_at"),
             crate::camera::CameraError::UpParallel if def.up.is_some() => path.key("up"),
             crate::camera::CameraError::UpParallel => path.key("look_at"),
+            // Caught above with the value in the file's units; this is the
+            // camera's own check, for what rounding may still let through.
+            crate::camera::CameraError::FieldOfView => path.key("fov"),
+            crate::camera::CameraError::ViewHeight => path.key("view_height"),
         };
         BuildError::invalid(&at, e.to_string())
     })

@@ -247,7 +247,7 @@ impl Import<'_> {
             }
         };
         if let Some(camera) = node.camera() {
-            self.camera(&camera, &world)?;
+            self.camera(&camera, &world);
         }
         if let Some(light) = node.light() {
             self.light(&light, &world);
@@ -268,35 +268,25 @@ impl Import<'_> {
         Ok(out)
     }
 
-    fn camera(&mut self, camera: &gltf::Camera, world: &DMat4) -> Result<(), ModelError> {
+    /// Collects a camera as the file has it; it is checked (by
+    /// [`crate::camera::Camera::look_at`]) only if the scene uses it.
+    fn camera(&mut self, camera: &gltf::Camera, world: &DMat4) {
         let name = camera
             .name()
             .map_or_else(|| format!("camera {}", camera.index()), str::to_owned);
-        let (projection, usable) = match camera.projection() {
-            gltf::camera::Projection::Perspective(p) => {
-                let fov_y = f64::from(p.yfov());
-                let usable = fov_y > 0.0 && fov_y < std::f64::consts::PI;
-                (Projection::Perspective { fov_y }, usable)
-            }
-            gltf::camera::Projection::Orthographic(o) => {
-                let view_height = 2.0 * f64::from(o.ymag());
-                let usable = view_height > 0.0 && view_height.is_finite();
-                (Projection::Orthographic { view_height }, usable)
-            }
+        let projection = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => Projection::Perspective {
+                fov_y: f64::from(p.yfov()),
+            },
+            gltf::camera::Projection::Orthographic(o) => Projection::Orthographic {
+                view_height: 2.0 * f64::from(o.ymag()),
+            },
         };
-        if !usable {
-            return Err(ModelError::new(
-                self.path,
-                Some(format!("camera {}", camera.index())),
-                "its field of view must lie strictly between 0 and π (yfov, radians), \
-                 or its height (ymag) be positive",
-            ));
-        }
         let (Some(forward), Some(up)) = (
             world.transform_vector3(-DVec3::Z).try_normalize(),
             world.transform_vector3(DVec3::Y).try_normalize(),
         ) else {
-            return Ok(());
+            return;
         };
         self.cameras.push(GltfCamera {
             name,
@@ -305,7 +295,6 @@ impl Import<'_> {
             up,
             projection,
         });
-        Ok(())
     }
 
     fn light(&mut self, light: &gltf::khr_lights_punctual::Light, world: &DMat4) {

@@ -290,13 +290,6 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         Projection::Perspective { fov_y: fov },
     )
     .map_err(|e| ModelError::new(path, Some("view".into()), e.to_string()))?;
-    if !(fov > 0.0 && fov < std::f64::consts::PI) {
-        return Err(ModelError::new(
-            path,
-            Some("view".into()),
-            format!("the angle {} is out of range", view.angle),
-        ));
-    }
     let mut graph = SceneGraph::new(camera);
     graph.settings.width = w;
     graph.settings.height = h;

@@ -12,8 +12,12 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
     let mesh = stl_io::read_stl(&mut file).map_err(|e| {
         // stl_io does not say where; for a text file, find the line.
         let text = std::fs::read(path).unwrap_or_default();
-        match ascii_stl_fault(&String::from_utf8_lossy(&text)) {
-            Some((line, expected)) if text.starts_with(b"solid") => ModelError::new(
+        let ascii = text.starts_with(b"solid");
+        match ascii
+            .then(|| ascii_stl_fault(&String::from_utf8_lossy(&text)))
+            .flatten()
+        {
+            Some((line, expected)) => ModelError::new(
                 path,
                 Some(format!("line {line}")),
                 format!("expected {expected} ({e})"),
