@@ -266,3 +266,33 @@ fn list(p: &Property) -> Option<Vec<u32>> {
         _ => return None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::file_line;
+
+    /// Nine lines of header, then three vertices (file lines 10 to 12) and two
+    /// faces (13 and 14).
+    const HEADER: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n\
+                          property float y\nproperty float z\nelement face 2\n\
+                          property list uchar int vertex_indices\nend_header\n";
+
+    #[test]
+    fn a_data_line_is_traced_to_the_element_that_breaks_there() {
+        let file = |vertices: &str, faces: &str| format!("{HEADER}{vertices}{faces}");
+        let good_vertices = "0 0 0\n1 0 0\n0 1 0\n";
+        // Data line 1 of both elements: the vertex on line 11 is fine, so the
+        // face on line 14 is the one meant.
+        let text = file(good_vertices, "3 0 1 2\n3 0 x 2\n");
+        assert_eq!(file_line(text.as_bytes(), 1), Some(14));
+        // A list shorter than its count breaks it too.
+        let text = file(good_vertices, "3 0 1 2\n3 0 1\n");
+        assert_eq!(file_line(text.as_bytes(), 1), Some(14));
+        // The vertex breaking first is found first.
+        let text = file("0 0 0\n1 nan 0\n0 1 0\n", "3 0 1 2\n3 0 x 2\n");
+        assert_eq!(file_line(text.as_bytes(), 1), Some(11));
+        // Data line 2 exists only for the vertices.
+        let text = file("0 0 0\n1 0 0\n0 one 0\n", "3 0 1 2\n3 0 1 2\n");
+        assert_eq!(file_line(text.as_bytes(), 2), Some(12));
+    }
+}
