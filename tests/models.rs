@@ -395,6 +395,67 @@ fn empty_truncated_and_misnamed_model_files_say_so() {
     );
 }
 
+#[test]
+fn an_unknown_obj_material_is_a_warning_naming_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.mtl"), "newmtl red\nKd 1 0 0\n").unwrap();
+    let path = dir.path().join("m.obj");
+    std::fs::write(
+        &path,
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n\
+         usemtl rde\nf 1 3 2\nusemtl blue\nf 2 1 3\n",
+    )
+    .unwrap();
+    let file = load_meshes(&path, Smoothing::AsInFile).unwrap();
+    assert_eq!(file.notes.len(), 1, "{:?}", file.notes);
+    let note = &file.notes[0];
+    assert!(
+        note.contains("line 7: `usemtl rde` names no material (did you mean `red`?)")
+            && note.contains("and 1 more"),
+        "{note}"
+    );
+    // A file whose faces all have their materials says nothing.
+    std::fs::write(
+        &path,
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
+    )
+    .unwrap();
+    assert!(
+        load_meshes(&path, Smoothing::AsInFile)
+            .unwrap()
+            .notes
+            .is_empty()
+    );
+}
+
+#[test]
+fn obj_errors_that_tobj_gives_without_a_line_name_one() {
+    // tobj says "scaling (w) by zero", "color parse error" or "read error"
+    // and nothing more; the loader finds the line itself.
+    let dir = tempfile::tempdir().unwrap();
+    let good = "v 0 0 0\nv 1 0 0 1\nv 0 1 0 0.5 0.5 0.5\n";
+    let cases: [(&[u8], &str); 4] = [
+        (
+            b"v 0 0 0 0\n",
+            "line 4: a vertex's weight (its fourth number) is 0",
+        ),
+        (b"v 0 0 0 1 2 3 4 5 6\n", "line 4: a vertex needs 3 numbers"),
+        (b"v 0 0 0 1 2\n", "line 4: a vertex needs 3 numbers"),
+        (b"# caf\xe9\n", "line 4: is not UTF-8 text"),
+    ];
+    for (i, (bad, expected)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("bad-{i}.obj"));
+        let mut text = good.as_bytes().to_vec();
+        text.extend_from_slice(bad);
+        text.extend_from_slice(b"f 1 2 3\n");
+        std::fs::write(&path, text).unwrap();
+        let e = load_meshes(&path, Smoothing::AsInFile)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expected), "case {i}: {e}");
+    }
+}
+
 fn load_error(yaml: &str) -> String {
     let path = data("error-scene.yaml");
     format::load_str(yaml, path.to_str().unwrap())

@@ -25,6 +25,9 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
         notes.push(material_library_note(path, &e));
         Vec::new()
     });
+    if models.iter().any(|m| m.mesh.material_id.is_none()) {
+        notes.extend(unknown_material_note(path, &materials));
+    }
     let mut out = Vec::with_capacity(models.len());
     for model in models {
         let m = model.mesh;
@@ -50,6 +53,46 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
         ));
     }
     Ok(MeshFile { meshes: out, notes })
+}
+
+/// Says which `usemtl` lines name a material the libraries do not have
+/// (tobj leaves their faces without one, so they take the scene's).
+fn unknown_material_note(path: &Path, materials: &[tobj::Material]) -> Option<String> {
+    let text = std::fs::read(path).ok()?;
+    let text = String::from_utf8_lossy(&text);
+    if !text.contains("usemtl") {
+        return None;
+    }
+    // tobj takes the name as the rest of the line after the first space.
+    let unknown: Vec<(usize, &str)> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.split_whitespace().next() == Some("usemtl"))
+        .filter_map(|(i, l)| Some((i, l.split_once(' ')?.1.trim())))
+        .filter(|(_, name)| !materials.iter().any(|m| m.name == *name))
+        .collect();
+    let (line, name) = unknown.first()?;
+    let others = match unknown.len() - 1 {
+        0 => String::new(),
+        1 => " (and 1 more `usemtl` line)".to_owned(),
+        n => format!(" (and {n} more `usemtl` lines)"),
+    };
+    let names = materials.iter().map(|m| m.name.as_str());
+    let known = if materials.is_empty() {
+        "the file has no materials".to_owned()
+    } else if let Some(near) = crate::format::closest(name, names.clone()) {
+        format!("did you mean `{near}`?")
+    } else {
+        let list: Vec<String> = names.take(5).map(|n| format!("`{n}`")).collect();
+        let more = if materials.len() > 5 { ", ..." } else { "" };
+        format!("the file has {}{more}", list.join(", "))
+    };
+    Some(format!(
+        "{}: line {}: `usemtl {name}` names no material ({known}){others}; \
+         those faces take the scene's material",
+        path.display(),
+        line + 1
+    ))
 }
 
 /// Says that the material libraries the file names (`mtllib`, found again
@@ -110,8 +153,25 @@ fn phong(m: &tobj::Material) -> Material {
 /// tobj reports what went wrong but not where: find the first line of the
 /// kind the error is about that does not parse, so the message can name it.
 fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
+    let bytes = std::fs::read(path).unwrap_or_default();
+    if matches!(e, tobj::LoadError::ReadError) {
+        // tobj reads line by line into strings, so a line that is not UTF-8
+        // ends the read with no more said.
+        if let Some(line) = bytes
+            .split(|&b| b == b'\n')
+            .position(|l| std::str::from_utf8(l).is_err())
+        {
+            return ModelError::new(
+                path,
+                Some(format!("line {}", line + 1)),
+                "is not UTF-8 text".to_owned(),
+            );
+        }
+    }
     let prefix = match e {
-        tobj::LoadError::PositionParseError | tobj::LoadError::ScalingByZeroError => Some("v"),
+        tobj::LoadError::PositionParseError
+        | tobj::LoadError::ScalingByZeroError
+        | tobj::LoadError::ColorParseError => Some("v"),
         tobj::LoadError::NormalParseError => Some("vn"),
         tobj::LoadError::TexcoordParseError => Some("vt"),
         tobj::LoadError::FaceParseError
@@ -121,7 +181,7 @@ fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
         | tobj::LoadError::FaceTexCoordOutOfBounds => Some("f"),
         _ => None,
     };
-    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let text = String::from_utf8_lossy(&bytes);
     let counts = counts(&text);
     let line = prefix.and_then(|p| {
         text.lines().position(|l| {
@@ -129,7 +189,16 @@ fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
             words.next() == Some(p) && !line_is_valid(p, words.collect(), &counts)
         })
     });
-    ModelError::new(path, line.map(|l| format!("line {}", l + 1)), e.to_string())
+    let message = match e {
+        tobj::LoadError::ScalingByZeroError => {
+            "a vertex's weight (its fourth number) is 0".to_owned()
+        }
+        tobj::LoadError::ColorParseError => {
+            "a vertex needs 3 numbers, 4 (with a weight) or 6 (with a colour)".to_owned()
+        }
+        e => e.to_string(),
+    };
+    ModelError::new(path, line.map(|l| format!("line {}", l + 1)), message)
 }
 
 /// How many positions, texture coordinates and normals the file defines.
@@ -151,7 +220,12 @@ fn line_is_valid(kind: &str, words: Vec<&str>, counts: &[usize; 3]) -> bool {
         (min..=max).contains(&words.len()) && words.iter().all(|w| w.parse::<f32>().is_ok())
     };
     match kind {
-        "v" => numbers(3, 7),
+        // x y z, x y z w (w not 0: tobj divides by it), or x y z r g b.
+        "v" => match words.len() {
+            3 | 6 => words[..3].iter().all(|w| w.parse::<f32>().is_ok()),
+            4 => numbers(4, 4) && words[3].parse::<f32>().is_ok_and(|w| w != 0.0),
+            _ => false,
+        },
         "vt" => numbers(1, 3),
         "vn" => numbers(3, 3),
         "f" => {
