@@ -390,7 +390,7 @@ fn empty_truncated_and_misnamed_model_files_say_so() {
     );
     let ply = mesh_error(&cut("cube_binary.ply"));
     assert!(
-        ply.contains("ends before the elements its header announces"),
+        ply.contains("element face: not a valid PLY file: it ends before the 6 `face` elements"),
         "{ply}"
     );
 }
@@ -425,6 +425,33 @@ fn an_unknown_obj_material_is_a_warning_naming_the_line() {
             .unwrap()
             .notes
             .is_empty()
+    );
+}
+
+#[test]
+fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
+    // Binary files carry NaN as bits; text files write `nan` or `inf`, which
+    // ply-rs's grammar refuses. Both kinds keep the valid triangles.
+    let dir = tempfile::tempdir().unwrap();
+    let ply = dir.path().join("nan.ply");
+    std::fs::write(
+        &ply,
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+         property float z\nelement face 2\nproperty list uchar int vertex_indices\n\
+         end_header\n0 0 0\n1 0 0\n0 1 0\nnan 0 inf\n3 0 1 2\n3 0 1 3\n",
+    )
+    .unwrap();
+    let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
+    assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
+    assert_eq!(file.meshes[0].report.not_finite, 1);
+    // A text file that stops short says where.
+    let cut = dir.path().join("cut.ply");
+    let text = std::fs::read_to_string(&ply).unwrap();
+    std::fs::write(&cut, &text[..text.len() - "3 0 1 3\n".len()]).unwrap();
+    let e = load_meshes(&cut, Smoothing::AsInFile).unwrap_err().to_string();
+    assert!(
+        e.contains("it ends after 1 of them, before the 2 `face` elements"),
+        "{e}"
     );
 }
 

@@ -5,7 +5,10 @@
 use super::{LoadedMesh, ModelError, Smoothing, build_mesh, triangulate};
 use crate::math::DVec3;
 use ply_rs::parser::Parser;
-use ply_rs::ply::{DefaultElement, Property, PropertyAccess};
+use ply_rs::ply::{
+    DefaultElement, ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType,
+};
+use std::io::BufRead;
 use std::path::Path;
 
 /// A vertex as read: position and, if the file has them, normal.
@@ -52,126 +55,179 @@ impl PropertyAccess for PlyFace {
     }
 }
 
-/// A ply-rs error as a model error. For text files ply-rs says "Line N: ...":
-/// in the header, N is the file's line; in the data ("Couln't read element
-/// line", sic), it counts one element's lines from 0 without saying which
-/// element, and [`file_line`] finds the line of the file it means.
-fn ply_error(path: &Path, e: &std::io::Error) -> ModelError {
-    // ply-rs says either when binary data stops short: an early end, or a
-    // list whose last values are missing.
-    if e.kind() == std::io::ErrorKind::UnexpectedEof
-        || e.to_string().starts_with("Couldn't find a list element")
-    {
-        return ModelError::new(
-            path,
-            None,
-            "not a valid PLY file: it ends before the elements its header announces",
-        );
-    }
+/// A ply-rs header error as a model error: ply-rs says "Line N: ..." with
+/// N the file's line.
+fn header_error(path: &Path, e: &std::io::Error) -> ModelError {
     let text = e.to_string();
     let first = text.lines().next().unwrap_or(&text).trim().to_owned();
-    let Some((line, rest)) = first.split_once(": ").and_then(|(place, rest)| {
-        Some((place.strip_prefix("Line ")?.parse::<usize>().ok()?, rest))
-    }) else {
-        return ModelError::new(path, None, format!("not a valid PLY file: {first}"));
-    };
-    if !rest.starts_with("Couln't read element line")
-        && !rest.starts_with("Couldn't read element line")
+    match first
+        .split_once(": ")
+        .and_then(|(place, rest)| Some((place.strip_prefix("Line ")?.parse::<usize>().ok()?, rest)))
     {
-        return ModelError::new(path, Some(format!("line {line}")), rest.to_owned());
+        Some((line, rest)) => ModelError::new(path, Some(format!("line {line}")), rest.to_owned()),
+        None => ModelError::new(path, None, format!("not a valid PLY file: {first}")),
     }
-    let place = match std::fs::read(path).ok().and_then(|b| file_line(&b, line)) {
-        Some(line) => format!("line {line}"),
-        None => format!("data line {line} of an element"),
-    };
+}
+
+/// The error for a file that ends inside `element`'s data.
+fn ends_early(path: &Path, element: &ElementDef, read: Option<usize>) -> ModelError {
+    let read = read.map_or_else(String::new, |n| format!("after {n} of them, "));
     ModelError::new(
         path,
-        Some(place),
-        "cannot read the element's values there (expected finite numbers, as many as the \
-         header's properties)",
+        Some(format!("element {}", element.name)),
+        format!(
+            "not a valid PLY file: it ends {read}before the {} `{}` elements its header announces",
+            element.count, element.name
+        ),
     )
 }
 
-/// The line of an ASCII PLY file (from 1) that holds data line `index` of the
-/// element whose data does not parse there. Each element with more than
-/// `index` entries has one candidate line; the first that is not a row of
-/// finite numbers of the element's length is it, or the only candidate.
-fn file_line(bytes: &[u8], index: usize) -> Option<usize> {
-    let text = String::from_utf8_lossy(bytes);
-    let lines: Vec<&str> = text.lines().collect();
-    let header = lines.iter().position(|l| l.trim() == "end_header")? + 1;
-    // (count, scalar properties, has a list) per element, in order.
-    let mut elements: Vec<(usize, usize, bool)> = Vec::new();
-    for line in &lines[..header] {
-        let words: Vec<&str> = line.split_whitespace().collect();
-        match words.as_slice() {
-            ["element", _, count] => elements.push((count.parse().ok()?, 0, false)),
-            ["property", "list", ..] => elements.last_mut()?.2 = true,
-            ["property", ..] => elements.last_mut()?.1 += 1,
-            _ => {}
+/// Reads the data of `element`. Binary data goes to ply-rs whole. Text is
+/// read here line by line, each line parsed by ply-rs, so that an error can
+/// name the file's line (ply-rs counts lines within an element without
+/// saying which), and so that a row of numbers some of which are `nan` or
+/// `inf`, which ply-rs's number grammar refuses, is read as written: the
+/// mesh then skips and reports its triangles, as for a binary file.
+fn read_element<E: PropertyAccess>(
+    path: &Path,
+    reader: &mut impl BufRead,
+    header: &Header,
+    element: &ElementDef,
+    next_line: &mut usize,
+) -> Result<Vec<E>, ModelError> {
+    let parser = Parser::<E>::new();
+    if header.encoding != Encoding::Ascii {
+        return parser
+            .read_payload_for_element(reader, element, header)
+            .map_err(|e| {
+                // ply-rs says either when binary data stops short: an early
+                // end, or a list whose last values are missing.
+                if e.kind() == std::io::ErrorKind::UnexpectedEof
+                    || e.to_string().starts_with("Couldn't find a list element")
+                {
+                    ends_early(path, element, None)
+                } else {
+                    let text = e.to_string();
+                    let first = text.lines().next().unwrap_or(&text).trim();
+                    ModelError::new(path, None, format!("not a valid PLY file: {first}"))
+                }
+            });
+    }
+    let mut elements = Vec::with_capacity(element.count.min(1 << 20));
+    let mut line = String::new();
+    for i in 0..element.count {
+        line.clear();
+        match reader.read_line(&mut line) {
+            Ok(0) => return Err(ends_early(path, element, Some(i))),
+            Ok(_) => {}
+            Err(e) => {
+                return Err(ModelError::new(
+                    path,
+                    Some(format!("line {next_line}")),
+                    format!("cannot be read: {e}"),
+                ));
+            }
+        }
+        let read = parser
+            .read_ascii_element(&line, element)
+            .ok()
+            .or_else(|| with_non_finite_numbers(&line, element));
+        let Some(read) = read else {
+            return Err(ModelError::new(
+                path,
+                Some(format!("line {next_line}")),
+                format!(
+                    "cannot read `{}` {i} there: expected {} as the header declares",
+                    element.name,
+                    expected_values(element)
+                ),
+            ));
+        };
+        elements.push(read);
+        *next_line += 1;
+    }
+    Ok(elements)
+}
+
+/// An element of scalar properties read from a row of numbers of which some
+/// are not finite (`nan`, `inf`), or `None` if the row is anything else.
+fn with_non_finite_numbers<E: PropertyAccess>(line: &str, element: &ElementDef) -> Option<E> {
+    let numbers: Vec<f64> = line
+        .split_whitespace()
+        .map(|w| w.parse::<f64>().ok())
+        .collect::<Option<_>>()?;
+    let all_scalar = element
+        .properties
+        .values()
+        .all(|p| matches!(p.data_type, PropertyType::Scalar(_)));
+    if !all_scalar
+        || numbers.len() != element.properties.len()
+        || numbers.iter().all(|v| v.is_finite())
+    {
+        return None;
+    }
+    let mut read = E::new();
+    for (name, value) in element.properties.keys().zip(numbers) {
+        read.set_property(name.clone(), Property::Double(value));
+    }
+    Some(read)
+}
+
+/// What a data line of `element` holds, for messages: `x, y, z` or
+/// `vertex_indices (a count, then as many values)`.
+fn expected_values(element: &ElementDef) -> String {
+    let values: Vec<String> = element
+        .properties
+        .iter()
+        .map(|(name, p)| match p.data_type {
+            PropertyType::Scalar(_) => format!("`{name}`"),
+            PropertyType::List(..) => format!("`{name}` (a count, then as many values)"),
+        })
+        .collect();
+    values.join(", ")
+}
+
+/// How many lines the header of a PLY file takes, up to `end_header`.
+fn header_lines(path: &Path) -> usize {
+    let Ok(file) = std::fs::File::open(path) else {
+        return 0;
+    };
+    let mut count = 0;
+    for line in std::io::BufReader::new(file).split(b'\n') {
+        count += 1;
+        match line {
+            Ok(l) if l.trim_ascii() == b"end_header" => break,
+            Ok(_) => {}
+            Err(_) => break,
         }
     }
-    let mut start = header;
-    let mut candidates = Vec::new();
-    for &(count, scalars, has_list) in &elements {
-        if index < count {
-            candidates.push((start + index, scalars, has_list));
-        }
-        start = start.checked_add(count)?;
-    }
-    let broken = |&&(at, scalars, has_list): &&(usize, usize, bool)| {
-        let Some(line) = lines.get(at) else {
-            return true;
-        };
-        let words: Vec<&str> = line.split_whitespace().collect();
-        let numbers = words
-            .iter()
-            .all(|w| w.parse::<f64>().is_ok_and(f64::is_finite));
-        // A list (taken to be the last property) holds its length first.
-        let length = match has_list {
-            false => Some(scalars),
-            true => words
-                .get(scalars)
-                .and_then(|n| n.parse::<usize>().ok())
-                .and_then(|n| n.checked_add(scalars + 1)),
-        };
-        !numbers || length != Some(words.len())
-    };
-    let chosen = match candidates.as_slice() {
-        [only] => only,
-        many => many.iter().find(broken)?,
-    };
-    Some(chosen.0 + 1)
+    count
 }
 
 pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
     let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
     let mut reader = std::io::BufReader::new(file);
-    // One parser per kind of element keeps each vertex and face small (the
-    // default element of ply-rs is a map of names for every vertex).
-    let vertex_parser = Parser::<PlyVertex>::new();
-    let face_parser = Parser::<PlyFace>::new();
-    let other_parser = Parser::<DefaultElement>::new();
-    let header = vertex_parser
+    let header = Parser::<PlyVertex>::new()
         .read_header(&mut reader)
-        .map_err(|e| ply_error(path, &e))?;
+        .map_err(|e| header_error(path, &e))?;
+    // The file's line of the next text data line.
+    let mut next_line = if header.encoding == Encoding::Ascii {
+        header_lines(path) + 1
+    } else {
+        0
+    };
+    // One type of element per kind keeps each vertex and face small (the
+    // default element of ply-rs is a map of names for every vertex).
     let (mut vertex_elements, mut face_elements) = (Vec::new(), Vec::new());
     for element in header.elements.values() {
+        let (at, reader) = (&mut next_line, &mut reader);
         match element.name.as_str() {
             "vertex" => {
-                vertex_elements = vertex_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(|e| ply_error(path, &e))?;
+                vertex_elements = read_element::<PlyVertex>(path, reader, &header, element, at)?
             }
-            "face" => {
-                face_elements = face_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(|e| ply_error(path, &e))?;
-            }
+            "face" => face_elements = read_element::<PlyFace>(path, reader, &header, element, at)?,
             _ => {
-                other_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(|e| ply_error(path, &e))?;
+                read_element::<DefaultElement>(path, reader, &header, element, at)?;
             }
         }
     }
@@ -265,34 +321,4 @@ fn list(p: &Property) -> Option<Vec<u32>> {
         Property::ListUInt(v) => v.clone(),
         _ => return None,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::file_line;
-
-    /// Nine lines of header, then three vertices (file lines 10 to 12) and two
-    /// faces (13 and 14).
-    const HEADER: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n\
-                          property float y\nproperty float z\nelement face 2\n\
-                          property list uchar int vertex_indices\nend_header\n";
-
-    #[test]
-    fn a_data_line_is_traced_to_the_element_that_breaks_there() {
-        let file = |vertices: &str, faces: &str| format!("{HEADER}{vertices}{faces}");
-        let good_vertices = "0 0 0\n1 0 0\n0 1 0\n";
-        // Data line 1 of both elements: the vertex on line 11 is fine, so the
-        // face on line 14 is the one meant.
-        let text = file(good_vertices, "3 0 1 2\n3 0 x 2\n");
-        assert_eq!(file_line(text.as_bytes(), 1), Some(14));
-        // A list shorter than its count breaks it too.
-        let text = file(good_vertices, "3 0 1 2\n3 0 1\n");
-        assert_eq!(file_line(text.as_bytes(), 1), Some(14));
-        // The vertex breaking first is found first.
-        let text = file("0 0 0\n1 nan 0\n0 1 0\n", "3 0 1 2\n3 0 x 2\n");
-        assert_eq!(file_line(text.as_bytes(), 1), Some(11));
-        // Data line 2 exists only for the vertices.
-        let text = file("0 0 0\n1 0 0\n0 one 0\n", "3 0 1 2\n3 0 1 2\n");
-        assert_eq!(file_line(text.as_bytes(), 2), Some(12));
-    }
 }
