@@ -444,11 +444,31 @@ fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
     let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
     assert_eq!(file.meshes[0].report.not_finite, 1);
+    let stl = dir.path().join("nan.stl");
+    let facet = |v: &str| {
+        format!(
+            "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {v}\nvertex 0 1 0\nendloop\nendfacet\n"
+        )
+    };
+    std::fs::write(
+        &stl,
+        format!(
+            "solid t\n{}{}endsolid t\n",
+            facet("1 0 0"),
+            facet("NaN 0 0")
+        ),
+    )
+    .unwrap();
+    let file = load_meshes(&stl, Smoothing::AsInFile).unwrap();
+    assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
+    assert_eq!(file.meshes[0].report.not_finite, 1);
     // A text file that stops short says where.
     let cut = dir.path().join("cut.ply");
     let text = std::fs::read_to_string(&ply).unwrap();
     std::fs::write(&cut, &text[..text.len() - "3 0 1 3\n".len()]).unwrap();
-    let e = load_meshes(&cut, Smoothing::AsInFile).unwrap_err().to_string();
+    let e = load_meshes(&cut, Smoothing::AsInFile)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("it ends after 1 of them, before the 2 `face` elements"),
         "{e}"
