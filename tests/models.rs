@@ -272,7 +272,7 @@ fn a_gltf_camera_is_checked_where_it_is_used() {
 }
 
 #[test]
-fn gltf_buffer_uris_are_percent_decoded() {
+fn gltf_buffer_uris_are_percent_decoded_and_count_as_sources() {
     // A buffer in `my buf.bin`, named `my%20buf.bin` as URIs must write it.
     let mut gltf: serde_json::Value =
         serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
@@ -289,6 +289,26 @@ fn gltf_buffer_uris_are_percent_decoded() {
     std::fs::write(&file, serde_json::to_vec(&gltf).unwrap()).unwrap();
     let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
     assert!(!scene.cameras.is_empty());
+    assert_eq!(scene.also_read, [dir.path().join("my buf.bin")]);
+    // A scene using it and an OBJ with its material library counts all four
+    // files among its sources, the files a checkpoint's fingerprint covers.
+    for name in ["cube.obj", "cube.mtl"] {
+        std::fs::copy(data(name), dir.path().join(name)).unwrap();
+    }
+    let scene_file = dir.path().join("scene.yaml");
+    let graph = format::load_str(
+        &format!(
+            "{CAMERA}objects:\n  - mesh: {{ file: cube.obj }}\n  - import: {{ file: spaced.gltf }}\n"
+        ),
+        scene_file.to_str().unwrap(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = graph
+        .sources
+        .iter()
+        .map(|p| p.strip_prefix(dir.path()).unwrap().display().to_string())
+        .collect();
+    assert_eq!(names, ["cube.obj", "cube.mtl", "spaced.gltf", "my buf.bin"]);
 }
 
 #[test]

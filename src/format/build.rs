@@ -273,6 +273,11 @@ impl Models {
         let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
         self.notes.extend(scene.notes.iter().cloned());
         self.sources.push(resolved.clone());
+        for file in &scene.also_read {
+            if !self.sources.contains(file) {
+                self.sources.push(file.clone());
+            }
+        }
         self.gltf.insert(resolved, scene.clone());
         Ok(scene)
     }
@@ -417,8 +422,10 @@ impl Builder {
                 load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
             self.graph.notes.extend(file.notes);
             let loaded = file.meshes;
-            if !self.models.sources.contains(&resolved) {
-                self.models.sources.push(resolved.clone());
+            for source in std::iter::once(&resolved).chain(&file.also_read) {
+                if !self.models.sources.contains(source) {
+                    self.models.sources.push(source.clone());
+                }
             }
             let shown = resolved.display().to_string();
             let mut placed = Vec::with_capacity(loaded.len());

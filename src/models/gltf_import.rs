@@ -31,7 +31,7 @@ use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::scene::{Node, SceneGraph};
 use base64::Engine as _;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A camera found in a glTF file, placed in the file's world space.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,6 +62,9 @@ pub struct GltfScene {
     pub lights: Vec<Light>,
     /// What was skipped or changed.
     pub notes: Vec<String>,
+    /// The buffer files beside it that were read, which a checkpoint's
+    /// fingerprint covers too.
+    pub also_read: Vec<PathBuf>,
 }
 
 impl GltfScene {
@@ -83,7 +86,7 @@ impl GltfScene {
 pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
     super::require_file(path)?;
     let gltf = gltf_checks::open(path)?;
-    let buffers = load_buffers(path, &gltf)?;
+    let (buffers, also_read) = load_buffers(path, &gltf)?;
     let shown = path.display().to_string();
     let mut notes = Vec::new();
     let materials: Vec<Material> = gltf
@@ -191,6 +194,7 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
         cameras: import.cameras,
         lights: import.lights,
         notes: import.notes,
+        also_read,
     })
 }
 
@@ -330,8 +334,13 @@ impl Import<'_> {
 
 /// The file's buffers: the binary chunk of a `.glb`, embedded `data:` URIs, or
 /// files beside the `.gltf`.
-fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, ModelError> {
+/// The data of every buffer, and the files beside `path` read for them.
+fn load_buffers(
+    path: &Path,
+    gltf: &gltf::Gltf,
+) -> Result<(Vec<Vec<u8>>, Vec<PathBuf>), ModelError> {
     let mut out = Vec::new();
+    let mut files = Vec::new();
     for buffer in gltf.buffers() {
         let place = Some(format!("buffer {}", buffer.index()));
         let data = match buffer.source() {
@@ -356,13 +365,17 @@ fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, ModelErr
                 // A URI, so `%20` stands for a space and so on.
                 let decoded = percent_encoding::percent_decode_str(uri).decode_utf8_lossy();
                 let file = path.parent().unwrap_or(Path::new(".")).join(&*decoded);
-                std::fs::read(&file).map_err(|e| {
+                let data = std::fs::read(&file).map_err(|e| {
                     ModelError::new(
                         path,
                         place.clone(),
                         format!("cannot read {} (tried {}): {e}", uri, file.display()),
                     )
-                })?
+                })?;
+                if !files.contains(&file) {
+                    files.push(file);
+                }
+                data
             }
         };
         if data.len() < buffer.length() {
@@ -378,7 +391,7 @@ fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, ModelErr
         }
         out.push(data);
     }
-    Ok(out)
+    Ok((out, files))
 }
 
 fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Material {

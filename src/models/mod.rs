@@ -20,7 +20,7 @@ use crate::geometry::{Mesh, MeshReport};
 use crate::material::Material;
 use crate::math::DVec3;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// A model file that cannot be read, with the place in it where that applies.
@@ -92,6 +92,9 @@ pub struct MeshFile {
     pub meshes: Vec<LoadedMesh>,
     /// Warnings about the file as a whole, each naming it.
     pub notes: Vec<String>,
+    /// The other files its meshes were read from (an OBJ's material
+    /// libraries), which a checkpoint's fingerprint covers too.
+    pub also_read: Vec<PathBuf>,
 }
 
 /// Reads the meshes of an `.obj`, `.ply` or `.stl` file.
@@ -121,6 +124,7 @@ fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError
     let without_notes = |meshes| MeshFile {
         meshes,
         notes: Vec::new(),
+        also_read: Vec::new(),
     };
     match ext.as_str() {
         "obj" => obj::load(path, smoothing),

@@ -17,12 +17,25 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
         triangulate: true,
         ..tobj::LoadOptions::default()
     };
-    let (models, materials) = tobj::load_obj(path, &options).map_err(|e| locate(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
+    // Material libraries are found beside the file, as tobj's own loader
+    // does; the ones tried are noted for messages and the fingerprint.
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let libraries = std::cell::RefCell::new(Vec::new());
+    let (models, materials) =
+        tobj::load_obj_buf(&mut std::io::BufReader::new(file), &options, |name| {
+            let library = dir.join(name);
+            let read = tobj::load_mtl(&library);
+            libraries.borrow_mut().push((library, read.is_ok()));
+            read
+        })
+        .map_err(|e| locate(path, e))?;
+    let libraries = libraries.into_inner();
     // A missing or broken .mtl leaves the meshes without materials (they
     // take the scene's), which the user hears about.
     let mut notes = Vec::new();
     let materials: Vec<tobj::Material> = materials.unwrap_or_else(|e| {
-        notes.push(material_library_note(path, &e));
+        notes.push(material_library_note(path, &e, &libraries));
         Vec::new()
     });
     if models.iter().any(|m| m.mesh.material_id.is_none()) {
@@ -52,7 +65,15 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
             model.name, vertices, normals, triangles, smoothing, material,
         ));
     }
-    Ok(MeshFile { meshes: out, notes })
+    let also_read = libraries
+        .into_iter()
+        .filter_map(|(library, read)| read.then_some(library))
+        .collect();
+    Ok(MeshFile {
+        meshes: out,
+        notes,
+        also_read,
+    })
 }
 
 /// Says which `usemtl` lines name a material the libraries do not have
@@ -95,21 +116,17 @@ fn unknown_material_note(path: &Path, materials: &[tobj::Material]) -> Option<St
     ))
 }
 
-/// Says that the material libraries the file names (`mtllib`, found again
-/// in its text: tobj does not say which one failed) could not be read, and
-/// where they were looked for.
-fn material_library_note(path: &Path, e: &tobj::LoadError) -> String {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let tried: Vec<String> = std::fs::read(path)
-        .map(|bytes| {
-            String::from_utf8_lossy(&bytes)
-                .lines()
-                .filter_map(|line| line.trim_start().strip_prefix("mtllib"))
-                .flat_map(str::split_whitespace)
-                .map(|name| dir.join(name).display().to_string())
-                .collect()
-        })
-        .unwrap_or_default();
+/// Says that the file's material libraries (`mtllib`) could not be read,
+/// and where they were looked for.
+fn material_library_note(
+    path: &Path,
+    e: &tobj::LoadError,
+    libraries: &[(std::path::PathBuf, bool)],
+) -> String {
+    let tried: Vec<String> = libraries
+        .iter()
+        .map(|(library, _)| library.display().to_string())
+        .collect();
     format!(
         "{}: its materials could not be read ({e}; tried {}); its meshes get the \
          scene's material",

@@ -78,6 +78,7 @@ fn shared_corners(corners: &[[[f32; 3]; 3]]) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     (vertices, triangles)
 }
 
+/// The mesh of an STL file's triangles, named after the file.
 fn mesh_of(
     path: &Path,
     vertices: Vec<DVec3>,

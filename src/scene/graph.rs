@@ -153,8 +153,9 @@ pub struct SceneGraph {
     /// What the loader skipped or changed that the user should hear about
     /// (triangles without area in a model file, say).
     pub notes: Vec<String>,
-    /// The model files the scene names (meshes and glTF files), each once,
-    /// in the order first read: with the scene file, what its picture is
+    /// The model files the scene names (meshes and glTF files, with the
+    /// material libraries and buffers they name), each once, in the order
+    /// first read: with the scene file, what its picture is
     /// made from (a checkpoint's fingerprint covers them).
     pub sources: Vec<std::path::PathBuf>,
 }
