@@ -496,6 +496,39 @@ fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
 }
 
 #[test]
+fn ply_headers_that_would_stop_the_reader_are_errors() {
+    // Found by fuzzing: ply-rs panicked on a count of 20 digits, and would
+    // read 10^18 binary elements of no properties without end.
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "ply\nformat ascii 1.0\nelement vertex 77777777777777777777777\nproperty float x\nend_header\n",
+            "line 3: the number 77777777777777777777",
+        ),
+        (
+            "ply\nformat ascii 99999999999999999999.0\nend_header\n",
+            "line 2: the number",
+        ),
+        (
+            "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000000000\nend_header\n",
+            "element vertex: has no properties",
+        ),
+        (
+            "ply\nformat binary_little_endian 1.0\nelement vertex 1000000\nproperty float x\nend_header\n",
+            "announces 1000000 elements, more than the file's",
+        ),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("header-{i}.ply"));
+        std::fs::write(&path, text).unwrap();
+        let e = load_meshes(&path, Smoothing::AsInFile)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expected), "case {i}: {e}");
+    }
+}
+
+#[test]
 fn obj_errors_that_tobj_gives_without_a_line_name_one() {
     // tobj says "scaling (w) by zero", "color parse error" or "read error"
     // and nothing more; the loader finds the line itself.

@@ -113,7 +113,7 @@ fn read_element<E: PropertyAccess>(
                 }
             });
     }
-    let mut elements = Vec::with_capacity(element.count.min(1 << 20));
+    let mut elements = Vec::with_capacity(element.count.min(1 << 12));
     let mut line = String::new();
     for i in 0..element.count {
         line.clear();
@@ -187,35 +187,73 @@ fn expected_values(element: &ElementDef) -> String {
     values.join(", ")
 }
 
-/// How many lines the header of a PLY file takes, up to `end_header`.
-fn header_lines(path: &Path) -> usize {
-    let Ok(file) = std::fs::File::open(path) else {
-        return 0;
-    };
+/// Reads the header's lines up to `end_header` and returns how many there
+/// are, after checking what ply-rs would not survive: its header grammar
+/// unwraps every whole number as a `u64`, so one of 20 digits made it panic.
+fn scan_header(path: &Path) -> Result<usize, ModelError> {
+    let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
     let mut count = 0;
     for line in std::io::BufReader::new(file).split(b'\n') {
+        let Ok(line) = line else { break };
         count += 1;
-        match line {
-            Ok(l) if l.trim_ascii() == b"end_header" => break,
-            Ok(_) => {}
-            Err(_) => break,
+        let line = line.trim_ascii();
+        if line == b"end_header" {
+            break;
+        }
+        if line.starts_with(b"comment") || line.starts_with(b"obj_info") {
+            continue;
+        }
+        let too_large = line.split(|b| !b.is_ascii_digit()).find(|digits| {
+            std::str::from_utf8(digits).is_ok_and(|d| !d.is_empty() && d.parse::<u64>().is_err())
+        });
+        if let Some(digits) = too_large {
+            let shown = String::from_utf8_lossy(&digits[..digits.len().min(24)]);
+            return Err(ModelError::new(
+                path,
+                Some(format!("line {count}")),
+                format!("the number {shown}... is too large"),
+            ));
         }
     }
-    count
+    Ok(count)
+}
+
+/// Refuses the binary elements ply-rs would read without end: one without
+/// properties takes no bytes, so any count of them "fits" (10^18 of them
+/// took forever), and no element takes less than a byte.
+fn check_binary_counts(path: &Path, header: &Header) -> Result<(), ModelError> {
+    let size = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
+    for element in header.elements.values() {
+        let place = Some(format!("element {}", element.name));
+        if element.count > 0 && element.properties.is_empty() {
+            return Err(ModelError::new(path, place, "has no properties"));
+        }
+        if element.count as u64 > size {
+            return Err(ModelError::new(
+                path,
+                place,
+                format!(
+                    "announces {} elements, more than the file's {size} bytes can hold",
+                    element.count
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
+    let header_lines = scan_header(path)?;
     let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
     let mut reader = std::io::BufReader::new(file);
     let header = Parser::<PlyVertex>::new()
         .read_header(&mut reader)
         .map_err(|e| header_error(path, &e))?;
+    if header.encoding != Encoding::Ascii {
+        check_binary_counts(path, &header)?;
+    }
     // The file's line of the next text data line.
-    let mut next_line = if header.encoding == Encoding::Ascii {
-        header_lines(path) + 1
-    } else {
-        0
-    };
+    let mut next_line = header_lines + 1;
     // One type of element per kind keeps each vertex and face small (the
     // default element of ply-rs is a map of names for every vertex).
     let (mut vertex_elements, mut face_elements) = (Vec::new(), Vec::new());
