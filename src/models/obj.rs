@@ -38,7 +38,9 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
         notes.push(material_library_note(path, &e, &libraries));
         Vec::new()
     });
-    if models.iter().any(|m| m.mesh.material_id.is_none()) {
+    // Faces without a material from a library that was read: their
+    // `usemtl` names one it lacks (the note above covers unread ones).
+    if notes.is_empty() && models.iter().any(|m| m.mesh.material_id.is_none()) {
         notes.extend(unknown_material_note(path, &materials));
     }
     let mut out = Vec::with_capacity(models.len());

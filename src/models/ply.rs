@@ -208,10 +208,11 @@ fn scan_header(path: &Path) -> Result<usize, ModelError> {
         });
         if let Some(digits) = too_large {
             let shown = String::from_utf8_lossy(&digits[..digits.len().min(24)]);
+            let cut = if digits.len() > 24 { "..." } else { "" };
             return Err(ModelError::new(
                 path,
                 Some(format!("line {count}")),
-                format!("the number {shown}... is too large"),
+                format!("the number {shown}{cut} is too large"),
             ));
         }
     }
