@@ -74,11 +74,9 @@ fn obj_materials_and_normals_come_from_the_files() {
         .material
         .as_ref()
         .expect("cube.mtl gives a material");
-    assert_eq!(
-        m.color,
-        Rgb::new(0.8f32 as f64, 0.1f32 as f64, 0.1f32 as f64)
-    );
-    assert_eq!((m.specular.x as f32, m.shininess), (0.3, 50.0));
+    // Read in double precision, as written.
+    assert_eq!(m.color, Rgb::new(0.8, 0.1, 0.1));
+    assert_eq!((m.specular.x, m.shininess), (0.3, 50.0));
     let octahedron = only_mesh("octahedron.obj", Smoothing::AsInFile);
     assert!(octahedron.is_smooth());
     assert!(!only_mesh("octahedron.obj", Smoothing::Flat).is_smooth());
@@ -526,6 +524,20 @@ fn ply_headers_that_would_stop_the_reader_are_errors() {
             .to_string();
         assert!(e.contains(expected), "case {i}: {e}");
     }
+}
+
+#[test]
+fn obj_coordinates_keep_double_precision() {
+    // In f32, 1000000.01 would be read as 1000000.0.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("far.obj");
+    std::fs::write(
+        &path,
+        "v 1000000.01 0 0\nv 1000001 0 0\nv 1000000 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let file = load_meshes(&path, Smoothing::AsInFile).unwrap();
+    assert_eq!(file.meshes[0].mesh.vertices()[0].x, 1000000.01);
 }
 
 #[test]

@@ -1,4 +1,5 @@
-//! Wavefront OBJ with its MTL materials, read by tobj.
+//! Wavefront OBJ with its MTL materials, read by tobj in double precision
+//! (in `f32`, coordinates near a million would move by up to 0.03).
 //!
 //! Materials map to Phong as follows: `Kd` is the colour (diffuse weight 1),
 //! `Ks` the specular colour, `Ns` the shininess, `d` (dissolve) gives
@@ -49,12 +50,12 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
         let vertices: Vec<DVec3> = m
             .positions
             .chunks_exact(3)
-            .map(|p| DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+            .map(|p| DVec3::new(p[0], p[1], p[2]))
             .collect();
         let normals = (m.normals.len() == m.positions.len() && !m.normals.is_empty()).then(|| {
             m.normals
                 .chunks_exact(3)
-                .map(|n| DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2])))
+                .map(|n| DVec3::new(n[0], n[1], n[2]))
                 .collect()
         });
         let triangles = m
@@ -141,8 +142,8 @@ fn material_library_note(
     )
 }
 
-fn rgb(c: [f32; 3]) -> Rgb {
-    Rgb::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]))
+fn rgb(c: [f64; 3]) -> Rgb {
+    Rgb::new(c[0], c[1], c[2])
 }
 
 fn phong(m: &tobj::Material) -> Material {
@@ -153,18 +154,16 @@ fn phong(m: &tobj::Material) -> Material {
         color: m.diffuse.map_or(d.color, rgb),
         diffuse: Rgb::ONE,
         specular,
-        shininess: m.shininess.map_or(d.shininess, |s| f64::from(s).max(0.0)),
+        shininess: m.shininess.map_or(d.shininess, |s| s.max(0.0)),
         reflective: if reflects {
             (specular.element_sum() / 3.0).clamp(0.0, 1.0)
         } else {
             0.0
         },
-        transparency: m
-            .dissolve
-            .map_or(0.0, |a| (1.0 - f64::from(a)).clamp(0.0, 1.0)),
+        transparency: m.dissolve.map_or(0.0, |a| (1.0 - a).clamp(0.0, 1.0)),
         ior: m
             .optical_density
-            .map_or(d.ior, |n| if n > 0.0 { f64::from(n) } else { d.ior }),
+            .map_or(d.ior, |n| if n > 0.0 { n } else { d.ior }),
         ..d
     }
 }
@@ -236,13 +235,13 @@ fn counts(text: &str) -> [usize; 3] {
 
 fn line_is_valid(kind: &str, words: Vec<&str>, counts: &[usize; 3]) -> bool {
     let numbers = |min: usize, max: usize| {
-        (min..=max).contains(&words.len()) && words.iter().all(|w| w.parse::<f32>().is_ok())
+        (min..=max).contains(&words.len()) && words.iter().all(|w| w.parse::<f64>().is_ok())
     };
     match kind {
         // x y z, x y z w (w not 0: tobj divides by it), or x y z r g b.
         "v" => match words.len() {
-            3 | 6 => words[..3].iter().all(|w| w.parse::<f32>().is_ok()),
-            4 => numbers(4, 4) && words[3].parse::<f32>().is_ok_and(|w| w != 0.0),
+            3 | 6 => words[..3].iter().all(|w| w.parse::<f64>().is_ok()),
+            4 => numbers(4, 4) && words[3].parse::<f64>().is_ok_and(|w| w != 0.0),
             _ => false,
         },
         "vt" => numbers(1, 3),
