@@ -160,8 +160,19 @@ error_kind!(
     format!("{CAMERA}objects: []\nobjects: []\n"),
     3,
     1,
-    "",
+    "objects",
     "the key `objects` is given twice",
+    None
+);
+error_kind!(
+    duplicate_nested_key_names_its_path,
+    format!(
+        "{CAMERA}objects:\n  - sphere: {{ radius: 1 }}\n  - box: {{ min: [0, 0, 0], min: [1, 1, 1] }}\n"
+    ),
+    4,
+    28,
+    "objects[1].box.min",
+    "the key `min` is given twice",
     None
 );
 error_kind!(

@@ -9,7 +9,7 @@
 //! build step looks positions up here by the scene path of a value it rejects.
 
 use super::error::NodeError;
-use super::path::Segment;
+use super::path::{Segment, format_segments};
 use saphyr_parser::{Event, Parser, ScalarStyle, Span};
 use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
@@ -426,6 +426,28 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
+    /// The scene path of the value being read: for each open mapping the
+    /// key whose value is in progress, for each open sequence the index.
+    fn open_path(&self) -> Vec<Segment> {
+        self.open
+            .iter()
+            .map(|open| {
+                if open.is_map {
+                    let key =
+                        open.children
+                            .last()
+                            .and_then(|&k| match self.nodes[k as usize].raw {
+                                Raw::Str(s) => Some(self.strings[s as usize].to_string()),
+                                _ => None,
+                            });
+                    Segment::Key(key.unwrap_or_else(|| "?".to_owned()))
+                } else {
+                    Segment::Index(open.children.len())
+                }
+            })
+            .collect()
+    }
+
     fn check_duplicate_keys(&self, pairs: &[u32]) -> Result<(), NodeError> {
         let key_text = |i: u32| match self.nodes[i as usize].raw {
             Raw::Str(s) => Some(s),
@@ -436,11 +458,15 @@ impl<'a> Builder<'a> {
             if let Some(s) = key_text(*key)
                 && !seen.insert(s)
             {
+                let key_text = &self.strings[s as usize];
                 return Err(NodeError::new(format!(
-                    "the key `{}` is given twice in this mapping",
-                    self.strings[s as usize]
+                    "the key `{key_text}` is given twice in this mapping"
                 ))
-                .at(self.nodes[*key as usize].location, String::new));
+                .at(self.nodes[*key as usize].location, || {
+                    let mut path = self.open_path();
+                    path.push(Segment::Key(key_text.to_string()));
+                    format_segments(&path)
+                }));
             }
         }
         Ok(())
