@@ -85,12 +85,17 @@ impl RayBoxTest {
     }
 
     /// The entry distances into the four lanes' boxes, and a bit mask of the
-    /// lanes the ray meets within `(0, t_max)`. Written lane by lane over
+    /// lanes the ray may meet within `(0, t_max)` (the test is widened by a
+    /// few units of rounding, never narrowed). Written lane by lane over
     /// plain arrays, which the compiler turns into vector instructions.
     #[inline(always)]
     fn enter(&self, node: &WideNode, t_max: f64) -> ([f64; WIDTH], u32) {
+        // Starting the exit distance at `t_max` makes the slab test also the
+        // test against the limit, and widens that too: a box whose entry
+        // distance rounds to just above `t_max` is visited, where a separate
+        // `near < t_max` could drop a hit just inside the limit.
         let mut near = [0.0f64; WIDTH];
-        let mut far = [f64::INFINITY; WIDTH];
+        let mut far = [t_max; WIDTH];
         for axis in 0..3 {
             let near_side = self.near_side[axis];
             let near_planes = &node.planes[near_side][axis];
@@ -108,7 +113,7 @@ impl RayBoxTest {
         }
         let mut mask = 0;
         for lane in 0..WIDTH {
-            let hit = near[lane] <= far[lane] * FAR_WIDENING && near[lane] < t_max;
+            let hit = near[lane] <= far[lane] * FAR_WIDENING;
             mask |= u32::from(hit) << lane;
         }
         (near, mask)
@@ -399,20 +404,37 @@ fn push_nearest_last<const MASK: u32, const N: usize>(
     stack: &mut [u64; N],
     depth: &mut usize,
 ) -> u32 {
-    // Insertion sort, nearest last, over a count known at compile time.
+    // The hit lanes in lane order, then sorted farthest first by a sorting
+    // network for their count (known at compile time): min and max, no
+    // branches on which child is nearer.
     let mut hits = [0u64; WIDTH];
     let mut n = 0;
     for lane in 0..WIDTH {
         if MASK & (1 << lane) != 0 {
-            let word = pack_pending(refs[lane], near[lane]);
-            let mut at = n;
-            while at > 0 && hits[at - 1] < word {
-                hits[at] = hits[at - 1];
-                at -= 1;
-            }
-            hits[at] = word;
+            hits[n] = pack_pending(refs[lane], near[lane]);
             n += 1;
         }
+    }
+    let mut order = |i: usize, j: usize| {
+        let (a, b) = (hits[i], hits[j]);
+        hits[i] = a.max(b);
+        hits[j] = a.min(b);
+    };
+    match n {
+        2 => order(0, 1),
+        3 => {
+            order(0, 1);
+            order(1, 2);
+            order(0, 1);
+        }
+        4 => {
+            order(0, 1);
+            order(2, 3);
+            order(0, 2);
+            order(1, 3);
+            order(1, 2);
+        }
+        _ => {}
     }
     for &word in &hits[..n - 1] {
         stack[*depth] = word;
