@@ -248,10 +248,9 @@ impl Bvh {
             } else {
                 let (near, mask) = ray.enter(&self.nodes[current as usize], t_max);
                 if mask != 0 {
-                    // The lanes hit, sorted by insertion nearest last, with
-                    // branches rather than arithmetic on the mask: the
-                    // processor guesses them and fetches the next node before
-                    // this one's test is done.
+                    // One guessed jump on the mask (so the processor can
+                    // fetch ahead), then the lanes hit are put in order
+                    // without branches, nearest last.
                     let refs = self.child_refs(current);
                     current = for_each_mask!(
                         mask,
