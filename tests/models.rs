@@ -450,15 +450,12 @@ fn an_unknown_obj_material_is_a_warning_naming_the_line() {
 fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
     // Binary files carry NaN as bits; text files write `nan` or `inf`, which
     // ply-rs's grammar refuses. Both kinds keep the valid triangles.
-    let dir = tempfile::tempdir().unwrap();
-    let ply = dir.path().join("nan.ply");
-    std::fs::write(
-        &ply,
-        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+    let (dir, ply) = temp_file(
+        "nan.ply",
+        b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
          property float z\nelement face 2\nproperty list uchar int vertex_indices\n\
          end_header\n0 0 0\n1 0 0\n0 1 0\nnan 0 inf\n3 0 1 2\n3 0 1 3\n",
-    )
-    .unwrap();
+    );
     let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
     assert_eq!(file.meshes[0].report.not_finite, 1);
@@ -497,7 +494,6 @@ fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
 fn ply_headers_that_would_stop_the_reader_are_errors() {
     // Found by fuzzing: ply-rs panicked on a count of 20 digits, and would
     // read 10^18 binary elements of no properties without end.
-    let dir = tempfile::tempdir().unwrap();
     let cases = [
         (
             "ply\nformat ascii 1.0\nelement vertex 77777777777777777777777\nproperty float x\nend_header\n",
@@ -516,26 +512,19 @@ fn ply_headers_that_would_stop_the_reader_are_errors() {
             "announces 1000000 elements, more than the file's",
         ),
     ];
-    for (i, (text, expected)) in cases.iter().enumerate() {
-        let path = dir.path().join(format!("header-{i}.ply"));
-        std::fs::write(&path, text).unwrap();
-        let e = load_meshes(&path, Smoothing::AsInFile)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains(expected), "case {i}: {e}");
-    }
+    assert_mesh_errors(
+        "ply",
+        cases.map(|(text, expected)| (text.as_bytes().to_vec(), expected)),
+    );
 }
 
 #[test]
 fn obj_coordinates_keep_double_precision() {
     // In f32, 1000000.01 would be read as 1000000.0.
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("far.obj");
-    std::fs::write(
-        &path,
-        "v 1000000.01 0 0\nv 1000001 0 0\nv 1000000 1 0\nf 1 2 3\n",
-    )
-    .unwrap();
+    let (_dir, path) = temp_file(
+        "far.obj",
+        b"v 1000000.01 0 0\nv 1000001 0 0\nv 1000000 1 0\nf 1 2 3\n",
+    );
     let file = load_meshes(&path, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.vertices()[0].x, 1000000.01);
 }
@@ -544,7 +533,6 @@ fn obj_coordinates_keep_double_precision() {
 fn obj_errors_that_tobj_gives_without_a_line_name_one() {
     // tobj says "scaling (w) by zero", "color parse error" or "read error"
     // and nothing more; the loader finds the line itself.
-    let dir = tempfile::tempdir().unwrap();
     let good = "v 0 0 0\nv 1 0 0 1\nv 0 1 0 0.5 0.5 0.5\n";
     let cases: [(&[u8], &str); 4] = [
         (
@@ -555,12 +543,29 @@ fn obj_errors_that_tobj_gives_without_a_line_name_one() {
         (b"v 0 0 0 1 2\n", "line 4: a vertex needs 3 numbers"),
         (b"# caf\xe9\n", "line 4: is not UTF-8 text"),
     ];
-    for (i, (bad, expected)) in cases.iter().enumerate() {
-        let path = dir.path().join(format!("bad-{i}.obj"));
-        let mut text = good.as_bytes().to_vec();
-        text.extend_from_slice(bad);
-        text.extend_from_slice(b"f 1 2 3\n");
-        std::fs::write(&path, text).unwrap();
+    // Each bad line goes fourth, between good vertices and a face.
+    assert_mesh_errors(
+        "obj",
+        cases.map(|(bad, expected)| ([good.as_bytes(), bad, b"f 1 2 3\n"].concat(), expected)),
+    );
+}
+
+/// A file of `bytes` named `name` in a new temporary folder (kept as long as
+/// the returned folder lives).
+fn temp_file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).unwrap();
+    (dir, path)
+}
+
+/// Writes each case's bytes to a model file of `extension` and checks that
+/// loading it fails with a message containing the expected text.
+fn assert_mesh_errors<const N: usize>(extension: &str, cases: [(Vec<u8>, &str); N]) {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (bytes, expected)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("case-{i}.{extension}"));
+        std::fs::write(&path, bytes).unwrap();
         let e = load_meshes(&path, Smoothing::AsInFile)
             .unwrap_err()
             .to_string();
