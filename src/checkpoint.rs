@@ -64,18 +64,10 @@ pub enum CheckpointError {
     },
 }
 
-/// A 64-bit FNV-1a hash of the given pieces: stable across runs, machines and
-/// compiler versions (unlike the standard library's hasher), which a file that
-/// outlives the process needs.
-#[must_use]
-pub fn fingerprint(pieces: &[&[u8]]) -> u64 {
-    let mut print = Fingerprint::new();
-    pieces.iter().for_each(|piece| print.add(piece));
-    print.finish()
-}
-
-/// [`fingerprint`] a piece at a time, so that large pieces (model files) need
-/// not all be in memory together.
+/// A 64-bit FNV-1a hash of pieces added one at a time (so that large pieces,
+/// model files, need not all be in memory together): stable across runs,
+/// machines and compiler versions (unlike the standard library's hasher),
+/// which a file that outlives the process needs.
 #[derive(Clone, Copy, Debug)]
 pub struct Fingerprint(u64);
 
@@ -328,11 +320,15 @@ mod tests {
 
     #[test]
     fn fingerprints_tell_inputs_apart() {
-        assert_eq!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"abc", b"d"]));
-        assert_ne!(fingerprint(&[b"abc", b"d"]), fingerprint(&[b"ab", b"cd"]));
-        let mut print = Fingerprint::new();
-        print.add(b"abc");
-        print.add(b"d");
-        assert_eq!(print.finish(), fingerprint(&[b"abc", b"d"]));
+        let print = |pieces: &[&[u8]]| {
+            let mut print = Fingerprint::new();
+            pieces.iter().for_each(|piece| print.add(piece));
+            print.finish()
+        };
+        assert_eq!(print(&[b"abc", b"d"]), print(&[b"abc", b"d"]));
+        assert_ne!(print(&[b"abc", b"d"]), print(&[b"ab", b"cd"]));
+        // FNV-1a over `abc` and its length as 8 little-endian bytes, worked
+        // out apart from this code: checkpoints written before stay valid.
+        assert_eq!(print(&[b"abc"]), 0xe5f4_9faf_dcdf_1048);
     }
 }

@@ -25,6 +25,13 @@ fn temp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
 }
 
+/// Writes `contents` to `name` in `dir` and returns the path.
+fn write_file(dir: &tempfile::TempDir, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
+    let path = dir.path().join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
 fn path_str(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -67,8 +74,7 @@ fn pictures_get_ordinary_file_permissions() {
     );
     // The same mode as any file created here (the temporary file it was written
     // to is private, but the picture must not be).
-    let ordinary = dir.path().join("ordinary");
-    std::fs::write(&ordinary, b"x").unwrap();
+    let ordinary = write_file(&dir, "ordinary", b"x");
     let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode(&out), mode(&ordinary));
 }
@@ -87,14 +93,13 @@ fn the_command_line_replaces_an_image_over_the_limits() {
     // The file asks for more pixels and samples than the default limits
     // allow; the command line's own size and samples are what is rendered.
     let dir = temp();
-    let scene = dir.path().join("big.yaml");
-    std::fs::write(
-        &scene,
+    let scene = write_file(
+        &dir,
+        "big.yaml",
         "image: { width: 16384, height: 8192, samples: 5000 }\n\
          camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n\
          objects: [ { sphere: {} } ]\n",
-    )
-    .unwrap();
+    );
     let out = dir.path().join("out.png");
     let (scene, out) = (path_str(&scene), path_str(&out));
     let small = ["--width", "8", "--height", "6", "--samples", "1", "-q"];
@@ -120,17 +125,16 @@ fn the_command_line_replaces_an_image_over_the_limits() {
 fn quiet_leaves_out_warnings_too() {
     // A mesh with degenerate triangles draws a warning, except with --quiet.
     let dir = temp();
-    let scene = dir.path().join("scene.yaml");
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/degenerate.obj");
-    std::fs::write(
-        &scene,
+    let scene = write_file(
+        &dir,
+        "scene.yaml",
         format!(
             "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0] }}\n\
              objects: [ {{ mesh: {{ file: {} }} }} ]\n",
             model.display()
         ),
-    )
-    .unwrap();
+    );
     let out = dir.path().join("out.png");
     let args = [
         "render",
@@ -226,10 +230,12 @@ fn the_picture_is_the_same_for_one_and_two_threads() {
 #[test]
 fn a_failed_render_leaves_the_existing_picture_alone() {
     let dir = temp();
-    let scene = dir.path().join("bad.yaml");
-    std::fs::write(&scene, "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: 0 }\n").unwrap();
-    let out = dir.path().join("keep.png");
-    std::fs::write(&out, b"precious").unwrap();
+    let scene = write_file(
+        &dir,
+        "bad.yaml",
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: 0 }\n",
+    );
+    let out = write_file(&dir, "keep.png", b"precious");
     let result = strahl(&["render", path_str(&scene), "-o", path_str(&out)]);
     assert_eq!(result.status.code(), Some(1));
     let stderr = text(&result.stderr);
@@ -303,12 +309,11 @@ fn check_summarises_without_rendering() {
 #[test]
 fn check_reports_errors_with_their_place() {
     let dir = temp();
-    let scene = dir.path().join("typo.yaml");
-    std::fs::write(
-        &scene,
+    let scene = write_file(
+        &dir,
+        "typo.yaml",
         "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobject: []\n",
-    )
-    .unwrap();
+    );
     let result = strahl(&["check", path_str(&scene)]);
     assert_eq!(result.status.code(), Some(1));
     let stderr = text(&result.stderr);

@@ -157,15 +157,14 @@ fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
         "extensionsUsed": ["KHR_lights_punctual"],
         "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "spot": {}}]}}}"#;
-    std::fs::write(dir.path().join("spot.gltf"), gltf).unwrap();
-    let scene = dir.path().join("scene.yaml");
-    std::fs::write(
-        &scene,
+    write_in(dir.path(), "spot.gltf", gltf);
+    let scene = write_in(
+        dir.path(),
+        "scene.yaml",
         "camera: { file: spot.gltf }\n\
          lights: [ { import: { file: spot.gltf } }, { import: { file: spot.gltf } } ]\n\
          objects: [ { sphere: {} } ]\n",
-    )
-    .unwrap();
+    );
     let graph = format::load(&scene).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(graph.lights.len(), 2);
     let spot: Vec<_> = graph.notes.iter().filter(|n| n.contains("spot")).collect();
@@ -221,8 +220,11 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     for (i, (edit, expected)) in cases.iter().enumerate() {
         let mut broken = original.clone();
         edit(&mut broken);
-        let file = dir.path().join(format!("broken{i}.gltf"));
-        std::fs::write(&file, serde_json::to_vec(&broken).unwrap()).unwrap();
+        let file = write_in(
+            dir.path(),
+            &format!("broken{i}.gltf"),
+            serde_json::to_vec(&broken).unwrap(),
+        );
         let message = match load_gltf(&file) {
             Ok(_) => panic!("case {i} loaded; expected: {expected}"),
             Err(e) => e.to_string(),
@@ -233,8 +235,11 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
         );
     }
     // The file unbroken still loads.
-    let file = dir.path().join("fine.gltf");
-    std::fs::write(&file, serde_json::to_vec(&original).unwrap()).unwrap();
+    let file = write_in(
+        dir.path(),
+        "fine.gltf",
+        serde_json::to_vec(&original).unwrap(),
+    );
     load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
 }
 
@@ -246,14 +251,9 @@ fn a_gltf_camera_is_checked_where_it_is_used() {
         serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
     gltf["cameras"][0]["perspective"]["yfov"] = 0.0.into();
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("flat.gltf"),
-        serde_json::to_vec(&gltf).unwrap(),
-    )
-    .unwrap();
+    write_in(dir.path(), "flat.gltf", serde_json::to_vec(&gltf).unwrap());
     let scene = |text: &str| {
-        let path = dir.path().join("scene.yaml");
-        std::fs::write(&path, text).unwrap();
+        let path = write_in(dir.path(), "scene.yaml", text);
         format::load(&path)
     };
     let e = scene("camera: { file: flat.gltf }\nobjects: []\n").unwrap_err();
@@ -281,10 +281,13 @@ fn gltf_buffer_uris_are_percent_decoded_and_count_as_sources() {
         .decode(base64)
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("my buf.bin"), bytes).unwrap();
+    write_in(dir.path(), "my buf.bin", bytes);
     gltf["buffers"][0]["uri"] = "my%20buf.bin".into();
-    let file = dir.path().join("spaced.gltf");
-    std::fs::write(&file, serde_json::to_vec(&gltf).unwrap()).unwrap();
+    let file = write_in(
+        dir.path(),
+        "spaced.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
     let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
     assert!(!scene.cameras.is_empty());
     assert_eq!(scene.also_read, [dir.path().join("my buf.bin")]);
@@ -323,12 +326,11 @@ fn what_a_mesh_file_lacks_is_said() {
         assert!(file.notes.is_empty(), "{good}: {:?}", file.notes);
     }
     let dir = tempfile::tempdir().unwrap();
-    let obj = dir.path().join("lost.obj");
-    std::fs::write(
-        &obj,
+    let obj = write_in(
+        dir.path(),
+        "lost.obj",
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-    )
-    .unwrap();
+    );
     let file = load_meshes(&obj, Smoothing::AsInFile).unwrap();
     let tried = dir.path().join("gone.mtl").display().to_string();
     assert!(
@@ -342,19 +344,17 @@ fn what_a_mesh_file_lacks_is_said() {
         "the mesh still loads"
     );
     // A PLY face of two vertices has no area: skipped and counted.
-    let ply = dir.path().join("pair.ply");
-    std::fs::write(
-        &ply,
+    let ply = write_in(
+        dir.path(),
+        "pair.ply",
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
          property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n\
          0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n",
-    )
-    .unwrap();
+    );
     let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
     assert_eq!(file.meshes[0].report.degenerate, 1);
-    let empty = dir.path().join("points.obj");
-    std::fs::write(&empty, "v 0 0 0\nv 1 0 0\n").unwrap();
+    let empty = write_in(dir.path(), "points.obj", "v 0 0 0\nv 1 0 0\n");
     let file = load_meshes(&empty, Smoothing::AsInFile).unwrap();
     assert!(
         file.notes.iter().any(|n| n.contains("has no triangles")),
@@ -366,11 +366,7 @@ fn what_a_mesh_file_lacks_is_said() {
 #[test]
 fn empty_truncated_and_misnamed_model_files_say_so() {
     let dir = tempfile::tempdir().unwrap();
-    let write = |name: &str, bytes: &[u8]| {
-        let path = dir.path().join(name);
-        std::fs::write(&path, bytes).unwrap();
-        path
-    };
+    let write = |name: &str, bytes: &[u8]| write_in(dir.path(), name, bytes);
     let mesh_error = |path: &Path| {
         load_meshes(path, Smoothing::AsInFile)
             .unwrap_err()
@@ -416,14 +412,13 @@ fn empty_truncated_and_misnamed_model_files_say_so() {
 #[test]
 fn an_unknown_obj_material_is_a_warning_naming_the_line() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("m.mtl"), "newmtl red\nKd 1 0 0\n").unwrap();
-    let path = dir.path().join("m.obj");
-    std::fs::write(
-        &path,
+    write_in(dir.path(), "m.mtl", "newmtl red\nKd 1 0 0\n");
+    let path = write_in(
+        dir.path(),
+        "m.obj",
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n\
          usemtl rde\nf 1 3 2\nusemtl blue\nf 2 1 3\n",
-    )
-    .unwrap();
+    );
     let file = load_meshes(&path, Smoothing::AsInFile).unwrap();
     assert_eq!(file.notes.len(), 1, "{:?}", file.notes);
     let note = &file.notes[0];
@@ -433,11 +428,11 @@ fn an_unknown_obj_material_is_a_warning_naming_the_line() {
         "{note}"
     );
     // A file whose faces all have their materials says nothing.
-    std::fs::write(
-        &path,
+    write_in(
+        dir.path(),
+        "m.obj",
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
-    )
-    .unwrap();
+    );
     assert!(
         load_meshes(&path, Smoothing::AsInFile)
             .unwrap()
@@ -450,7 +445,9 @@ fn an_unknown_obj_material_is_a_warning_naming_the_line() {
 fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
     // Binary files carry NaN as bits; text files write `nan` or `inf`, which
     // ply-rs's grammar refuses. Both kinds keep the valid triangles.
-    let (dir, ply) = temp_file(
+    let dir = tempfile::tempdir().unwrap();
+    let ply = write_in(
+        dir.path(),
         "nan.ply",
         b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
          property float z\nelement face 2\nproperty list uchar int vertex_indices\n\
@@ -459,28 +456,30 @@ fn text_files_with_nan_vertices_draw_the_rest_and_say_what_was_skipped() {
     let file = load_meshes(&ply, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
     assert_eq!(file.meshes[0].report.not_finite, 1);
-    let stl = dir.path().join("nan.stl");
     let facet = |v: &str| {
         format!(
             "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {v}\nvertex 0 1 0\nendloop\nendfacet\n"
         )
     };
-    std::fs::write(
-        &stl,
+    let stl = write_in(
+        dir.path(),
+        "nan.stl",
         format!(
             "solid t\n{}{}endsolid t\n",
             facet("1 0 0"),
             facet("NaN 0 0")
         ),
-    )
-    .unwrap();
+    );
     let file = load_meshes(&stl, Smoothing::AsInFile).unwrap();
     assert_eq!(file.meshes[0].mesh.triangle_count(), 1);
     assert_eq!(file.meshes[0].report.not_finite, 1);
     // A text file that stops short says where.
-    let cut = dir.path().join("cut.ply");
     let text = std::fs::read_to_string(&ply).unwrap();
-    std::fs::write(&cut, &text[..text.len() - "3 0 1 3\n".len()]).unwrap();
+    let cut = write_in(
+        dir.path(),
+        "cut.ply",
+        &text[..text.len() - "3 0 1 3\n".len()],
+    );
     let e = load_meshes(&cut, Smoothing::AsInFile)
         .unwrap_err()
         .to_string();
@@ -521,7 +520,9 @@ fn ply_headers_that_would_stop_the_reader_are_errors() {
 #[test]
 fn obj_coordinates_keep_double_precision() {
     // In f32, 1000000.01 would be read as 1000000.0.
-    let (_dir, path) = temp_file(
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_in(
+        dir.path(),
         "far.obj",
         b"v 1000000.01 0 0\nv 1000001 0 0\nv 1000000 1 0\nf 1 2 3\n",
     );
@@ -550,13 +551,11 @@ fn obj_errors_that_tobj_gives_without_a_line_name_one() {
     );
 }
 
-/// A file of `bytes` named `name` in a new temporary folder (kept as long as
-/// the returned folder lives).
-fn temp_file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join(name);
-    std::fs::write(&path, bytes).unwrap();
-    (dir, path)
+/// Writes `contents` to `name` in `dir` and returns the path.
+fn write_in(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
 }
 
 /// Writes each case's bytes to a model file of `extension` and checks that
@@ -564,8 +563,7 @@ fn temp_file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
 fn assert_mesh_errors<const N: usize>(extension: &str, cases: [(Vec<u8>, &str); N]) {
     let dir = tempfile::tempdir().unwrap();
     for (i, (bytes, expected)) in cases.iter().enumerate() {
-        let path = dir.path().join(format!("case-{i}.{extension}"));
-        std::fs::write(&path, bytes).unwrap();
+        let path = write_in(dir.path(), &format!("case-{i}.{extension}"), bytes);
         let e = load_meshes(&path, Smoothing::AsInFile)
             .unwrap_err()
             .to_string();
@@ -668,8 +666,7 @@ fn nff_scenes_load_with_their_view_and_entities() {
         .unwrap()
         .replace("s -1 0.6 0 0.6", "s -1 0.6 zero");
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("broken.nff");
-    std::fs::write(&path, broken).unwrap();
+    let path = write_in(dir.path(), "broken.nff", broken);
     let e = format::load(&path).unwrap_err();
     assert_eq!(e.location.map(|l| l.line), Some(19));
     assert!(e.message.contains("found `zero`"), "{e}");

@@ -258,6 +258,16 @@ impl Models {
         self.base.join(file)
     }
 
+    /// Records files a picture is made from, each once (a mesh file can be
+    /// read with two smoothings, two OBJs can share a material library).
+    fn add_sources<'p>(&mut self, files: impl IntoIterator<Item = &'p std::path::PathBuf>) {
+        for file in files {
+            if !self.sources.contains(file) {
+                self.sources.push(file.clone());
+            }
+        }
+    }
+
     fn gltf(&mut self, file: &str, path: &Path) -> Result<Arc<GltfScene>> {
         let resolved = self.resolve(file);
         if let Some(scene) = self.gltf.get(&resolved) {
@@ -272,12 +282,7 @@ impl Models {
         }
         let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
         self.notes.extend(scene.notes.iter().cloned());
-        self.sources.push(resolved.clone());
-        for file in &scene.also_read {
-            if !self.sources.contains(file) {
-                self.sources.push(file.clone());
-            }
-        }
+        self.add_sources(std::iter::once(&resolved).chain(&scene.also_read));
         self.gltf.insert(resolved, scene.clone());
         Ok(scene)
     }
@@ -422,11 +427,8 @@ impl Builder {
                 load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
             self.graph.notes.extend(file.notes);
             let loaded = file.meshes;
-            for source in std::iter::once(&resolved).chain(&file.also_read) {
-                if !self.models.sources.contains(source) {
-                    self.models.sources.push(source.clone());
-                }
-            }
+            self.models
+                .add_sources(std::iter::once(&resolved).chain(&file.also_read));
             let shown = resolved.display().to_string();
             let mut placed = Vec::with_capacity(loaded.len());
             for mesh in loaded {

@@ -62,8 +62,8 @@ pub struct GltfScene {
     pub lights: Vec<Light>,
     /// What was skipped or changed.
     pub notes: Vec<String>,
-    /// The buffer files beside it that were read, which a checkpoint's
-    /// fingerprint covers too.
+    /// The buffer files beside it that were read (once per buffer), which a
+    /// checkpoint's fingerprint covers too.
     pub also_read: Vec<PathBuf>,
 }
 
@@ -372,9 +372,7 @@ fn load_buffers(
                         format!("cannot read {} (tried {}): {e}", uri, file.display()),
                     )
                 })?;
-                if !files.contains(&file) {
-                    files.push(file);
-                }
+                files.push(file);
                 data
             }
         };

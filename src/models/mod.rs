@@ -121,15 +121,15 @@ fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     require_file(path)?;
-    let without_notes = |meshes| MeshFile {
+    let only_meshes = |meshes| MeshFile {
         meshes,
         notes: Vec::new(),
         also_read: Vec::new(),
     };
     match ext.as_str() {
         "obj" => obj::load(path, smoothing),
-        "ply" => ply::load(path, smoothing).map(without_notes),
-        "stl" => stl::load(path, smoothing).map(without_notes),
+        "ply" => ply::load(path, smoothing).map(only_meshes),
+        "stl" => stl::load(path, smoothing).map(only_meshes),
         _ => Err(ModelError::new(
             path,
             None,

@@ -51,10 +51,12 @@ impl<'a> Tokens<'a> {
         }
     }
 
+    /// The line of the word read last: every error is about it (or, at the
+    /// end of the file, about what should have followed it).
     fn line(&self) -> usize {
-        self.words
-            .get(self.next)
-            .or_else(|| self.words.last())
+        self.next
+            .checked_sub(1)
+            .and_then(|last| self.words.get(last))
             .map_or(1, |w| w.1)
     }
 
@@ -69,16 +71,12 @@ impl<'a> Tokens<'a> {
     }
 
     fn number(&mut self, what: &str) -> Result<f64, ModelError> {
-        let here = self.next;
         let word = self
             .word()
             .ok_or_else(|| self.error(format!("the file ends where {what} should be")))?;
         match word.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => {
-                self.next = here;
-                Err(self.error(format!("expected {what}, found `{word}`")))
-            }
+            _ => Err(self.error(format!("expected {what}, found `{word}`"))),
         }
     }
 
@@ -93,12 +91,9 @@ impl<'a> Tokens<'a> {
     fn keyword(&mut self, expected: &str) -> Result<(), ModelError> {
         match self.word() {
             Some(w) if w == expected => Ok(()),
-            Some(w) => {
-                self.next -= 1;
-                Err(self.error(format!(
-                    "expected `{expected}` in the view block, found `{w}`"
-                )))
-            }
+            Some(w) => Err(self.error(format!(
+                "expected `{expected}` in the view block, found `{w}`"
+            ))),
             None => Err(self.error(format!("the file ends where `{expected}` should be"))),
         }
     }
@@ -106,8 +101,6 @@ impl<'a> Tokens<'a> {
     fn count(&mut self, what: &str) -> Result<usize, ModelError> {
         let n = self.number(what)?;
         if n.fract() != 0.0 || !(0.0..=1e7).contains(&n) {
-            // Back on the word, so that the error names its line.
-            self.next -= 1;
             return Err(self.error(format!("expected {what}, found {n}")));
         }
         Ok(n as usize)
@@ -164,7 +157,6 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                     t.count("the height in pixels")?,
                 );
                 if w == 0 || h == 0 || w > 65_536 || h > 65_536 {
-                    t.next -= 1;
                     return Err(t.error(format!("a resolution of {w}x{h} is out of range")));
                 }
                 view = Some(View {
@@ -263,12 +255,9 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                 parts.normals.extend(normals);
             }
             other => {
-                return Err({
-                    t.next -= 1;
-                    t.error(format!(
-                        "unknown entity `{other}`: expected v, b, l, f, s, c, p or pp"
-                    ))
-                });
+                return Err(t.error(format!(
+                    "unknown entity `{other}`: expected v, b, l, f, s, c, p or pp"
+                )));
             }
         }
     }
@@ -384,6 +373,7 @@ mod tests {
         let broken = SAMPLE.replace("s 0 0 0 1", "s 0 0 zero 1");
         let e = load_nff(Path::new("x.nff"), &broken).unwrap_err();
         assert_eq!(e.place.as_deref(), Some("line 12"));
+        assert!(e.message.contains("found `zero`"), "{e}");
         // What cannot be drawn is said, not an error.
         let empty = SAMPLE.replace("s 0 0 0 1", "s 0 0 0 0\np 2\n0 0 0\n1 1 1");
         let (_, notes) = load_nff(Path::new("x.nff"), &empty).unwrap();
@@ -394,7 +384,6 @@ mod tests {
                 "x.nff: spheres of radius 0 skipped: 1"
             ]
         );
-        assert!(e.message.contains("found `zero`"), "{e}");
         // Counts that are not counts: the line of the count, not the next.
         for (from, to, line) in [
             ("p 4\n", "p 4.5\n", "line 14"),
