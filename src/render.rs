@@ -26,7 +26,7 @@ pub struct CheckpointOptions {
     /// Time between saves.
     pub interval: Duration,
     /// Identifies the scene and settings; a checkpoint is only resumed by a
-    /// render with the same fingerprint (see [`crate::checkpoint::fingerprint`]).
+    /// render with the same fingerprint (see [`crate::checkpoint::Fingerprint`]).
     pub fingerprint: u64,
 }
 
