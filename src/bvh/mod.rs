@@ -5,19 +5,22 @@
 //! The BVH knows items only by index and bounds. Its users keep their items in
 //! the order [`Bvh::build`] returns, so a leaf is a contiguous range of items.
 //!
-//! Node boxes are stored in `f64`, like the geometry: boxes rounded outward to
-//! `f32` made the binary tree's traversal 6 to 10% slower (the conversions
-//! cost more than the cache lines saved). The slab test enlarges the far
-//! distance by a few units of rounding, so a ray can never miss a box that
-//! contains its hit.
+//! Node boxes are stored in `f32`, rounded outward, and the slab test runs in
+//! `f32` with every rounding turned towards entering: the ray's origin is
+//! rounded one way for the near planes and the other for the far ones, and
+//! the entry distance is shrunk by more than the arithmetic can err. A ray can
+//! never miss a box that contains its hit; at worst it enters one it only
+//! grazes. (In `f64` the test took twice the vector instructions and a node
+//! three and a half cache lines instead of two.)
 
 mod build;
 mod wide;
 
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, Ray};
 use build::{BuildItem, MAX_DEPTH, build_node};
+use glam::Vec4;
 use std::ops::Range;
-use wide::{MAX, MIN, WIDTH, WideNode};
+use wide::{WIDTH, WideNode};
 
 /// Traversal keeps pending children on a fixed stack. Each interior node on
 /// the path to the current one may have left three of its four lanes there,
@@ -47,97 +50,165 @@ pub struct Bvh {
     stack_need: usize,
 }
 
-/// A ray prepared for box tests: the reciprocal direction and, per axis, the
-/// side of a box the ray enters by (the max side when it travels towards
-/// negative coordinates), so the near and far planes of every slab are picked
-/// by index, without comparing.
+/// A ray prepared for box tests in `f32`.
+///
+/// Per axis it holds the reciprocal direction, the side of a box the ray
+/// enters by (the max side when it travels towards negative coordinates), so
+/// the near and far planes of every slab are picked by index, without
+/// comparing, and the origin rounded for each: the near plane's distance may
+/// come out smaller than the truth, never larger, and the far plane's larger,
+/// never smaller.
+///
+/// A direction of unusual length (its largest component outside 10^-8 to
+/// 10^8, as in an object scaled by 10^-9) is first divided by
+/// a power of two, `scale`, that brings its largest component to between 1
+/// and 2, so that the reciprocals and distances stay well inside the `f32`
+/// range; a distance `t` along the [`Ray`] is then `t * scale` here.
 #[derive(Clone, Copy, Debug)]
 pub struct RayBoxTest {
-    origin: DVec3,
-    inv_dir: DVec3,
+    origin_for_near: [f32; 3],
+    origin_for_far: [f32; 3],
+    inv_dir: [f32; 3],
     near_side: [usize; 3],
+    /// Turns a distance along the ray into this test's units (1 for most
+    /// rays).
+    scale: f64,
 }
 
-/// Stands in for 1/0: large enough that any real distance times it is beyond
-/// every scene, finite so that 0 × it is 0 (a ray lying in a slab's plane stays
-/// inside that slab) instead of NaN.
-const HUGE_INVERSE: f64 = 1e300;
+/// The largest reciprocal direction component. Components of 0, or below
+/// 10^-30 in size (and so below 10^-22 of the largest), are taken to be
+/// 10^-30 with their sign: along that axis the ray moves less than 10^-22 of
+/// its distance, far less than the outward rounding of the boxes allows for.
+const HUGE_INVERSE: f32 = 1.0e30;
+
+/// Directions whose largest component is of this size are tested as they
+/// are, others scaled first.
+const ORDINARY_LENGTHS: std::ops::RangeInclusive<f32> = 1.0e-8..=1.0e8;
+
+/// The largest origin coordinate the box test takes as it is. Beyond it the
+/// origin is clamped (a scene that far out has lost its boxes to rounding
+/// anyway), so that the distances to the empty lanes' planes, at the ends of
+/// the `f32` range, stay finite and on the side that keeps them empty.
+const MAX_COORDINATE: f32 = 1.0e38;
+
+/// Shrinks a computed entry distance below the true one. The distance to a
+/// plane passes through four roundings (the direction's to `f32`, its
+/// reciprocal, the difference and the product; the origin's and the plane's
+/// are directed), each by at most 2^-24 of the value. Taking away 16 such
+/// units, after the product's own rounding, leaves it below the truth, and
+/// below the computed exit of any box the exact ray enters (which the same
+/// roundings can have lowered by at most 4 units).
+const NEAR_SHRINK: f32 = 1.0 - 16.0 * f32::EPSILON * 0.5;
 
 impl RayBoxTest {
-    /// Prepares `ray`.
+    /// Prepares `ray`, whose origin and direction must be finite.
     #[must_use]
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let inv = |d: f64| {
-            if d == 0.0 {
-                HUGE_INVERSE.copysign(d)
-            } else {
-                1.0 / d
-            }
-        };
         let d = ray.direction;
-        let inv_dir = DVec3::new(inv(d.x), inv(d.y), inv(d.z));
+        // glam's `Vec4` (one 128-bit register; the last lane unused), so that
+        // each step is one vector instruction for all three axes.
+        let d32 = d.as_vec3();
+        let mut inv = Vec4::ONE / d32.extend(1.0);
+        let mut scale = 1.0;
+        // The test reads the direction, not the reciprocals, so that it need
+        // not wait for the division (which made scenes of many small
+        // hierarchies, whose rays are prepared often, 10% slower).
+        if !ORDINARY_LENGTHS.contains(&d32.abs().max_element()) {
+            // The power of two at or below the largest component (its
+            // exponent bits alone); 1 for a direction of zeros or subnormals.
+            let largest = d.abs().max_element();
+            if largest.is_normal() {
+                scale = f64::from_bits(largest.to_bits() & 0x7ff0_0000_0000_0000);
+            }
+            inv = Vec4::ONE / (d / scale).as_vec3().extend(1.0);
+        }
+        let inv = inv.clamp(Vec4::splat(-HUGE_INVERSE), Vec4::splat(HUGE_INVERSE));
+        // Moving the origin forward (in the direction of travel) makes the
+        // distance to any plane smaller, backward larger. The `f64` origin is
+        // within half a unit in the last place of its rounding to `f32`; the
+        // step is one to two units (and the smallest normal number near 0).
+        let o = ray
+            .origin
+            .as_vec3()
+            .extend(0.0)
+            .clamp(Vec4::splat(-MAX_COORDINATE), Vec4::splat(MAX_COORDINATE));
+        let step = o.abs() * f32::EPSILON + f32::MIN_POSITIVE;
+        let (up, down) = (o + step, o - step);
+        // Chosen by masks: a branch on the direction's sign would be guessed
+        // wrong for half the rays.
+        let backward = inv.cmplt(Vec4::ZERO);
+        let origin_for_near = Vec4::select(backward, down, up).truncate().to_array();
+        let origin_for_far = Vec4::select(backward, up, down).truncate().to_array();
+        let inv_dir = inv.truncate().to_array();
+        let sides = backward.bitmask() as usize;
+        let near_side = [sides & 1, (sides >> 1) & 1, (sides >> 2) & 1];
         Self {
-            origin: ray.origin,
+            origin_for_near,
+            origin_for_far,
             inv_dir,
-            near_side: [inv_dir.x, inv_dir.y, inv_dir.z].map(|i| if i < 0.0 { MAX } else { MIN }),
+            near_side,
+            scale,
         }
     }
 
-    /// The entry distances into the four lanes' boxes, and a bit mask of the
-    /// lanes the ray may meet within `(0, t_max)` (the test is widened by a
-    /// few units of rounding, never narrowed). Written lane by lane over
-    /// plain arrays, which the compiler turns into vector instructions.
+    /// `t_max` (a distance along the ray) in this test's units, rounded up.
     #[inline(always)]
-    fn enter(&self, node: &WideNode, t_max: f64) -> ([f64; WIDTH], u32) {
-        // Starting the exit distance at `t_max` makes the slab test also the
-        // test against the limit, and widens that too: a box whose entry
-        // distance rounds to just above `t_max` is visited, where a separate
-        // `near < t_max` could drop a hit just inside the limit.
-        let mut near = [0.0f64; WIDTH];
-        let mut far = [t_max; WIDTH];
+    fn limit(&self, t_max: f64) -> f32 {
+        let limit = (t_max * self.scale) as f32;
+        limit + (limit * f32::EPSILON + f32::MIN_POSITIVE)
+    }
+
+    /// The entry distances into the four lanes' boxes (in this test's units,
+    /// never above the true ones), and a bit mask of the lanes the ray may
+    /// meet within `(0, limit)`. Written lane by lane over plain arrays,
+    /// which the compiler turns into vector instructions.
+    #[inline(always)]
+    fn enter(&self, node: &WideNode, limit: f32) -> ([f32; WIDTH], u32) {
+        // Starting the exit distance at the limit makes the slab test also
+        // the test against it.
+        let mut near = [0.0f32; WIDTH];
+        let mut far = [limit; WIDTH];
         for axis in 0..3 {
             let near_side = self.near_side[axis];
             let near_planes = &node.planes[near_side][axis];
             let far_planes = &node.planes[near_side ^ 1][axis];
-            let o = self.origin[axis];
+            let o_near = self.origin_for_near[axis];
+            let o_far = self.origin_for_far[axis];
             let inv = self.inv_dir[axis];
             for lane in 0..WIDTH {
-                let tn = (near_planes[lane] - o) * inv;
-                let tf = (far_planes[lane] - o) * inv;
-                // Plain comparisons (no NaN can arise above) compile to
-                // single min/max instructions.
+                let tn = (near_planes[lane] - o_near) * inv;
+                let tf = (far_planes[lane] - o_far) * inv;
+                // Plain comparisons compile to single min/max instructions;
+                // a NaN (none arises from finite origins and reciprocals)
+                // would leave the lane's distance as it was.
                 near[lane] = if tn > near[lane] { tn } else { near[lane] };
                 far[lane] = if tf < far[lane] { tf } else { far[lane] };
             }
         }
         let mut mask = 0;
         for lane in 0..WIDTH {
-            let hit = near[lane] <= far[lane] * FAR_WIDENING;
+            near[lane] *= NEAR_SHRINK;
+            let hit = near[lane] <= far[lane];
             mask |= u32::from(hit) << lane;
         }
         (near, mask)
     }
 }
 
-/// A pending child and its entry distance in one word: the upper half of the
-/// distance's `f64` bits above, the reference below. Entry distances are never
-/// negative, and for those the bit patterns order like the values, so the
-/// words order like the distances, and dropping the lower half of the bits
-/// rounds towards zero: a pending child can only look nearer than it is
-/// (visited when it could have been skipped), never farther.
+/// A pending child and its entry distance in one word: the distance's `f32`
+/// bits above, the reference below. Entry distances are never negative, and
+/// for those the bit patterns order like the values, so the words order like
+/// the distances.
 #[inline(always)]
-fn pack_pending(child: u32, t_enter: f64) -> u64 {
-    (t_enter.to_bits() & !u64::from(u32::MAX)) | u64::from(child)
+fn pack_pending(child: u32, t_enter: f32) -> u64 {
+    (u64::from(t_enter.to_bits()) << 32) | u64::from(child)
 }
 
 #[inline(always)]
-fn unpack_pending(word: u64) -> (u32, f64) {
-    (word as u32, f64::from_bits(word & !u64::from(u32::MAX)))
+fn unpack_pending(word: u64) -> (u32, f32) {
+    (word as u32, f32::from_bits((word >> 32) as u32))
 }
-
-/// Enlarges the far slab distance by a few units of rounding (pbrt's 1 + 2γ₃).
-const FAR_WIDENING: f64 = 1.0 + 2.0 * 3.0 * f64::EPSILON * 0.5 / (1.0 - 3.0 * f64::EPSILON * 0.5);
 
 impl Bvh {
     /// Builds a hierarchy over items with the given bounds (none gives an
@@ -159,6 +230,7 @@ impl Bvh {
             return (Bvh::default(), Vec::new());
         }
         let root = build_node(&mut items, 0, 0);
+        let bounds = *root.bounds();
         let nodes = wide::collapse(&root);
         debug_assert!(
             nodes.len() < 1 << 29,
@@ -168,7 +240,6 @@ impl Bvh {
         // and nothing waits for it: another thread does it.
         rayon::spawn(move || drop(root));
         let order = items.iter().map(|i| i.index).collect();
-        let bounds = nodes[0].bounds();
         let stack_need = (WIDTH - 1) * (wide::depth(&nodes) + 1);
         debug_assert!(stack_need <= STACK_SIZE);
         let bvh = Bvh {
@@ -242,11 +313,16 @@ impl Bvh {
         let mut stack = [0u64; N];
         let mut depth = 0usize;
         let mut current = 0u32;
+        let mut limit = ray.limit(t_max);
         loop {
             if current & LEAF_BIT != 0 {
-                t_max = leaf(self.leaf_items(current), t_max);
+                let nearer = leaf(self.leaf_items(current), t_max);
+                if nearer != t_max {
+                    t_max = nearer;
+                    limit = ray.limit(t_max);
+                }
             } else {
-                let (near, mask) = ray.enter(&self.nodes[current as usize], t_max);
+                let (near, mask) = ray.enter(&self.nodes[current as usize], limit);
                 if mask != 0 {
                     // One guessed jump on the mask (so the processor can
                     // fetch ahead), then the lanes hit are put in order
@@ -270,7 +346,7 @@ impl Bvh {
                 }
                 depth -= 1;
                 let (next, t_enter) = unpack_pending(stack[depth]);
-                if t_enter < t_max {
+                if t_enter < limit {
                     current = next;
                     break;
                 }
@@ -305,13 +381,14 @@ impl Bvh {
         let mut stack = [0u32; N];
         let mut depth = 0usize;
         let mut current = 0u32;
+        let limit = ray.limit(t_max);
         loop {
             if current & LEAF_BIT != 0 {
                 if leaf(self.leaf_items(current)) {
                     return true;
                 }
             } else {
-                let (_, mask) = ray.enter(&self.nodes[current as usize], t_max);
+                let (_, mask) = ray.enter(&self.nodes[current as usize], limit);
                 if mask != 0 {
                     let refs = self.child_refs(current);
                     // Push every lane hit and pop the last. Branches, not
@@ -399,7 +476,7 @@ fn push_lanes<const MASK: u32, const N: usize>(
 #[inline(always)]
 fn push_nearest_last<const MASK: u32, const N: usize>(
     refs: &[u32; WIDTH],
-    near: &[f64; WIDTH],
+    near: &[f32; WIDTH],
     stack: &mut [u64; N],
     depth: &mut usize,
 ) -> u32 {
@@ -445,6 +522,7 @@ fn push_nearest_last<const MASK: u32, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::DVec3;
 
     fn unit_boxes(centres: &[DVec3]) -> Vec<Aabb> {
         centres
@@ -537,11 +615,10 @@ mod tests {
     }
 
     #[test]
-    fn pending_distances_round_down() {
-        let distances = [0.0, 1e-30, 0.1, 123.456, 3.0e7 + 0.3, f64::INFINITY];
+    fn pending_words_keep_their_distance_and_order_like_it() {
+        let distances = [0.0, 1e-30, 0.1, 123.456, 3.0e7 + 0.3, f32::INFINITY];
         for x in distances {
-            assert_eq!(unpack_pending(pack_pending(7, x)).0, 7);
-            assert!(unpack_pending(pack_pending(7, x)).1 <= x);
+            assert_eq!(unpack_pending(pack_pending(7, x)), (7, x));
         }
         // Words order like their distances (the reference breaks ties).
         for pair in distances.windows(2) {
@@ -725,5 +802,165 @@ mod tests {
         }));
         assert!(visited >= 1);
         assert!(!bvh.any(&ray, 1.0, |_| true), "nothing within t < 1");
+    }
+
+    /// Whether the exact ray (in `f64`, with its own interval arithmetic
+    /// done exactly enough for these tests: a point of the ray strictly
+    /// inside the box) meets the box within `(0, t_max)`.
+    fn brute_any(boxes: &[Aabb], ray: &Ray, t_max: f64) -> bool {
+        use crate::geometry::Shape;
+        boxes.iter().any(|b| {
+            crate::geometry::Cuboid::new(b.min, b.max)
+                .intersect(ray, t_max)
+                .is_some()
+        })
+    }
+
+    /// Boxes far from the origin of coordinates, where `f32` has few digits
+    /// left, and rays aimed at their corners and along their faces: the
+    /// `f32` test must enter every box the exact ray meets.
+    #[test]
+    fn f32_boxes_are_never_missed_far_from_the_origin() {
+        for offset in [0.0, 1.0e3, 1.0e5, 3.3e6, 1.0e8] {
+            let base = DVec3::new(offset, -offset * 0.5, offset * 0.25);
+            let centres: Vec<DVec3> = (0..64)
+                .map(|i| base + DVec3::new((i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64))
+                .collect();
+            // Small boxes, and boxes a fraction of an `f32` step across.
+            for half in [0.3, 1.0e-9] {
+                let boxes: Vec<Aabb> = centres
+                    .iter()
+                    .map(|c| Aabb::new(*c - DVec3::splat(half), *c + DVec3::splat(half)))
+                    .collect();
+                let (bvh, order) = Bvh::build(boxes.iter().copied());
+                let mut hits = 0;
+                for (i, target) in centres.iter().enumerate() {
+                    let h = crate::sampling::mix(i as u64);
+                    // A corner of the box, and a point on its face.
+                    let corner = *target + DVec3::splat(half);
+                    let face = *target + DVec3::new(half, 0.0, 0.0);
+                    let from = base
+                        + DVec3::new(
+                            -3.0 - (h & 0xff) as f64 / 64.0,
+                            ((h >> 8) & 0xff) as f64 / 64.0,
+                            -5.0,
+                        );
+                    for aim in [corner, face, *target] {
+                        let ray = Ray::new(from, aim - from);
+                        for t_max in [f64::INFINITY, 1.0] {
+                            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max);
+                            assert_eq!(through, brute, "offset {offset}, half {half}, box {i}");
+                            hits += usize::from(brute);
+                        }
+                        let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
+                        assert_eq!(nearest, brute, "offset {offset}, half {half}, box {i}");
+                    }
+                }
+                assert!(hits > 0);
+            }
+        }
+    }
+
+    /// Directions scaled far beyond ordinary lengths (objects scaled by
+    /// 10^-30, say) find the same boxes at the same parameters, and rays
+    /// lying in a box's face plane, with zero direction components, still
+    /// enter it.
+    #[test]
+    fn f32_test_keeps_extreme_directions_and_axis_rays() {
+        let boxes = unit_boxes(&[
+            DVec3::ZERO,
+            DVec3::new(3.0, 0.0, 0.0),
+            DVec3::new(0.0, 3.0, 0.0),
+            DVec3::new(6.0, 6.0, 6.0),
+            DVec3::new(-4.0, 2.0, 1.0),
+        ]);
+        let (bvh, order) = Bvh::build(boxes.iter().copied());
+        let from = DVec3::new(-5.0, -4.0, -3.0);
+        for target in [DVec3::ZERO, DVec3::new(3.0, 0.2, 0.1), DVec3::splat(6.0)] {
+            for length in [1.0, 1.0e-9, 1.0e9, 1.0e-30, 1.0e30, 1.0e-300, 1.0e300] {
+                let ray = Ray::new(from, (target - from) * length);
+                let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
+                assert!(brute.is_some());
+                assert_eq!(nearest, brute, "target {target}, length {length}");
+                // The target's centre lies at `t = 1 / length`.
+                let t_max = 1.0 / length;
+                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max);
+                assert_eq!((through, brute), (true, true), "length {length}");
+            }
+        }
+        // Along the plane y = 0.4 (the first box's top face) and through
+        // its corner line, with zeros in the direction.
+        for (origin, direction) in [
+            (DVec3::new(-5.0, 0.4, 0.0), DVec3::X),
+            (DVec3::new(-5.0, 0.4, 0.4), DVec3::X),
+            (DVec3::new(0.4, 0.4, -5.0), DVec3::Z),
+            (DVec3::new(0.4, 0.4, 9.0), -DVec3::Z),
+        ] {
+            let ray = Ray::new(origin, direction);
+            assert!(brute_any(&boxes, &ray, f64::INFINITY));
+            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, f64::INFINITY);
+            assert_eq!(through, brute, "{origin} along {direction}");
+            let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
+            assert_eq!(nearest, brute, "{origin} along {direction}");
+        }
+    }
+
+    /// Origins beyond the `f32` range never make the traversal enter an
+    /// empty lane (whose child reference would lead back to the root).
+    #[test]
+    fn origins_beyond_f32_end_the_traversal() {
+        let centres: Vec<DVec3> = (0..40).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+        let (bvh, _) = Bvh::build(unit_boxes(&centres));
+        for x in [1.0e38, 3.0e38, 1.0e39, 1.0e300, -1.0e300] {
+            for direction in [DVec3::X, -DVec3::ONE, DVec3::new(-1.0, 1e-40, 0.0)] {
+                let ray = RayBoxTest::new(&Ray::new(DVec3::splat(x), direction));
+                let mut leaves = 0;
+                bvh.any(&ray, f64::INFINITY, |_| {
+                    leaves += 1;
+                    false
+                });
+                bvh.closest(&ray, f64::INFINITY, |_, t| {
+                    leaves += 1;
+                    t
+                });
+                assert!(leaves <= 2 * centres.len(), "{x} along {direction}");
+            }
+        }
+    }
+
+    /// Rays from exact points through the exact corners of boxes, where the
+    /// entry and exit distances are equal and only the shrinking of the
+    /// entry distance keeps rounding from parting them.
+    #[test]
+    fn rays_through_box_corners_enter_the_box() {
+        let mut missed = Vec::new();
+        for i in 0..4000u64 {
+            let h = crate::sampling::mix(i);
+            let unit = |shift: u32| ((h >> shift) & 0x3ff) as f64;
+            // Coordinates in steps of 1/8, exact in `f32`.
+            let min = DVec3::new(unit(0), unit(10), unit(20)) / 8.0 + DVec3::splat(1.0);
+            let max = min + DVec3::new(unit(30), unit(40), unit(50)) / 64.0 + DVec3::splat(0.125);
+            let boxes = [Aabb::new(min, max)];
+            let (bvh, order) = Bvh::build(boxes);
+            let origin = if h >> 63 == 0 { DVec3::ZERO } else { max * 2.0 };
+            for corner in [
+                min,
+                max,
+                DVec3::new(min.x, max.y, min.z),
+                DVec3::new(max.x, min.y, max.z),
+            ] {
+                let ray = Ray::new(origin, corner - origin);
+                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, 2.0);
+                if through != brute {
+                    missed.push((i, corner));
+                }
+            }
+        }
+        assert!(
+            missed.is_empty(),
+            "{} missed, as {:?}",
+            missed.len(),
+            missed.first()
+        );
     }
 }

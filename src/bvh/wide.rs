@@ -2,10 +2,15 @@
 //! build tree into it.
 //!
 //! A wide node holds the boxes of up to four children side by side, axis by
-//! axis (`min[axis][lane]`), so one ray is tested against all four with the
-//! same few vector instructions. Compared with the binary tree this halves the
-//! nodes a ray visits and their pointer chasing; the boxes per child are as
-//! large as before (`f64`, like the geometry).
+//! axis (`planes[side][axis][lane]`), so one ray is tested against all four
+//! with the same few vector instructions. Compared with the binary tree this
+//! halves the nodes a ray visits and their pointer chasing.
+//!
+//! The boxes are stored in `f32`, rounded outward from the geometry's `f64`:
+//! four lanes fill one 128-bit register instead of two, and a node is two
+//! cache lines instead of three and a half. The ray test (`RayBoxTest` in the
+//! parent module) rounds the other way, so a box never comes out smaller than
+//! the true one.
 
 use super::build::BuildNode;
 use crate::math::Aabb;
@@ -20,45 +25,55 @@ pub(super) const MAX: usize = 1;
 /// `child`), an interior child (`count == 0`, node index `child`), or empty
 /// (an inverted box that no ray enters).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 pub(super) struct WideNode {
     /// `planes[MIN][axis][lane]` and `planes[MAX][axis][lane]`: indexed by
     /// side, so the traversal picks a ray's near and far side by index.
-    pub(super) planes: [[[f64; WIDTH]; 3]; 2],
+    pub(super) planes: [[[f32; WIDTH]; 3]; 2],
     pub(super) child: [u32; WIDTH],
     pub(super) count: [u32; WIDTH],
 }
 
 impl WideNode {
     /// A node with every lane empty: `min` above `max` on every axis, so the
-    /// slab test's entry distance is +∞ and its exit −∞ for any finite ray.
+    /// slab test's entry distance exceeds its exit for any ray. The planes are
+    /// finite (not ±∞), so that no origin makes their distance `∞ − ∞`, NaN,
+    /// which the slab test would pass over.
     const EMPTY: WideNode = WideNode {
-        planes: [[[f64::INFINITY; WIDTH]; 3], [[f64::NEG_INFINITY; WIDTH]; 3]],
+        planes: [[[f32::MAX; WIDTH]; 3], [[-f32::MAX; WIDTH]; 3]],
         child: [0; WIDTH],
         count: [0; WIDTH],
     };
 
     fn set_box(&mut self, lane: usize, b: &Aabb) {
         for axis in 0..3 {
-            self.planes[MIN][axis][lane] = b.min[axis];
-            self.planes[MAX][axis][lane] = b.max[axis];
+            self.planes[MIN][axis][lane] = round_down(b.min[axis]);
+            self.planes[MAX][axis][lane] = round_up(b.max[axis]);
         }
     }
 
     fn is_empty(&self, lane: usize) -> bool {
         self.planes[MIN][0][lane] > self.planes[MAX][0][lane]
     }
+}
 
-    /// The union of the lanes' boxes.
-    pub(super) fn bounds(&self) -> Aabb {
-        (0..WIDTH)
-            .filter(|&lane| !self.is_empty(lane))
-            .fold(Aabb::EMPTY, |acc, lane| {
-                acc.union(&Aabb::new(
-                    [0, 1, 2].map(|a| self.planes[MIN][a][lane]).into(),
-                    [0, 1, 2].map(|a| self.planes[MAX][a][lane]).into(),
-                ))
-            })
+/// The largest `f32` not above `x` (−∞ below the `f32` range).
+fn round_down(x: f64) -> f32 {
+    let nearest = x as f32;
+    if f64::from(nearest) > x {
+        nearest.next_down()
+    } else {
+        nearest
+    }
+}
+
+/// The smallest `f32` not below `x` (+∞ above the `f32` range).
+fn round_up(x: f64) -> f32 {
+    let nearest = x as f32;
+    if f64::from(nearest) < x {
+        nearest.next_up()
+    } else {
+        nearest
     }
 }
 
