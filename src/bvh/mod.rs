@@ -804,18 +804,6 @@ mod tests {
         assert!(!bvh.any(&ray, 1.0, |_| true), "nothing within t < 1");
     }
 
-    /// Whether the exact ray (in `f64`, with its own interval arithmetic
-    /// done exactly enough for these tests: a point of the ray strictly
-    /// inside the box) meets the box within `(0, t_max)`.
-    fn brute_any(boxes: &[Aabb], ray: &Ray, t_max: f64) -> bool {
-        use crate::geometry::Shape;
-        boxes.iter().any(|b| {
-            crate::geometry::Cuboid::new(b.min, b.max)
-                .intersect(ray, t_max)
-                .is_some()
-        })
-    }
-
     /// Boxes far from the origin of coordinates, where `f32` has few digits
     /// left, and rays aimed at their corners and along their faces: the
     /// `f32` test must enter every box the exact ray meets.
@@ -897,9 +885,8 @@ mod tests {
             (DVec3::new(0.4, 0.4, 9.0), -DVec3::Z),
         ] {
             let ray = Ray::new(origin, direction);
-            assert!(brute_any(&boxes, &ray, f64::INFINITY));
             let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, f64::INFINITY);
-            assert_eq!(through, brute, "{origin} along {direction}");
+            assert_eq!((through, brute), (true, true), "{origin} along {direction}");
             let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
             assert_eq!(nearest, brute, "{origin} along {direction}");
         }
