@@ -42,11 +42,19 @@ impl MeshReport {
 }
 
 /// The ray, prepared once per mesh for the watertight test: the axis the
-/// direction is largest along becomes z, and the shear that makes the ray the
-/// z axis.
+/// direction is largest along becomes z (`kz`; x and y are the two after it,
+/// cyclically), and the shear that makes the ray the z axis.
+///
+/// The test is compiled once for each choice of z ([`ShearedRay::hit`] takes
+/// it as a constant), so that picking a vertex's coordinates costs no
+/// branches; the traversal is entered through [`along_z!`]. Unlike pbrt, x and
+/// y are not swapped when the ray runs towards negative z: that would only
+/// turn the signs of the three edge functions and their sum, and with them
+/// the triangle's winding, which nothing here uses; the hit's `t` and weights
+/// are the same to the bit.
 struct ShearedRay {
     origin: DVec3,
-    axes: [usize; 3],
+    kz: usize,
     shear: DVec3,
 }
 
@@ -61,23 +69,27 @@ impl ShearedRay {
         } else {
             2
         };
-        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
-        // Keep the winding: swap when the dominant component is negative.
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
         ShearedRay {
             origin: ray.origin,
-            axes: [kx, ky, kz],
+            kz,
             shear: DVec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]),
         }
     }
 
     /// The hit of triangle `(p0, p1, p2)`: `t` and the barycentric weights of
-    /// the three vertices, if the ray meets it within `(0, t_max)`.
+    /// the three vertices, if the ray meets it within `(0, t_max)`. `KZ` must
+    /// be this ray's `kz`.
     #[inline(always)]
-    fn hit(&self, p0: DVec3, p1: DVec3, p2: DVec3, t_max: f64) -> Option<(f64, [f64; 3])> {
-        let [kx, ky, kz] = self.axes;
+    fn hit<const KZ: usize>(
+        &self,
+        p0: DVec3,
+        p1: DVec3,
+        p2: DVec3,
+        t_max: f64,
+    ) -> Option<(f64, [f64; 3])> {
+        debug_assert_eq!(KZ, self.kz);
+        let (kx, ky, kz) = ((KZ + 1) % 3, (KZ + 2) % 3, KZ);
         let s = self.shear;
         let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
         let ax = a[kx] - s.x * a[kz];
@@ -103,7 +115,58 @@ impl ShearedRay {
     }
 }
 
+/// Calls `$mesh.$method::<KZ>($sheared, args)` with the constant `KZ` equal
+/// to the sheared ray's `kz`.
+macro_rules! along_z {
+    ($mesh:expr, $method:ident, $sheared:expr, $($arg:expr),*) => {
+        match $sheared.kz {
+            0 => $mesh.$method::<0>($sheared, $($arg),*),
+            1 => $mesh.$method::<1>($sheared, $($arg),*),
+            _ => $mesh.$method::<2>($sheared, $($arg),*),
+        }
+    };
+}
+
 impl Mesh {
+    /// The nearest hit within `(0, t_max)`, for a ray whose `kz` is `KZ`.
+    #[inline(always)]
+    fn nearest_along<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        ray: &Ray,
+        t_max: f64,
+    ) -> Option<ShapeHit> {
+        let mut best = None;
+        self.bvh
+            .closest(&RayBoxTest::new(ray), t_max, |range, mut t_best| {
+                for face in range {
+                    let [a, b, c] = self.corners(face as u32);
+                    if let Some((t, weights)) = sheared.hit::<KZ>(a, b, c, t_best) {
+                        t_best = t;
+                        best = Some(ShapeHit {
+                            t,
+                            face: face as u32,
+                            weights,
+                        });
+                    }
+                }
+                t_best
+            });
+        best
+    }
+
+    /// Whether any triangle lies across the ray within `(0, t_max)`, for a
+    /// ray whose `kz` is `KZ`.
+    #[inline(always)]
+    fn occluded_along<const KZ: usize>(&self, sheared: &ShearedRay, ray: &Ray, t_max: f64) -> bool {
+        self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+            range.into_iter().any(|face| {
+                let [a, b, c] = self.corners(face as u32);
+                sheared.hit::<KZ>(a, b, c, t_max).is_some()
+            })
+        })
+    }
+
     /// A mesh of the given triangles (indices into `vertices`), with optional
     /// per-vertex normals for smooth shading. Triangles that cannot be drawn
     /// are left out and counted in the report.
@@ -220,34 +283,11 @@ impl Mesh {
 
 impl Shape for Mesh {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
-        let sheared = ShearedRay::new(ray);
-        let mut best = None;
-        self.bvh
-            .closest(&RayBoxTest::new(ray), t_max, |range, mut t_best| {
-                for face in range {
-                    let [a, b, c] = self.corners(face as u32);
-                    if let Some((t, weights)) = sheared.hit(a, b, c, t_best) {
-                        t_best = t;
-                        best = Some(ShapeHit {
-                            t,
-                            face: face as u32,
-                            weights,
-                        });
-                    }
-                }
-                t_best
-            });
-        best
+        along_z!(self, nearest_along, &ShearedRay::new(ray), ray, t_max)
     }
 
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
-        let sheared = ShearedRay::new(ray);
-        self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
-            range.into_iter().any(|face| {
-                let [a, b, c] = self.corners(face as u32);
-                sheared.hit(a, b, c, t_max).is_some()
-            })
-        })
+        along_z!(self, occluded_along, &ShearedRay::new(ray), ray, t_max)
     }
 
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
