@@ -101,7 +101,9 @@ const MAX_COORDINATE: f32 = 1.0e38;
 const NEAR_SHRINK: f32 = 1.0 - 16.0 * f32::EPSILON * 0.5;
 
 impl RayBoxTest {
-    /// Prepares `ray`, whose origin and direction must be finite.
+    /// Prepares `ray`. A NaN in it becomes a number (the clamps below pass
+    /// over it), so that even the traversal of a broken ray enters no empty
+    /// lane and ends.
     #[must_use]
     #[inline]
     pub fn new(ray: &Ray) -> Self {
@@ -892,14 +894,20 @@ mod tests {
         }
     }
 
-    /// Origins beyond the `f32` range never make the traversal enter an
-    /// empty lane (whose child reference would lead back to the root).
+    /// Origins beyond the `f32` range (or NaN, from a broken ray) never
+    /// make the traversal enter an empty lane (whose child reference would
+    /// lead back to the root).
     #[test]
     fn origins_beyond_f32_end_the_traversal() {
         let centres: Vec<DVec3> = (0..40).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
         let (bvh, _) = Bvh::build(unit_boxes(&centres));
-        for x in [1.0e38, 3.0e38, 1.0e39, 1.0e300, -1.0e300] {
-            for direction in [DVec3::X, -DVec3::ONE, DVec3::new(-1.0, 1e-40, 0.0)] {
+        for x in [1.0e38, 3.0e38, 1.0e39, 1.0e300, -1.0e300, f64::NAN] {
+            for direction in [
+                DVec3::X,
+                -DVec3::ONE,
+                DVec3::new(-1.0, 1e-40, 0.0),
+                DVec3::splat(f64::NAN),
+            ] {
                 let ray = RayBoxTest::new(&Ray::new(DVec3::splat(x), direction));
                 let mut leaves = 0;
                 bvh.any(&ray, f64::INFINITY, |_| {
