@@ -243,6 +243,137 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// The first cube's mesh of a glTF scene read from `gltf` (tests/data/cubes.gltf
+/// edited), or the error.
+fn first_cube(dir: &Path, name: &str, gltf: &serde_json::Value) -> Result<Arc<Mesh>, String> {
+    let file = write_in(dir, name, serde_json::to_vec(gltf).unwrap());
+    let scene = load_gltf(&file).map_err(|e| e.to_string())?;
+    let NodeContent::Group(roots) = &scene.root.content else {
+        panic!()
+    };
+    let NodeContent::Group(cubes) = &roots[0].content else {
+        panic!()
+    };
+    match &cubes[0].content {
+        NodeContent::Group(parts) => match &parts[0].content {
+            NodeContent::Shape(Primitive::Mesh(m)) => Ok(m.clone()),
+            _ => panic!("a mesh"),
+        },
+        _ => panic!("a group"),
+    }
+}
+
+#[test]
+fn sparse_gltf_accessors_are_read_and_checked() {
+    use base64::Engine as _;
+    let original: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
+    // A second buffer: the sparse indices (two u16, 6 and 7) and the values
+    // that replace those positions, (2, 2, 2) and (1, 3, 1).
+    let mut bytes = Vec::new();
+    for index in [6u16, 7] {
+        bytes.extend(index.to_le_bytes());
+    }
+    for value in [2.0f32, 2.0, 2.0, 1.0, 3.0, 1.0] {
+        bytes.extend(value.to_le_bytes());
+    }
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bytes)
+    );
+    let sparse = |g: &mut serde_json::Value| {
+        g["buffers"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({ "byteLength": bytes.len(), "uri": uri }));
+        let views = g["bufferViews"].as_array_mut().unwrap();
+        views.push(serde_json::json!({ "buffer": 1, "byteOffset": 0, "byteLength": 4 }));
+        views.push(serde_json::json!({ "buffer": 1, "byteOffset": 4, "byteLength": 24 }));
+        g["accessors"][0]["max"] = serde_json::json!([2, 3, 2]);
+        g["accessors"][0]["sparse"] = serde_json::json!({
+            "count": 2,
+            "indices": { "bufferView": 2, "componentType": 5123 },
+            "values": { "bufferView": 3 }
+        });
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = original.clone();
+    sparse(&mut gltf);
+    let mesh = first_cube(dir.path(), "sparse.gltf", &gltf).unwrap_or_else(|e| panic!("{e}"));
+    let bounds = mesh.bounds().unwrap();
+    assert_eq!(
+        bounds.max,
+        DVec3::new(2.0, 3.0, 2.0),
+        "the replaced corners"
+    );
+    assert_eq!(bounds.min, DVec3::ZERO);
+    // Without a buffer view the base is zeros: the two triangles that use
+    // both replaced corners and the origin are all that have an area.
+    let mut zeros = gltf.clone();
+    zeros["accessors"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("bufferView");
+    let mesh = first_cube(dir.path(), "zeros.gltf", &zeros).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(mesh.triangle_count(), 2);
+
+    // What the reader would pass over, or read beyond its data.
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(Edit, &str); 4] = [
+        (
+            |g| g["accessors"][0]["sparse"]["count"] = 9.into(),
+            "accessor 0 (POSITION) replaces 9 of its 8 elements sparsely",
+        ),
+        (
+            |g| g["accessors"][0]["sparse"]["values"]["byteOffset"] = 4.into(),
+            "accessor 0 (POSITION): its sparse values has 2 elements from byte 4, more than \
+             buffer view 3",
+        ),
+        (
+            // The indices read as one u32: 7 << 16 | 6.
+            |g| {
+                g["accessors"][0]["sparse"]["count"] = 1.into();
+                g["accessors"][0]["sparse"]["indices"]["componentType"] = 5125.into();
+            },
+            "accessor 0 (POSITION): sparse index 0 is 458758; the indices must rise",
+        ),
+        (
+            |g| {
+                g["bufferViews"][2]["byteLength"] = 2.into();
+                g["accessors"][0]["sparse"]["count"] = 2.into();
+            },
+            "its sparse indices has 2 elements from byte 0, more than buffer view 2 (2 bytes)",
+        ),
+    ];
+    for (i, (edit, expected)) in cases.iter().enumerate() {
+        let mut broken = gltf.clone();
+        edit(&mut broken);
+        let message = match first_cube(dir.path(), &format!("sparse{i}.gltf"), &broken) {
+            Ok(_) => panic!("case {i} loaded; expected: {expected}"),
+            Err(e) => e,
+        };
+        assert!(
+            message.contains(expected),
+            "case {i}: {message}\nexpected to contain: {expected}"
+        );
+    }
+    // Indices that do not rise (the second buffer's two indices swapped).
+    let mut swapped = bytes.clone();
+    swapped.swap(0, 2);
+    let mut gltf = original.clone();
+    sparse(&mut gltf);
+    gltf["buffers"][1]["uri"] = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&swapped)
+    )
+    .into();
+    let message = first_cube(dir.path(), "falling.gltf", &gltf).unwrap_err();
+    assert!(
+        message.contains("sparse index 1 is 6; the indices must rise"),
+        "{message}"
+    );
+}
+
 #[test]
 fn a_gltf_camera_is_checked_where_it_is_used() {
     // A file whose camera has no field of view: refused as the scene's

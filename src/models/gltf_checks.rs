@@ -123,7 +123,10 @@ impl Use {
 
 /// Checks that `accessor`, read as `what`, has a type the format allows there
 /// and lies within its buffer view, and the view within its buffer (of which
-/// `buffers` holds the bytes, by index).
+/// `buffers` holds the bytes, by index). A sparse accessor's indices and
+/// values are checked the same way, and its indices as the format requires
+/// (rising, each below the count), since the crate's reader would pass over
+/// others without a word.
 pub(super) fn check_accessor(
     accessor: &gltf::Accessor,
     what: Use,
@@ -137,36 +140,105 @@ pub(super) fn check_accessor(
             accessor.data_type()
         ));
     }
-    if accessor.sparse().is_some() {
+    let element = accessor.size();
+    let place = format!("accessor {i} ({name})");
+    match accessor.view() {
+        Some(view) => check_span(
+            &place,
+            accessor.count(),
+            element,
+            accessor.offset(),
+            &view,
+            buffers,
+        )?,
+        // Only a sparse accessor may leave its view out (its base is zeros).
+        None if accessor.sparse().is_none() => {
+            return Err(format!("{place} has no buffer view"));
+        }
+        None => {}
+    }
+    let Some(sparse) = accessor.sparse() else {
+        return Ok(());
+    };
+    let count = sparse.count();
+    if count == 0 || count > accessor.count() {
         return Err(format!(
-            "accessor {i} ({name}) is sparse, which strahl does not read"
+            "{place} replaces {count} of its {} elements sparsely; the format asks for 1 to {}",
+            accessor.count(),
+            accessor.count()
         ));
     }
-    let Some(view) = accessor.view() else {
-        return Err(format!("accessor {i} ({name}) has no buffer view"));
-    };
-    let element = accessor.size();
+    let (indices, values) = (sparse.indices(), sparse.values());
+    let index_size = indices.index_type().size();
+    let index_view = indices.view();
+    check_span(
+        &format!("{place}: its sparse indices"),
+        count,
+        index_size,
+        indices.offset(),
+        &index_view,
+        buffers,
+    )?;
+    check_span(
+        &format!("{place}: its sparse values"),
+        count,
+        element,
+        values.offset(),
+        &values.view(),
+        buffers,
+    )?;
+    // In range by the checks just made.
+    let bytes = &buffers[index_view.buffer().index()];
+    let stride = index_view.stride().unwrap_or(index_size);
+    let start = index_view.offset() + indices.offset();
+    let mut previous = None;
+    for k in 0..count {
+        let at = start + k * stride;
+        let mut word = [0u8; 4];
+        word[..index_size].copy_from_slice(&bytes[at..at + index_size]);
+        let index = u32::from_le_bytes(word) as usize;
+        if index >= accessor.count() || previous.is_some_and(|p| index <= p) {
+            return Err(format!(
+                "{place}: sparse index {k} is {index}; the indices must rise, each below \
+                 the accessor's {} elements",
+                accessor.count()
+            ));
+        }
+        previous = Some(index);
+    }
+    Ok(())
+}
+
+/// Checks that `count` elements of `element` bytes from byte `offset` of
+/// `view` lie within it (spaced by its stride, which must hold an element),
+/// and the view within its buffer.
+fn check_span(
+    place: &str,
+    count: usize,
+    element: usize,
+    offset: usize,
+    view: &gltf::buffer::View,
+    buffers: &[Vec<u8>],
+) -> Result<(), String> {
     let stride = view.stride().unwrap_or(element);
     if stride < element {
         return Err(format!(
             "buffer view {} has a byteStride of {stride}, less than the {element} bytes of \
-             an element of accessor {i} ({name})",
+             an element of {place}",
             view.index()
         ));
     }
-    let needed = match accessor.count() {
+    let needed = match count {
         0 => Some(0),
         n => (n - 1)
             .checked_mul(stride)
             .and_then(|b| b.checked_add(element))
-            .and_then(|b| b.checked_add(accessor.offset())),
+            .and_then(|b| b.checked_add(offset)),
     };
     if needed.is_none_or(|needed| needed > view.length()) {
         return Err(format!(
-            "accessor {i} ({name}) has {} elements from byte {}, more than buffer view {} \
+            "{place} has {count} elements from byte {offset}, more than buffer view {} \
              ({} bytes) holds",
-            accessor.count(),
-            accessor.offset(),
             view.index(),
             view.length()
         ));
