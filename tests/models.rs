@@ -374,6 +374,125 @@ fn sparse_gltf_accessors_are_read_and_checked() {
     );
 }
 
+/// A unit cube whose positions are integers of `component` (a glTF
+/// component type: 5121 u8, 5123 u16) scaled by `unit` (255 and
+/// `normalized` make a unit cube too), with normalized i8 normals, and
+/// `KHR_mesh_quantization` declared if `declared`.
+fn quantized_cube(
+    component: u32,
+    unit: u16,
+    normalized: bool,
+    declared: bool,
+) -> serde_json::Value {
+    use base64::Engine as _;
+    let corners: Vec<[u16; 3]> = (0..8u16)
+        .map(|i| [i >> 2 & 1, i >> 1 & 1, i & 1].map(|c| c * unit))
+        .collect();
+    let mut bytes = Vec::new();
+    // Each element padded to 4 bytes, as the format asks of vertex data.
+    for corner in &corners {
+        for c in corner {
+            if component == 5121 {
+                bytes.push(*c as u8);
+            } else {
+                bytes.extend(c.to_le_bytes());
+            }
+        }
+        bytes.resize(bytes.len().next_multiple_of(4), 0);
+    }
+    let stride = bytes.len() / 8;
+    let normals_at = bytes.len();
+    // Normals pointing out of the cube's centre, roughly: 127 is 1.0.
+    for corner in &corners {
+        for c in corner {
+            bytes.push(if *c == 0 { (-73i8) as u8 } else { 73 });
+        }
+        bytes.push(0);
+    }
+    let indices_at = bytes.len();
+    let faces: [[u16; 3]; 12] = [
+        [0, 1, 3],
+        [0, 3, 2],
+        [4, 6, 7],
+        [4, 7, 5],
+        [0, 4, 5],
+        [0, 5, 1],
+        [2, 3, 7],
+        [2, 7, 6],
+        [0, 2, 6],
+        [0, 6, 4],
+        [1, 5, 7],
+        [1, 7, 3],
+    ];
+    for i in faces.iter().flatten() {
+        bytes.extend(i.to_le_bytes());
+    }
+    let mut gltf = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "buffers": [{
+            "byteLength": bytes.len(),
+            "uri": format!(
+                "data:application/octet-stream;base64,{}",
+                base64::engine::general_purpose::STANDARD.encode(&bytes)
+            ),
+        }],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": normals_at, "byteStride": stride },
+            { "buffer": 0, "byteOffset": normals_at, "byteLength": 32, "byteStride": 4 },
+            { "buffer": 0, "byteOffset": indices_at, "byteLength": 72 },
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": component, "normalized": normalized,
+              "count": 8, "type": "VEC3", "min": [0, 0, 0], "max": [unit, unit, unit] },
+            { "bufferView": 1, "componentType": 5120, "normalized": true,
+              "count": 8, "type": "VEC3" },
+            { "bufferView": 2, "componentType": 5123, "count": 36, "type": "SCALAR" },
+        ],
+        "meshes": [{ "primitives": [{
+            "attributes": { "POSITION": 0, "NORMAL": 1 }, "indices": 2
+        }] }],
+        "nodes": [{ "children": [1] }, { "mesh": 0 }],
+        "scenes": [{ "nodes": [0] }],
+        "scene": 0,
+    });
+    if declared {
+        gltf["extensionsUsed"] = serde_json::json!(["KHR_mesh_quantization"]);
+        gltf["extensionsRequired"] = serde_json::json!(["KHR_mesh_quantization"]);
+    }
+    gltf
+}
+
+#[test]
+fn quantized_gltf_positions_and_normals_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    for (component, unit, normalized) in [(5123, 1, false), (5121, 255, true), (5123, 65535, true)]
+    {
+        let gltf = quantized_cube(component, unit, normalized, true);
+        let mesh = first_cube(dir.path(), "quantized.gltf", &gltf)
+            .unwrap_or_else(|e| panic!("{component} {normalized}: {e}"));
+        assert_unit_cube(&mesh);
+    }
+    // Not declared, integer positions break the format.
+    let message = first_cube(
+        dir.path(),
+        "undeclared.gltf",
+        &quantized_cube(5123, 1, false, false),
+    )
+    .unwrap_err();
+    assert!(
+        message.contains("accessor 0 (POSITION) holds Vec3 U16 values"),
+        "{message}"
+    );
+    // Integer normals must be normalized.
+    let mut gltf = quantized_cube(5123, 1, false, true);
+    gltf["accessors"][1]["normalized"] = false.into();
+    let message = first_cube(dir.path(), "raw-normals.gltf", &gltf).unwrap_err();
+    assert!(
+        message.contains("accessor 1 (NORMAL) holds Vec3 I8 values"),
+        "{message}"
+    );
+}
+
 #[test]
 fn a_gltf_camera_is_checked_where_it_is_used() {
     // A file whose camera has no field of view: refused as the scene's

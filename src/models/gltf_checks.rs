@@ -51,7 +51,20 @@ pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
     check_attribute_accessors_exist(root).map_err(invalid)?;
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |at, error| {
-        errors.push(format!("{}: {error}", at()));
+        let at = at().to_string();
+        // The crate does not know this extension, but strahl reads it
+        // (`quantized`).
+        let read_here = root
+            .extensions_required
+            .iter()
+            .enumerate()
+            .any(|(k, name)| {
+                // The crate's path names the entry and its value.
+                name == QUANTIZATION && at.starts_with(&format!("extensionsRequired[{k}]"))
+            });
+        if !read_here {
+            errors.push(format!("{at}: {error}"));
+        }
     });
     if let Some(first) = errors.first() {
         let more = match errors.len() {
@@ -61,6 +74,15 @@ pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
         return Err(invalid(format!("{first}{more}")));
     }
     Ok(gltf)
+}
+
+/// The glTF extension that lets positions and normals be stored as integers.
+const QUANTIZATION: &str = "KHR_mesh_quantization";
+
+/// Whether the file uses `KHR_mesh_quantization`, which allows positions and
+/// normals of integer types.
+pub(super) fn quantized(gltf: &gltf::Gltf) -> bool {
+    gltf.extensions_used().any(|e| e == QUANTIZATION)
 }
 
 /// The crate's validation looks up each primitive's POSITION accessor without
@@ -105,18 +127,25 @@ impl Use {
         }
     }
 
-    fn allows(self, data: DataType, dimensions: Dimensions) -> bool {
+    /// Whether the format allows `accessor` for this use (with
+    /// `KHR_mesh_quantization` if `quantized`).
+    fn allows(self, accessor: &gltf::Accessor, quantized: bool) -> bool {
+        use DataType::{F32, I8, I16, U8, U16, U32};
+        let (data, vec3) = (
+            accessor.data_type(),
+            accessor.dimensions() == Dimensions::Vec3,
+        );
         match self {
-            Use::Positions | Use::Normals => {
-                matches!((data, dimensions), (DataType::F32, Dimensions::Vec3))
+            Use::Positions => {
+                vec3 && (data == F32 || quantized && matches!(data, I8 | U8 | I16 | U16))
             }
-            Use::Indices => matches!(
-                (data, dimensions),
-                (
-                    DataType::U8 | DataType::U16 | DataType::U32,
-                    Dimensions::Scalar
-                )
-            ),
+            Use::Normals => {
+                vec3 && (data == F32
+                    || quantized && accessor.normalized() && matches!(data, I8 | I16))
+            }
+            Use::Indices => {
+                accessor.dimensions() == Dimensions::Scalar && matches!(data, U8 | U16 | U32)
+            }
         }
     }
 }
@@ -131,9 +160,10 @@ pub(super) fn check_accessor(
     accessor: &gltf::Accessor,
     what: Use,
     buffers: &[Vec<u8>],
+    quantized: bool,
 ) -> Result<(), String> {
     let (i, name) = (accessor.index(), what.name());
-    if !what.allows(accessor.data_type(), accessor.dimensions()) {
+    if !what.allows(accessor, quantized) {
         return Err(format!(
             "accessor {i} ({name}) holds {:?} {:?} values, which the format does not allow there",
             accessor.dimensions(),

@@ -86,6 +86,7 @@ impl GltfScene {
 pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
     super::require_file(path)?;
     let gltf = gltf_checks::open(path)?;
+    let quantized = gltf_checks::quantized(&gltf);
     let (buffers, also_read) = load_buffers(path, &gltf)?;
     let shown = path.display().to_string();
     let mut notes = Vec::new();
@@ -107,25 +108,23 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
             // What the reader below would trust, checked first.
             let malformed = |m: String| ModelError::new(path, Some(place.clone()), m);
             let accessors = [
-                Some((position_accessor, Use::Positions)),
+                Some((position_accessor.clone(), Use::Positions)),
                 primitive
                     .get(&gltf::Semantic::Normals)
                     .map(|a| (a, Use::Normals)),
                 primitive.indices().map(|a| (a, Use::Indices)),
             ];
             for (accessor, what) in accessors.into_iter().flatten() {
-                gltf_checks::check_accessor(&accessor, what, &buffers).map_err(malformed)?;
+                gltf_checks::check_accessor(&accessor, what, &buffers, quantized)
+                    .map_err(malformed)?;
             }
             let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-            let Some(positions) = reader.read_positions() else {
+            let Some(vertices) = read_vec3(&position_accessor, &buffers) else {
                 return Err(malformed("its positions cannot be read".into()));
             };
-            let vertices: Vec<DVec3> = positions
-                .map(|p| DVec3::from_array(p.map(f64::from)))
-                .collect();
-            let normals = reader
-                .read_normals()
-                .map(|n| n.map(|v| DVec3::from_array(v.map(f64::from))).collect());
+            let normals = primitive
+                .get(&gltf::Semantic::Normals)
+                .and_then(|a| read_vec3(&a, &buffers));
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..vertices.len() as u32).collect(),
@@ -429,5 +428,43 @@ fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Material {
             .ior()
             .map_or(if transparency > 0.0 { 1.5 } else { 1.0 }, f64::from),
         fresnel: false,
+    }
+}
+
+/// The three-component values of a checked position or normal accessor, as
+/// `f64`: floats as they are, integers (`KHR_mesh_quantization`) as they are
+/// or, for a normalized accessor, mapped to 0..1 (unsigned) or -1..1 (signed)
+/// as the glTF specification says.
+fn read_vec3(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> Option<Vec<DVec3>> {
+    use gltf::accessor::{DataType, Item, Iter};
+    fn read<T: Item + Copy>(
+        accessor: &gltf::Accessor,
+        buffers: &[Vec<u8>],
+        value: impl Fn(T) -> f64,
+    ) -> Option<Vec<DVec3>> {
+        let items = Iter::<[T; 3]>::new(accessor.clone(), |b| {
+            buffers.get(b.index()).map(Vec::as_slice)
+        })?;
+        Some(items.map(|v| DVec3::from_array(v.map(&value))).collect())
+    }
+    let normalized = accessor.normalized();
+    // The largest value of each integer type, by which a normalized one is
+    // divided.
+    let scaled = |x: f64, largest: f64| {
+        if normalized {
+            (x / largest).max(-1.0)
+        } else {
+            x
+        }
+    };
+    match accessor.data_type() {
+        DataType::F32 => read(accessor, buffers, |x: f32| f64::from(x)),
+        DataType::I8 => read(accessor, buffers, |x: i8| scaled(f64::from(x), 127.0)),
+        DataType::U8 => read(accessor, buffers, |x: u8| scaled(f64::from(x), 255.0)),
+        DataType::I16 => read(accessor, buffers, |x: i16| scaled(f64::from(x), 32767.0)),
+        DataType::U16 => read(accessor, buffers, |x: u16| scaled(f64::from(x), 65535.0)),
+        DataType::U32 => read(accessor, buffers, |x: u32| {
+            scaled(f64::from(x), 4294967295.0)
+        }),
     }
 }
