@@ -177,7 +177,11 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
     // itself would trust (several of them made it panic, and the last made
     // a 2^40-node scene from a 2 KB file).
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(Edit, &str); 8] = [
+    let cases: [(Edit, &str); 9] = [
+        (
+            |g| g["accessors"][0]["count"] = 0.into(),
+            "accessor 0 (POSITION) has no elements; the format asks for at least one",
+        ),
         (
             |g| g["asset"]["version"] = "1.0".into(),
             "asset.version is \"1.0\"; strahl reads glTF 2.0",

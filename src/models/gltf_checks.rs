@@ -172,6 +172,13 @@ pub(super) fn check_accessor(
     }
     let element = accessor.size();
     let place = format!("accessor {i} ({name})");
+    // The format asks for at least one; the crate's reader counts back from
+    // the last element, which with none is an overflow.
+    if accessor.count() == 0 {
+        return Err(format!(
+            "{place} has no elements; the format asks for at least one"
+        ));
+    }
     match accessor.view() {
         Some(view) => check_span(
             &place,
