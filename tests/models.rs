@@ -172,6 +172,36 @@ fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
 }
 
 #[test]
+fn gltf_skins_and_morph_targets_are_noted_as_not_used() {
+    let mut gltf: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(data("cubes.gltf")).unwrap()).unwrap();
+    gltf["skins"] = serde_json::json!([{ "joints": [1] }]);
+    // The positions again, as a morph target's offsets.
+    gltf["meshes"][0]["primitives"][0]["targets"] = serde_json::json!([{ "POSITION": 0 }]);
+    let dir = tempfile::tempdir().unwrap();
+    let file = write_in(
+        dir.path(),
+        "skinned.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    let noted: Vec<_> = scene
+        .notes
+        .iter()
+        .filter(|n| n.contains("not used; the meshes are drawn at rest"))
+        .collect();
+    assert_eq!(noted.len(), 1, "{:?}", scene.notes);
+    assert!(
+        noted[0].contains("skins (1), morph targets (1)"),
+        "{}",
+        noted[0]
+    );
+    // The unedited file has none of them and no such note.
+    let plain = load_gltf(&data("cubes.gltf")).unwrap();
+    assert!(!plain.notes.iter().any(|n| n.contains("drawn at rest")));
+}
+
+#[test]
 fn malformed_gltf_files_are_errors_naming_the_element() {
     // Each case breaks tests/data/cubes.gltf in one place the `gltf` crate
     // itself would trust (several of them made it panic, and the last made

@@ -90,6 +90,28 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
     let (buffers, also_read) = load_buffers(path, &gltf)?;
     let shown = path.display().to_string();
     let mut notes = Vec::new();
+    // What a still ray-traced picture cannot show: said once, by name.
+    let unused: Vec<String> = [
+        ("animations", gltf.animations().len()),
+        ("skins", gltf.skins().len()),
+        (
+            "morph targets",
+            gltf.meshes()
+                .flat_map(|m| m.primitives())
+                .map(|p| p.morph_targets().len())
+                .sum(),
+        ),
+    ]
+    .into_iter()
+    .filter(|&(_, n)| n > 0)
+    .map(|(what, n)| format!("{what} ({n})"))
+    .collect();
+    if !unused.is_empty() {
+        notes.push(format!(
+            "{shown}: {} are not used; the meshes are drawn at rest",
+            unused.join(", ")
+        ));
+    }
     let materials: Vec<Material> = gltf
         .materials()
         .map(|m| phong(&m, &shown, &mut notes))
