@@ -94,13 +94,6 @@ fn gltf_nodes_materials_cameras_and_lights() {
         let NodeContent::Group(cubes) = &roots[0].content else {
             panic!()
         };
-        let mesh_of = |n: &strahl::Node| match &n.content {
-            NodeContent::Group(parts) => match &parts[0].content {
-                NodeContent::Shape(Primitive::Mesh(m)) => m.clone(),
-                _ => panic!("a mesh"),
-            },
-            _ => panic!("a group"),
-        };
         let (left, right) = (mesh_of(&cubes[0]), mesh_of(&cubes[1]));
         assert!(Arc::ptr_eq(&left, &right), "{file}: nodes share their mesh");
         assert_unit_cube(&left);
@@ -288,9 +281,14 @@ fn first_cube(dir: &Path, name: &str, gltf: &serde_json::Value) -> Result<Arc<Me
     let NodeContent::Group(cubes) = &roots[0].content else {
         panic!()
     };
-    match &cubes[0].content {
+    Ok(mesh_of(&cubes[0]))
+}
+
+/// The mesh of a glTF node: the first primitive of the group it becomes.
+fn mesh_of(node: &strahl::Node) -> Arc<Mesh> {
+    match &node.content {
         NodeContent::Group(parts) => match &parts[0].content {
-            NodeContent::Shape(Primitive::Mesh(m)) => Ok(m.clone()),
+            NodeContent::Shape(Primitive::Mesh(m)) => m.clone(),
             _ => panic!("a mesh"),
         },
         _ => panic!("a group"),
@@ -505,6 +503,12 @@ fn quantized_gltf_positions_and_normals_are_read() {
         let mesh = first_cube(dir.path(), "quantized.gltf", &gltf)
             .unwrap_or_else(|e| panic!("{component} {normalized}: {e}"));
         assert_unit_cube(&mesh);
+        // The normalized i8 normal of corner 7, (73, 73, 73), is 73/127 each.
+        let normal = mesh.normals().expect("the file's normals")[7];
+        assert!(
+            (normal - DVec3::splat(73.0 / 127.0)).length() < 1e-6,
+            "{normal}"
+        );
     }
     // Not declared, integer positions break the format.
     let message = first_cube(

@@ -157,6 +157,10 @@ impl RayBoxTest {
     /// `t_max` (a distance along the ray) in this test's units, rounded up.
     #[inline(always)]
     fn limit(&self, t_max: f64) -> f32 {
+        // One to two units above, as the origin's step: the exact rounding
+        // of the build (`wide::round_up`, with its branches) made the
+        // sphereflake, which prepares a ray per instance level, 2 to 5%
+        // slower here.
         let limit = (t_max * self.scale) as f32;
         limit + (limit * f32::EPSILON + f32::MIN_POSITIVE)
     }

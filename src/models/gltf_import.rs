@@ -129,11 +129,10 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
             };
             // What the reader below would trust, checked first.
             let malformed = |m: String| ModelError::new(path, Some(place.clone()), m);
+            let normal_accessor = primitive.get(&gltf::Semantic::Normals);
             let accessors = [
                 Some((position_accessor.clone(), Use::Positions)),
-                primitive
-                    .get(&gltf::Semantic::Normals)
-                    .map(|a| (a, Use::Normals)),
+                normal_accessor.clone().map(|a| (a, Use::Normals)),
                 primitive.indices().map(|a| (a, Use::Indices)),
             ];
             for (accessor, what) in accessors.into_iter().flatten() {
@@ -144,9 +143,7 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
             let Some(vertices) = read_vec3(&position_accessor, &buffers) else {
                 return Err(malformed("its positions cannot be read".into()));
             };
-            let normals = primitive
-                .get(&gltf::Semantic::Normals)
-                .and_then(|a| read_vec3(&a, &buffers));
+            let normals = normal_accessor.and_then(|a| read_vec3(&a, &buffers));
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..vertices.len() as u32).collect(),
@@ -353,9 +350,8 @@ impl Import<'_> {
     }
 }
 
-/// The file's buffers: the binary chunk of a `.glb`, embedded `data:` URIs, or
-/// files beside the `.gltf`.
-/// The data of every buffer, and the files beside `path` read for them.
+/// The file's buffers (the binary chunk of a `.glb`, embedded `data:` URIs, or
+/// files beside the `.gltf`), and the files beside `path` read for them.
 fn load_buffers(
     path: &Path,
     gltf: &gltf::Gltf,
@@ -485,8 +481,7 @@ fn read_vec3(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> Option<Vec<DVec3
         DataType::U8 => read(accessor, buffers, |x: u8| scaled(f64::from(x), 255.0)),
         DataType::I16 => read(accessor, buffers, |x: i16| scaled(f64::from(x), 32767.0)),
         DataType::U16 => read(accessor, buffers, |x: u16| scaled(f64::from(x), 65535.0)),
-        DataType::U32 => read(accessor, buffers, |x: u32| {
-            scaled(f64::from(x), 4294967295.0)
-        }),
+        // Not allowed for positions or normals (`Use::allows`).
+        DataType::U32 => None,
     }
 }
