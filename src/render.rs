@@ -305,16 +305,32 @@ fn render_row(scene: &Scene, aovs: AovSet, y: u32, counts: &mut RayCounts) -> Re
         ..RenderedRow::default()
     };
     let weight = 1.0 / f64::from(s.samples);
+    let camera_ray = |x: u32, i: u32| {
+        let (u, v) = pixel_offset(x, y, i, s.samples);
+        scene
+            .camera
+            .ray(f64::from(x) + u, f64::from(y) + v, s.width, s.height)
+    };
+    // Each ray is made one sample ahead of its trace: its chain of divisions
+    // and the square root does not depend on the trace before it, so the
+    // processor works it out while that trace runs, instead of waiting for
+    // it at the start of every pixel.
+    let mut next_ray = camera_ray(0, 0);
     for x in 0..s.width {
         let mut color = DVec3::ZERO;
         let mut normal = DVec3::ZERO;
         let mut depth = 0.0;
         let mut albedo = DVec3::ZERO;
         for i in 0..s.samples {
-            let (u, v) = pixel_offset(x, y, i, s.samples);
-            let ray = scene
-                .camera
-                .ray(f64::from(x) + u, f64::from(y) + v, s.width, s.height);
+            let ray = next_ray;
+            let (next_x, next_i) = if i + 1 < s.samples {
+                (x, i + 1)
+            } else {
+                (x + 1, 0)
+            };
+            if next_x < s.width {
+                next_ray = camera_ray(next_x, next_i);
+            }
             let (c, first) = integrator.trace_camera_ray(&ray, counts);
             color += c;
             match first {
