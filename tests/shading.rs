@@ -194,3 +194,86 @@ objects:
         "{lit} of {terminator} terminator pixels lit"
     );
 }
+
+#[test]
+fn shadow_rays_leaving_a_mesh_see_what_a_plain_search_sees() {
+    // A bumpy terrain that shadows itself under a low light, drawn twice
+    // (two instances of one mesh). Shadow rays leaving a triangle search its
+    // mesh from beside that triangle; from the triangle, from another
+    // pixel's triangle or with none, the light seen must be the same.
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("terrain.obj");
+    let n = 40;
+    let mut text = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, z) = (f64::from(i) / 4.0 - 5.0, f64::from(j) / 4.0 - 5.0);
+            let y = 0.8 * (1.3 * x).sin() * (1.1 * z).cos();
+            text += &format!("v {x} {y} {z}\n");
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i + 1;
+            let (b, c) = (a + 1, a + n + 1);
+            text += &format!("f {a} {c} {b}\nf {b} {c} {}\n", c + 1);
+        }
+    }
+    std::fs::write(&obj, text).unwrap();
+    let yaml = format!(
+        r#"
+image: {{ width: 48, height: 32 }}
+camera: {{ position: [0, 7, -12], look_at: [0, 0, 0], fov: 60 }}
+lights:
+  - point: {{ position: [-20, 3, 2] }}
+  - point: {{ position: [3, 12, -4] }}
+objects:
+  - mesh: {{ file: "{0}" }}
+  - mesh: {{ file: "{0}" }}
+    transform: [ {{ translate: [4, 0.5, 9] }} ]
+"#,
+        obj.display()
+    );
+    let scene = common::scene(&yaml);
+    let lights = [
+        strahl::math::DVec3::new(-20.0, 3.0, 2.0),
+        strahl::math::DVec3::new(3.0, 12.0, -4.0),
+    ];
+    let (mut blocked, mut lit) = (0, 0);
+    let mut previous = None;
+    for y in 0..32 {
+        for x in 0..48 {
+            let ray = scene
+                .camera
+                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, 48, 32);
+            let Some(hit) = scene.intersect(&ray, f64::INFINITY) else {
+                continue;
+            };
+            assert!(hit.face.is_some(), "a mesh hit names its triangle");
+            let up = if hit.normal.dot(ray.direction) < 0.0 {
+                hit.normal
+            } else {
+                -hit.normal
+            };
+            let origin = hit.point + up * 1e-6;
+            for light in lights {
+                let shadow = strahl::math::Ray::new(origin, light - origin);
+                let plain = scene.transmittance(&shadow, 1.0, None);
+                for from in [hit.face, previous] {
+                    assert_eq!(
+                        scene.transmittance(&shadow, 1.0, from),
+                        plain,
+                        "pixel ({x}, {y}), light {light}"
+                    );
+                }
+                if plain == strahl::math::Rgb::ZERO {
+                    blocked += 1;
+                } else {
+                    lit += 1;
+                }
+            }
+            previous = hit.face;
+        }
+    }
+    assert!(blocked > 50 && lit > 50, "{blocked} blocked, {lit} lit");
+}

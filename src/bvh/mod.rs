@@ -48,7 +48,17 @@ pub struct Bvh {
     /// The stack slots traversal may write: three per interior node on the
     /// longest path (the root and the wide levels below it).
     stack_need: usize,
+    /// For each node, the reference of the lane that points to it
+    /// (`parent << 2 | lane`), [`NO_PARENT`] for the root: the way up for
+    /// [`Bvh::any_from`] (4 bytes a node).
+    parents: Vec<u32>,
+    /// For each item (in the stored order), the leaf reference holding it:
+    /// where [`Bvh::any_from`] starts (4 bytes an item).
+    item_leaves: Vec<u32>,
 }
+
+/// The parent of the root.
+const NO_PARENT: u32 = u32::MAX;
 
 /// A ray prepared for box tests in `f32`.
 ///
@@ -245,13 +255,16 @@ impl Bvh {
         // Freeing the build tree node by node takes a while for big trees,
         // and nothing waits for it: another thread does it.
         rayon::spawn(move || drop(root));
-        let order = items.iter().map(|i| i.index).collect();
+        let order: Vec<u32> = items.iter().map(|i| i.index).collect();
         let stack_need = (WIDTH - 1) * (wide::depth(&nodes) + 1);
         debug_assert!(stack_need <= STACK_SIZE);
+        let (parents, item_leaves) = links(&nodes, order.len());
         let bvh = Bvh {
             nodes,
             bounds,
             stack_need,
+            parents,
+            item_leaves,
         };
         (bvh, order)
     }
@@ -385,9 +398,80 @@ impl Bvh {
         mut leaf: impl FnMut(Range<usize>) -> bool,
     ) -> bool {
         let mut stack = [0u32; N];
-        let mut depth = 0usize;
-        let mut current = 0u32;
+        self.any_below(ray, ray.limit(t_max), 0, &mut stack, 0, &mut leaf)
+    }
+
+    /// Like [`Bvh::any`], for a ray that leaves the surface of item `start`
+    /// (a shadow ray): the search begins at the leaf holding it and climbs
+    /// towards the root, at each node entering the lanes it did not come
+    /// from. The start leaf and the other lanes of its ancestors make up the
+    /// whole tree, so the answer is the same for any `start` (one out of
+    /// range searches from the root). A ray leaving a surface enters about
+    /// as many boxes either way, nearly all of them on the path between its
+    /// leaf and the root; but going down, each step is a guess among the
+    /// lanes, which the processor often gets wrong, while going up the next
+    /// node is known before the test ends, and the guess that the test found
+    /// nothing new is mostly right.
+    #[inline]
+    pub fn any_from(
+        &self,
+        ray: &RayBoxTest,
+        t_max: f64,
+        start: usize,
+        mut leaf: impl FnMut(Range<usize>) -> bool,
+    ) -> bool {
+        let Some(&start_leaf) = self.item_leaves.get(start) else {
+            return self.any(ray, t_max, leaf);
+        };
+        if leaf(self.leaf_items(start_leaf)) {
+            return true;
+        }
+        with_fitting_stack!(self, any_up_with_stack, ray, t_max, start_leaf, &mut leaf)
+    }
+
+    #[inline(always)]
+    fn any_up_with_stack<const N: usize>(
+        &self,
+        ray: &RayBoxTest,
+        t_max: f64,
+        start_leaf: u32,
+        leaf: &mut impl FnMut(Range<usize>) -> bool,
+    ) -> bool {
+        let mut stack = [0u32; N];
         let limit = ray.limit(t_max);
+        // The lane the climb came up by, as `node << 2 | lane`.
+        let mut from = start_leaf & !LEAF_BIT;
+        loop {
+            let node = from >> 2;
+            let (_, mask) = ray.enter(&self.nodes[node as usize], limit);
+            let mask = mask & !(1 << (from & 3));
+            if mask != 0 {
+                let refs = self.child_refs(node);
+                let mut depth = 0;
+                let first = for_each_mask!(mask, push_lanes, &refs, &mut stack, &mut depth);
+                if self.any_below(ray, limit, first, &mut stack, depth, leaf) {
+                    return true;
+                }
+            }
+            from = self.parents[node as usize];
+            if from == NO_PARENT {
+                return false;
+            }
+        }
+    }
+
+    /// The any-hit traversal from `current`, with `depth` pending children
+    /// on `stack`, until they are all done.
+    #[inline(always)]
+    fn any_below<const N: usize>(
+        &self,
+        ray: &RayBoxTest,
+        limit: f32,
+        mut current: u32,
+        stack: &mut [u32; N],
+        mut depth: usize,
+        leaf: &mut impl FnMut(Range<usize>) -> bool,
+    ) -> bool {
         loop {
             if current & LEAF_BIT != 0 {
                 if leaf(self.leaf_items(current)) {
@@ -400,7 +484,7 @@ impl Bvh {
                     // Push every lane hit and pop the last. Branches, not
                     // arithmetic on the mask: the processor guesses them and
                     // fetches the next node before this one's test is done.
-                    current = for_each_mask!(mask, push_lanes, &refs, &mut stack, &mut depth);
+                    current = for_each_mask!(mask, push_lanes, &refs, stack, &mut depth);
                     continue;
                 }
             }
@@ -411,6 +495,27 @@ impl Bvh {
             current = stack[depth];
         }
     }
+}
+
+/// The links a climb follows: each node's parent lane reference (the root's
+/// is [`NO_PARENT`]) and each item's leaf reference, for `items` items.
+fn links(nodes: &[WideNode], items: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut parents = vec![NO_PARENT; nodes.len()];
+    let mut item_leaves = vec![0u32; items];
+    for (index, node) in nodes.iter().enumerate() {
+        for lane in 0..WIDTH {
+            let reference = (index as u32) << 2 | lane as u32;
+            if node.count[lane] > 0 {
+                let first = node.child[lane] as usize;
+                for item in &mut item_leaves[first..first + node.count[lane] as usize] {
+                    *item = LEAF_BIT | reference;
+                }
+            } else if !node.is_empty(lane) {
+                parents[node.child[lane] as usize] = reference;
+            }
+        }
+    }
+    (parents, item_leaves)
 }
 
 /// Calls `$bvh.$traverse::<N>(args)` with the shortest stack size `N` that
@@ -633,13 +738,15 @@ mod tests {
     }
 
     /// Whether any box lies across the ray within `(0, t_max)`, through the
-    /// BVH and by brute force.
+    /// BVH (from the leaf of stored item `start`, if given) and by brute
+    /// force.
     fn any_both_ways(
         bvh: &Bvh,
         boxes: &[Aabb],
         order: &[u32],
         ray: &Ray,
         t_max: f64,
+        start: Option<usize>,
     ) -> (bool, bool) {
         use crate::geometry::Shape;
         let hits = |b: &Aabb| {
@@ -647,9 +754,12 @@ mod tests {
                 .intersect(ray, t_max)
                 .is_some()
         };
-        let through_bvh = bvh.any(&RayBoxTest::new(ray), t_max, |range| {
-            range.into_iter().any(|i| hits(&boxes[order[i] as usize]))
-        });
+        let leaf = |range: Range<usize>| range.into_iter().any(|i| hits(&boxes[order[i] as usize]));
+        let prepared = RayBoxTest::new(ray);
+        let through_bvh = match start {
+            Some(item) => bvh.any_from(&prepared, t_max, item, leaf),
+            None => bvh.any(&prepared, t_max, leaf),
+        };
         (through_bvh, boxes.iter().any(hits))
     }
 
@@ -715,6 +825,10 @@ mod tests {
                 })
                 .collect();
             let (bvh, order) = Bvh::build(boxes.iter().copied());
+            let mut stored_at = vec![0; order.len()];
+            for (stored, &original) in order.iter().enumerate() {
+                stored_at[original as usize] = stored;
+            }
             assert_eq!(
                 bvh.stack_need > SHORT_STACK_SIZE,
                 needs_full_stack,
@@ -724,15 +838,30 @@ mod tests {
             let mut agreed_hits = 0;
             for i in 0..300u64 {
                 // Aimed at a box's centre: the box is entered before t = 1.
-                let target = centres[(crate::sampling::mix(1000 + i) % count) as usize];
+                let target_index = (crate::sampling::mix(1000 + i) % count) as usize;
+                let target = centres[target_index];
                 // From the point the boxes crowd towards, so that small coordinates
                 // stay exact.
                 let origin = DVec3::new(0.0, 20.0, -1.0);
                 let ray = Ray::new(origin, target - origin);
+                // Shadow rays start from the item they leave, but any start
+                // (another item, or none there is) must give the same answer.
+                let starts = [
+                    None,
+                    Some(stored_at[target_index]),
+                    Some((crate::sampling::mix(2000 + i) % count) as usize),
+                    Some(usize::MAX),
+                ];
                 for t_max in [0.5, 1.0, f64::INFINITY] {
-                    let (bvh_says, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max);
-                    assert_eq!(bvh_says, brute, "{count} boxes, ray {i}, t_max {t_max}");
-                    agreed_hits += usize::from(brute);
+                    for start in starts {
+                        let (bvh_says, brute) =
+                            any_both_ways(&bvh, &boxes, &order, &ray, t_max, start);
+                        assert_eq!(
+                            bvh_says, brute,
+                            "{count} boxes, ray {i}, t_max {t_max}, from {start:?}"
+                        );
+                        agreed_hits += usize::from(brute);
+                    }
                 }
                 let (through_bvh, brute) = nearest_in(&bvh, &boxes, &order, &ray);
                 assert_eq!(through_bvh, brute, "{count} boxes, ray {i}: nearest");
@@ -770,6 +899,20 @@ mod tests {
                     false
                 }));
                 assert!(seen.iter().all(|&s| s), "any-hit, {} boxes", boxes.len());
+                // From any item's leaf, the climb still visits every leaf,
+                // and each once (the lane it climbs from is not entered again).
+                for start in [0, boxes.len() / 2, boxes.len() - 1] {
+                    let mut visits = vec![0; boxes.len()];
+                    assert!(!bvh.any_from(&ray, f64::INFINITY, start, |range| {
+                        range.for_each(|i| visits[i] += 1);
+                        false
+                    }));
+                    assert!(
+                        visits.iter().all(|&v| v == 1),
+                        "any-hit from item {start}, {} boxes: {visits:?}",
+                        boxes.len()
+                    );
+                }
                 let mut seen = vec![false; boxes.len()];
                 bvh.closest(&ray, f64::INFINITY, |range, t_max| {
                     range.for_each(|i| seen[i] = true);
@@ -841,9 +984,19 @@ mod tests {
                         );
                     for aim in [corner, face, *target] {
                         let ray = Ray::new(from, aim - from);
-                        for t_max in [f64::INFINITY, 1.0] {
-                            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max);
-                            assert_eq!(through, brute, "offset {offset}, half {half}, box {i}");
+                        // Also climbing from another box's leaf, whose
+                        // ancestors' boxes the ray must be tested against.
+                        for (t_max, start) in [
+                            (f64::INFINITY, None),
+                            (1.0, None),
+                            (1.0, Some(i * 7 % centres.len())),
+                        ] {
+                            let (through, brute) =
+                                any_both_ways(&bvh, &boxes, &order, &ray, t_max, start);
+                            assert_eq!(
+                                through, brute,
+                                "offset {offset}, half {half}, box {i}, from {start:?}"
+                            );
                             hits += usize::from(brute);
                         }
                         let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
@@ -878,7 +1031,7 @@ mod tests {
                 assert_eq!(nearest, brute, "target {target}, length {length}");
                 // The target's centre lies at `t = 1 / length`.
                 let t_max = 1.0 / length;
-                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max);
+                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, t_max, None);
                 assert_eq!((through, brute), (true, true), "length {length}");
             }
         }
@@ -891,7 +1044,7 @@ mod tests {
             (DVec3::new(0.4, 0.4, 9.0), -DVec3::Z),
         ] {
             let ray = Ray::new(origin, direction);
-            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, f64::INFINITY);
+            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, f64::INFINITY, None);
             assert_eq!((through, brute), (true, true), "{origin} along {direction}");
             let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
             assert_eq!(nearest, brute, "{origin} along {direction}");
@@ -949,7 +1102,7 @@ mod tests {
                 DVec3::new(max.x, min.y, max.z),
             ] {
                 let ray = Ray::new(origin, corner - origin);
-                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, 2.0);
+                let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, 2.0, None);
                 if through != brute {
                     missed.push((i, corner));
                 }

@@ -52,7 +52,7 @@ impl WideNode {
         }
     }
 
-    fn is_empty(&self, lane: usize) -> bool {
+    pub(super) fn is_empty(&self, lane: usize) -> bool {
         self.planes[MIN][0][lane] > self.planes[MAX][0][lane]
     }
 }

@@ -1,6 +1,7 @@
 use super::{Shape, ShapeHit, SmoothShading, SurfacePoint};
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::math::{Aabb, DVec3, Ray};
+use std::ops::Range;
 
 /// A triangle mesh with its own BVH, shared by every instance that places it.
 ///
@@ -156,15 +157,43 @@ impl Mesh {
     }
 
     /// Whether any triangle lies across the ray within `(0, t_max)`, for a
-    /// ray whose `kz` is `KZ`.
+    /// ray whose `kz` is `KZ`; searched from beside triangle `start` if the
+    /// ray leaves it.
     #[inline(always)]
-    fn occluded_along<const KZ: usize>(&self, sheared: &ShearedRay, ray: &Ray, t_max: f64) -> bool {
-        self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+    fn occluded_along<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        ray: &Ray,
+        t_max: f64,
+        start: Option<u32>,
+    ) -> bool {
+        let blocks = |range: Range<usize>| {
             range.into_iter().any(|face| {
                 let [a, b, c] = self.corners(face as u32);
                 sheared.hit::<KZ>(a, b, c, t_max).is_some()
             })
-        })
+        };
+        let boxes = RayBoxTest::new(ray);
+        match start {
+            Some(face) => self.bvh.any_from(&boxes, t_max, face as usize, blocks),
+            None => self.bvh.any(&boxes, t_max, blocks),
+        }
+    }
+
+    /// Whether any triangle lies across the ray within `(0, t_max)`, for a
+    /// ray that leaves triangle `face`: the same answer as
+    /// [`Shape::occludes`], found faster by searching from beside the
+    /// triangle ([`Bvh::any_from`]). Any `face` gives the right answer.
+    #[must_use]
+    pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
+        along_z!(
+            self,
+            occluded_along,
+            &ShearedRay::new(ray),
+            ray,
+            t_max,
+            Some(face)
+        )
     }
 
     /// A mesh of the given triangles (indices into `vertices`), with optional
@@ -287,7 +316,14 @@ impl Shape for Mesh {
     }
 
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
-        along_z!(self, occluded_along, &ShearedRay::new(ray), ray, t_max)
+        along_z!(
+            self,
+            occluded_along,
+            &ShearedRay::new(ray),
+            ray,
+            t_max,
+            None
+        )
     }
 
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {

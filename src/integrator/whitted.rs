@@ -200,7 +200,7 @@ impl<'s> Whitted<'s> {
                 Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
                 None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
             };
-            let passed = scene.transmittance(&shadow_ray, t_max);
+            let passed = scene.transmittance(&shadow_ray, t_max, hit.face);
             if passed == Rgb::ZERO {
                 continue;
             }

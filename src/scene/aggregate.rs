@@ -4,6 +4,7 @@ use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape, ShapeHit};
 use crate::material::{Material, MaterialId};
 use crate::math::{Aabb, DVec3, Ray, Rgb, Transform, hit_error};
+use std::num::NonZeroU32;
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -47,6 +48,40 @@ pub struct Intersection {
     pub error: f64,
     /// The material bound nearest to the shape, if any.
     pub material: Option<MaterialId>,
+    /// The triangle hit, if the shape is a mesh: shadow rays leaving it
+    /// search that mesh from beside it (see [`Bvh::any_from`]).
+    pub face: Option<MeshFace>,
+}
+
+/// A triangle of a placed mesh: the instance that places it, named by a tag
+/// of its address (compared, never followed), and the triangle's index.
+///
+/// A tag that matches the wrong instance (two instances whose addresses lie
+/// a multiple of 32 GiB apart, or the copies of a shared `define`, which
+/// are one instance placed several times) costs time, not correctness: the
+/// search from any triangle finds every blocker.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeshFace {
+    instance: NonZeroU32,
+    face: u32,
+}
+
+impl MeshFace {
+    fn new(instance: &Instance, face: u32) -> Self {
+        // The low bits of an address are alignment, always zero; the `| 1`
+        // keeps the tag non-zero, so that `Option<MeshFace>` fits in eight
+        // bytes and a `Candidate` in 128 (see the size check there).
+        let tag = (std::ptr::from_ref(instance).addr() >> 3) as u32;
+        MeshFace {
+            instance: NonZeroU32::MIN | tag,
+            face,
+        }
+    }
+
+    /// The face, if `instance` is the one this triangle was hit on.
+    fn on(self, instance: &Instance) -> Option<u32> {
+        (MeshFace::new(instance, self.face) == self).then_some(self.face)
+    }
 }
 
 /// The winner of the cheap first phase, finished into an [`Intersection`] only once.
@@ -57,11 +92,16 @@ enum Candidate<'a> {
         local_ray: Ray,
         hit: ShapeHit,
     },
-    Nested {
-        instance: &'a Instance,
-        hit: Intersection,
-    },
+    /// A nested collection's hit, already taken out to this space (a
+    /// collection seldom finds two, and without the instance beside it the
+    /// candidate is no larger than the hit).
+    Nested(Intersection),
 }
+
+// Moving a candidate or a hit larger than this is a call to `memcpy`, which
+// made the seed scene (whose every shadow and camera ray moves some) 8%
+// slower.
+const _: () = assert!(std::mem::size_of::<Option<Candidate>>() <= 128);
 
 impl Instance {
     /// Places `object` by `transform` (parent from object). A shape that can be
@@ -122,10 +162,7 @@ impl Instance {
             Object::Aggregate(inner) => match inner.intersect(&local_ray, t_max) {
                 Some(hit) => {
                     let t = hit.t;
-                    *best = Some(Candidate::Nested {
-                        instance: self,
-                        hit,
-                    });
+                    *best = Some(Candidate::Nested(self.to_parent(ray, hit.error, hit)));
                     t
                 }
                 None => t_max,
@@ -142,13 +179,21 @@ impl Instance {
         t_max: f64,
         materials: &[Material],
         inherited: Option<MaterialId>,
+        from: Option<MeshFace>,
         passed: &mut Rgb,
     ) -> bool {
         let local_ray = self.local_ray(ray);
         let material = self.material.or(inherited);
         match &self.object {
             Object::Primitive(shape) => {
-                if shape.occludes(&local_ray, t_max) {
+                let start = from.and_then(|f| f.on(self));
+                let blocks = match (shape, start) {
+                    (Primitive::Mesh(mesh), Some(face)) => {
+                        mesh.occludes_from(&local_ray, t_max, face)
+                    }
+                    _ => shape.occludes(&local_ray, t_max),
+                };
+                if blocks {
                     let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
                     if !m.is_transparent() {
                         return true;
@@ -157,7 +202,7 @@ impl Instance {
                 }
             }
             Object::Aggregate(inner) => {
-                *passed *= inner.transmittance(&local_ray, t_max, materials, material);
+                *passed *= inner.transmittance(&local_ray, t_max, materials, material, from);
             }
         }
         *passed == Rgb::ZERO
@@ -232,11 +277,13 @@ impl Candidate<'_> {
                     shadow_origin,
                     error: hit_error(local_ray.origin, surface.point),
                     material: None,
+                    face: matches!(shape, Primitive::Mesh(_))
+                        .then(|| MeshFace::new(instance, hit.face)),
                 };
                 let error = local.error;
                 instance.to_parent(ray, error, local)
             }
-            Candidate::Nested { instance, hit } => instance.to_parent(ray, hit.error, hit),
+            Candidate::Nested(hit) => hit,
         }
     }
 }
@@ -350,7 +397,7 @@ impl Aggregate {
     /// opaque object blocks it, otherwise the product of the filters
     /// (`transparency * color`) of the transparent objects it passes, each counted
     /// once however often the ray crosses its surface. Stops at the first opaque
-    /// blocker.
+    /// blocker. `from` is the mesh triangle the ray leaves, if any.
     #[must_use]
     pub fn transmittance(
         &self,
@@ -358,21 +405,22 @@ impl Aggregate {
         t_max: f64,
         materials: &[Material],
         inherited: Option<MaterialId>,
+        from: Option<MeshFace>,
     ) -> Rgb {
         let mut passed = Rgb::ONE;
         let mut blocked = self
             .unbounded
             .iter()
-            .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed));
+            .any(|i| i.filter(ray, t_max, materials, inherited, from, &mut passed));
         if !blocked {
             let bounded = &self.bounded;
             blocked = if let [only] = bounded.as_slice() {
-                only.filter(ray, t_max, materials, inherited, &mut passed)
+                only.filter(ray, t_max, materials, inherited, from, &mut passed)
             } else {
                 self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
                     bounded[range]
                         .iter()
-                        .any(|i| i.filter(ray, t_max, materials, inherited, &mut passed))
+                        .any(|i| i.filter(ray, t_max, materials, inherited, from, &mut passed))
                 })
             };
         }
