@@ -156,8 +156,8 @@ const NEIGHBOURS: RayPattern = |row, column| {
 };
 
 /// The terrain scene's camera rays in `pattern` and, for those that hit,
-/// shadow rays towards its main light.
-fn terrain_rays(mesh: &Mesh, pattern: RayPattern) -> (Vec<Ray>, Vec<Ray>) {
+/// shadow rays towards its main light with the triangle each leaves.
+fn terrain_rays(mesh: &Mesh, pattern: RayPattern) -> (Vec<Ray>, Vec<(Ray, u32)>) {
     let eye = DVec3::new(0.0, 6.0, -14.0);
     let forward = (-eye).normalize();
     let right = DVec3::Y.cross(forward).normalize();
@@ -179,7 +179,7 @@ fn terrain_rays(mesh: &Mesh, pattern: RayPattern) -> (Vec<Ray>, Vec<Ray>) {
             let surface = mesh.surface(ray, &hit);
             let normal = surface.normal.normalize();
             let lifted = surface.point + 1e-6 * normal * -normal.dot(ray.direction).signum();
-            Some(Ray::new(lifted, light - lifted))
+            Some((Ray::new(lifted, light - lifted), hit.face))
         })
         .collect();
     (primary, shadow)
@@ -195,7 +195,25 @@ fn mesh(c: &mut Criterion) {
         bench_shape(&mut group, &name, &terrain, &primary);
         let name = format!("any hit, {} {kind}shadow rays", shadow.len());
         group.bench_function(name, |bench| {
-            bench.iter(|| shadow.iter().filter(|r| terrain.occludes(r, 1.0)).count())
+            bench.iter(|| {
+                shadow
+                    .iter()
+                    .filter(|(r, _)| terrain.occludes(r, 1.0))
+                    .count()
+            })
+        });
+        // As renders trace them: searched from the triangle they leave.
+        let name = format!(
+            "any hit, {} {kind}shadow rays from their triangle",
+            shadow.len()
+        );
+        group.bench_function(name, |bench| {
+            bench.iter(|| {
+                shadow
+                    .iter()
+                    .filter(|(r, face)| terrain.occludes_from(r, 1.0, *face))
+                    .count()
+            })
         });
     }
     group.finish();
