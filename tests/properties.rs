@@ -2,7 +2,7 @@
 //! perpendicular, hit points lie on the surfaces they report.
 
 use proptest::prelude::*;
-use strahl::geometry::{Cuboid, Polyhedron, RegularSolid, Shape, Sphere};
+use strahl::geometry::{Cuboid, Mesh, Polyhedron, RegularSolid, Shape, Sphere};
 use strahl::math::{DVec3, Ray, Transform};
 
 fn vector(range: f64) -> impl Strategy<Value = DVec3> {
@@ -103,5 +103,24 @@ proptest! {
         let local = t.inverse().apply_ray(&ray);
         let p = t.apply_point(local.at(s));
         prop_assert!((p - ray.at(s)).length() <= 1e-8 * (1.0 + ray.at(s).length()));
+    }
+
+    /// A shadow search from any triangle of a mesh (the one the ray leaves,
+    /// another, or one that does not exist) finds a blocker exactly when the
+    /// search from the root does.
+    #[test]
+    fn mesh_shadow_search_from_any_triangle_agrees(
+        corners in proptest::collection::vec(vector(10.0), 3..300),
+        o in vector(15.0),
+        d in vector(20.0),
+        t_max in 0.01..2.0f64,
+        start in 0u32..400,
+    ) {
+        let triangles: Vec<[u32; 3]> = (0..corners.len() as u32 / 3)
+            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+            .collect();
+        let (mesh, _) = Mesh::new(corners, None, triangles);
+        let ray = Ray::new(o, d);
+        prop_assert_eq!(mesh.occludes_from(&ray, t_max, start), mesh.occludes(&ray, t_max));
     }
 }
