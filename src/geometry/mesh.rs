@@ -186,13 +186,17 @@ impl Mesh {
     /// triangle ([`Bvh::any_from`]). Any `face` gives the right answer.
     #[must_use]
     pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
+        self.occluded(ray, t_max, Some(face))
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f64, start: Option<u32>) -> bool {
         along_z!(
             self,
             occluded_along,
             &ShearedRay::new(ray),
             ray,
             t_max,
-            Some(face)
+            start
         )
     }
 
@@ -316,14 +320,7 @@ impl Shape for Mesh {
     }
 
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
-        along_z!(
-            self,
-            occluded_along,
-            &ShearedRay::new(ray),
-            ray,
-            t_max,
-            None
-        )
+        self.occluded(ray, t_max, None)
     }
 
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
