@@ -180,15 +180,8 @@ impl Mesh {
         }
     }
 
-    /// Whether any triangle lies across the ray within `(0, t_max)`, for a
-    /// ray that leaves triangle `face`: the same answer as
-    /// [`Shape::occludes`], found faster by searching from beside the
-    /// triangle ([`Bvh::any_from`]). Any `face` gives the right answer.
-    #[must_use]
-    pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
-        self.occluded(ray, t_max, Some(face))
-    }
-
+    /// Whether any triangle lies across the ray within `(0, t_max)`,
+    /// searched from beside triangle `start` if given.
     fn occluded(&self, ray: &Ray, t_max: f64, start: Option<u32>) -> bool {
         along_z!(
             self,
@@ -321,6 +314,11 @@ impl Shape for Mesh {
 
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         self.occluded(ray, t_max, None)
+    }
+
+    /// Searched from the triangle's leaf, climbing ([`Bvh::any_from`]).
+    fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
+        self.occluded(ray, t_max, Some(face))
     }
 
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {

@@ -97,6 +97,14 @@ pub trait Shape {
         self.intersect(ray, t_max).is_some()
     }
 
+    /// [`Shape::occludes`] for a ray that leaves the shape's part `face` (a
+    /// mesh's triangle, as [`ShapeHit::face`] names it): the same answer,
+    /// which a shape may find faster by searching from there. Any `face`
+    /// gives the right answer.
+    fn occludes_from(&self, ray: &Ray, t_max: f64, _face: u32) -> bool {
+        self.occludes(ray, t_max)
+    }
+
     /// An object-space box around the shape; `None` if it is unbounded.
     fn bounds(&self) -> Option<Aabb>;
 }
@@ -205,6 +213,11 @@ impl Shape for Primitive {
     #[inline]
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         dispatch!(self, s => s.occludes(ray, t_max))
+    }
+
+    #[inline]
+    fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
+        dispatch!(self, s => s.occludes_from(ray, t_max, face))
     }
 
     fn bounds(&self) -> Option<Aabb> {

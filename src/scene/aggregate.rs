@@ -186,12 +186,9 @@ impl Instance {
         let material = self.material.or(inherited);
         match &self.object {
             Object::Primitive(shape) => {
-                let start = from.and_then(|f| f.on(self));
-                let blocks = match (shape, start) {
-                    (Primitive::Mesh(mesh), Some(face)) => {
-                        mesh.occludes_from(&local_ray, t_max, face)
-                    }
-                    _ => shape.occludes(&local_ray, t_max),
+                let blocks = match from.and_then(|f| f.on(self)) {
+                    Some(face) => shape.occludes_from(&local_ray, t_max, face),
+                    None => shape.occludes(&local_ray, t_max),
                 };
                 if blocks {
                     let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
