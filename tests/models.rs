@@ -504,7 +504,13 @@ fn quantized_gltf_positions_and_normals_are_read() {
             .unwrap_or_else(|e| panic!("{component} {normalized}: {e}"));
         assert_unit_cube(&mesh);
         // The normalized i8 normal of corner 7, (73, 73, 73), is 73/127 each.
-        let normal = mesh.normals().expect("the file's normals")[7];
+        // (The mesh keeps its vertices in its own order: find the corner.)
+        let corner = mesh
+            .vertices()
+            .iter()
+            .position(|v| (*v - DVec3::ONE).length() < 1e-6)
+            .expect("corner (1, 1, 1)");
+        let normal = mesh.normals().expect("the file's normals")[corner];
         assert!(
             (normal - DVec3::splat(73.0 / 127.0)).length() < 1e-6,
             "{normal}"
@@ -815,7 +821,8 @@ fn obj_coordinates_keep_double_precision() {
         b"v 1000000.01 0 0\nv 1000001 0 0\nv 1000000 1 0\nf 1 2 3\n",
     );
     let file = load_meshes(&path, Smoothing::AsInFile).unwrap();
-    assert_eq!(file.meshes[0].mesh.vertices()[0].x, 1000000.01);
+    let vertices = file.meshes[0].mesh.vertices();
+    assert!(vertices.iter().any(|v| v.x == 1000000.01), "{vertices:?}");
 }
 
 #[test]

@@ -15,6 +15,7 @@ use std::ops::Range;
 /// are double-sided; the counter-clockwise side is the outside.
 #[derive(Debug, PartialEq)]
 pub struct Mesh {
+    /// In the order the triangles first use them (see [`in_order_of_use`]).
     vertices: Vec<DVec3>,
     /// One per vertex, for smooth shading.
     normals: Option<Vec<DVec3>>,
@@ -46,7 +47,7 @@ impl MeshReport {
 /// direction is largest along becomes z (`kz`; x and y are the two after it,
 /// cyclically), and the shear that makes the ray the z axis.
 ///
-/// The test is compiled once for each choice of z ([`ShearedRay::hit`] takes
+/// The test is compiled once for each choice of z ([`ShearedRay::test`] takes
 /// it as a constant), so that picking a vertex's coordinates costs no
 /// branches; the traversal is entered through [`along_z!`]. Unlike pbrt, x and
 /// y are not swapped when the ray runs towards negative z: that would only
@@ -78,21 +79,18 @@ impl ShearedRay {
         }
     }
 
-    /// The hit of triangle `(p0, p1, p2)`: `t` and the barycentric weights of
-    /// the three vertices, if the ray meets it within `(0, t_max)`. `KZ` must
-    /// be this ray's `kz`.
+    /// The test of triangle `corners` against the ray. `KZ` must be this
+    /// ray's `kz`.
+    ///
+    /// Worked out in full, with no early way out: the leaves test their
+    /// triangles two at a time ([`Mesh::test_pair`]), and two of these side by
+    /// side become vector instructions, one for both triangles at each step.
     #[inline(always)]
-    fn hit<const KZ: usize>(
-        &self,
-        p0: DVec3,
-        p1: DVec3,
-        p2: DVec3,
-        t_max: f64,
-    ) -> Option<(f64, [f64; 3])> {
+    fn test<const KZ: usize>(&self, corners: [DVec3; 3], t_max: f64) -> TriangleTest {
         debug_assert_eq!(KZ, self.kz);
         let (kx, ky, kz) = ((KZ + 1) % 3, (KZ + 2) % 3, KZ);
         let s = self.shear;
-        let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
+        let [a, b, c] = corners.map(|p| p - self.origin);
         let ax = a[kx] - s.x * a[kz];
         let ay = a[ky] - s.y * a[kz];
         let bx = b[kx] - s.x * b[kz];
@@ -103,16 +101,42 @@ impl ShearedRay {
         let u = cx * by - cy * bx;
         let v = ax * cy - ay * cx;
         let w = bx * ay - by * ax;
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-            return None;
-        }
         let det = u + v + w;
-        if det == 0.0 {
-            return None;
-        }
         let t_scaled = u * (s.z * a[kz]) + v * (s.z * b[kz]) + w * (s.z * c[kz]);
         let t = t_scaled / det;
-        (t > 0.0 && t < t_max).then(|| (t, [u / det, v / det, w / det]))
+        // Inside when no area is negative or none positive (one side or the
+        // other); `&` rather than `&&`, so there is nothing to branch on.
+        let inside = !(u < 0.0 || v < 0.0 || w < 0.0) | !(u > 0.0 || v > 0.0 || w > 0.0);
+        TriangleTest {
+            hit: inside & (det != 0.0) & (t > 0.0) & (t < t_max),
+            t,
+            areas: [u, v, w],
+        }
+    }
+}
+
+/// One triangle's test: whether the ray meets it within the limit, where
+/// (`t`), and its scaled barycentric weights, the signed areas `u`, `v`, `w`
+/// (meaningful only for a hit).
+#[derive(Clone, Copy)]
+struct TriangleTest {
+    hit: bool,
+    t: f64,
+    areas: [f64; 3],
+}
+
+impl TriangleTest {
+    const MISS: TriangleTest = TriangleTest {
+        hit: false,
+        t: f64::INFINITY,
+        areas: [0.0; 3],
+    };
+
+    /// The barycentric weights of the three corners.
+    fn weights(&self) -> [f64; 3] {
+        let [u, v, w] = self.areas;
+        let det = u + v + w;
+        [u / det, v / det, w / det]
     }
 }
 
@@ -139,19 +163,8 @@ impl Mesh {
     ) -> Option<ShapeHit> {
         let mut best = None;
         self.bvh
-            .closest(&RayBoxTest::new(ray), t_max, |range, mut t_best| {
-                for face in range {
-                    let [a, b, c] = self.corners(face as u32);
-                    if let Some((t, weights)) = sheared.hit::<KZ>(a, b, c, t_best) {
-                        t_best = t;
-                        best = Some(ShapeHit {
-                            t,
-                            face: face as u32,
-                            weights,
-                        });
-                    }
-                }
-                t_best
+            .closest(&RayBoxTest::new(ray), t_max, |faces, t_best| {
+                self.nearest_in_leaf::<KZ>(sheared, faces, t_best, &mut best)
             });
         best
     }
@@ -167,17 +180,80 @@ impl Mesh {
         t_max: f64,
         start: Option<u32>,
     ) -> bool {
-        let blocks = |range: Range<usize>| {
-            range.into_iter().any(|face| {
-                let [a, b, c] = self.corners(face as u32);
-                sheared.hit::<KZ>(a, b, c, t_max).is_some()
-            })
-        };
+        let blocks = |faces| self.blocked_in_leaf::<KZ>(sheared, faces, t_max);
         let boxes = RayBoxTest::new(ray);
         match start {
             Some(face) => self.bvh.any_from(&boxes, t_max, face as usize, blocks),
             None => self.bvh.any(&boxes, t_max, blocks),
         }
+    }
+
+    /// Tests the triangles `faces` (a leaf's) for a hit nearer than
+    /// `t_best`; records the nearest in `best` and returns its `t`, or
+    /// `t_best` if there is none.
+    #[inline(always)]
+    fn nearest_in_leaf<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        faces: Range<usize>,
+        mut t_best: f64,
+        best: &mut Option<ShapeHit>,
+    ) -> f64 {
+        let mut face = faces.start;
+        while face + 1 < faces.end {
+            let pair = self.test_pair::<KZ>(sheared, face, t_best);
+            if pair[0].hit | pair[1].hit {
+                // The second may be nearer than the limit both had.
+                keep_nearer(best, &mut t_best, face, pair[0]);
+                keep_nearer(best, &mut t_best, face + 1, pair[1]);
+            }
+            face += 2;
+        }
+        if face < faces.end {
+            let alone = sheared.test::<KZ>(self.corners(face as u32), t_best);
+            keep_nearer(best, &mut t_best, face, alone);
+        }
+        t_best
+    }
+
+    /// Whether any of the triangles `faces` (a leaf's) lies across the ray
+    /// within `(0, t_max)`.
+    #[inline(always)]
+    fn blocked_in_leaf<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        faces: Range<usize>,
+        t_max: f64,
+    ) -> bool {
+        let mut face = faces.start;
+        while face + 1 < faces.end {
+            let pair = self.test_pair::<KZ>(sheared, face, t_max);
+            if pair[0].hit | pair[1].hit {
+                return true;
+            }
+            face += 2;
+        }
+        face < faces.end && sheared.test::<KZ>(self.corners(face as u32), t_max).hit
+    }
+
+    /// The tests of triangles `face` and `face + 1`, side by side. Most
+    /// leaves hold two (a grid's cell, say).
+    #[inline(always)]
+    fn test_pair<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        face: usize,
+        t_max: f64,
+    ) -> [TriangleTest; 2] {
+        let corners = [self.corners(face as u32), self.corners(face as u32 + 1)];
+        // A loop over the lanes, not the two calls written out: the compiler
+        // turns the loop into vector instructions more completely (the
+        // 1M-triangle terrain rendered 2% faster so).
+        let mut tests = [TriangleTest::MISS; 2];
+        for lane in 0..2 {
+            tests[lane] = sheared.test::<KZ>(corners[lane], t_max);
+        }
+        tests
     }
 
     /// Whether any triangle lies across the ray within `(0, t_max)`,
@@ -232,6 +308,7 @@ impl Mesh {
             Aabb::new(a.min(b).min(c), a.max(b).max(c))
         }));
         let triangles = order.iter().map(|&i| valid[i as usize]).collect();
+        let (vertices, normals, triangles) = in_order_of_use(vertices, normals, triangles);
         (
             Mesh {
                 vertices,
@@ -272,7 +349,8 @@ impl Mesh {
             .collect()
     }
 
-    /// The vertex positions.
+    /// The vertex positions: those the triangles use, in the order they
+    /// first use them (not the file's).
     #[must_use]
     pub fn vertices(&self) -> &[DVec3] {
         &self.vertices
@@ -370,6 +448,47 @@ impl Shape for Mesh {
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bvh.bounds())
     }
+}
+
+/// Makes `test` of `face` the nearest hit if it is a hit nearer than `t_best`.
+#[inline(always)]
+fn keep_nearer(best: &mut Option<ShapeHit>, t_best: &mut f64, face: usize, test: TriangleTest) {
+    if test.hit && test.t < *t_best {
+        *t_best = test.t;
+        *best = Some(ShapeHit {
+            t: test.t,
+            face: face as u32,
+            weights: test.weights(),
+        });
+    }
+}
+
+/// The vertices (and their normals) renumbered in the order the triangles
+/// first use them, the triangles' indices with them; vertices no triangle
+/// uses are dropped.
+///
+/// The triangles are in BVH order, so the corners a leaf's triangles share
+/// end up side by side in memory, where a file may have them anywhere (a
+/// grid's rows apart, a scanned model's scattered). A leaf's test then reads
+/// fewer cache lines.
+fn in_order_of_use(
+    vertices: Vec<DVec3>,
+    normals: Option<Vec<DVec3>>,
+    mut triangles: Vec<[u32; 3]>,
+) -> (Vec<DVec3>, Option<Vec<DVec3>>, Vec<[u32; 3]>) {
+    const UNUSED: u32 = u32::MAX;
+    let mut new_index = vec![UNUSED; vertices.len()];
+    let mut old_index = Vec::with_capacity(vertices.len());
+    for index in triangles.iter_mut().flatten() {
+        let new = &mut new_index[*index as usize];
+        if *new == UNUSED {
+            *new = old_index.len() as u32;
+            old_index.push(*index);
+        }
+        *index = *new;
+    }
+    let pick = |values: Vec<DVec3>| old_index.iter().map(|&i| values[i as usize]).collect();
+    (pick(vertices), normals.map(pick), triangles)
 }
 
 #[cfg(test)]
@@ -501,5 +620,145 @@ mod tests {
         );
         let flat = Mesh::vertex_normals(&mesh.vertices, &mesh.triangles);
         assert!(flat.iter().all(|n| (n.z.abs() - 1.0).abs() < 1e-12));
+    }
+
+    /// Triangles facing the ray at the given heights, all over the same
+    /// square, and a ray straight down through it from `z = 10`.
+    fn stack(heights: &[f64]) -> (Mesh, Ray) {
+        let mut vertices = Vec::new();
+        let mut triangles = Vec::new();
+        for (k, &z) in heights.iter().enumerate() {
+            vertices.extend([
+                DVec3::new(0.0, 0.0, z),
+                DVec3::new(1.0, 0.0, z),
+                DVec3::new(0.0, 1.0, z),
+            ]);
+            let first = 3 * k as u32;
+            triangles.push([first, first + 1, first + 2]);
+        }
+        let (mesh, report) = Mesh::new(vertices, None, triangles);
+        assert_eq!(report.skipped(), 0);
+        (mesh, Ray::new(DVec3::new(0.25, 0.25, 10.0), -DVec3::Z))
+    }
+
+    #[test]
+    fn a_leaf_finds_its_nearest_triangle_wherever_it_lies() {
+        // Every leaf length up to four (pairs and a triangle alone), every
+        // place in it for the nearest, with limits that cut off some
+        // triangles, against one test per triangle. The mesh is searched
+        // leaf by leaf directly, whatever the BVH groups together.
+        let heights = [3.0, 7.0, 1.0, 5.0, 6.0, 2.0];
+        let (mesh, ray) = stack(&heights);
+        let sheared = ShearedRay::new(&ray);
+        assert_eq!(sheared.kz, 2);
+        let hit_t = |face: usize| 10.0 - mesh.corners(face as u32)[0].z;
+        for start in 0..heights.len() {
+            for end in start + 1..=(start + 4).min(heights.len()) {
+                for t_max in [f64::INFINITY, 5.5, 3.5, 0.5] {
+                    let expected = (start..end)
+                        .filter(|&f| hit_t(f) < t_max)
+                        .min_by(|&a, &b| hit_t(a).total_cmp(&hit_t(b)));
+                    let mut best = None;
+                    let t = mesh.nearest_in_leaf::<2>(&sheared, start..end, t_max, &mut best);
+                    let case = format!("faces {start}..{end}, t_max {t_max}");
+                    assert_eq!(best.map(|h| h.face as usize), expected, "{case}");
+                    assert_eq!(t, expected.map_or(t_max, hit_t), "{case}");
+                    if let Some(hit) = best {
+                        let w = hit.weights;
+                        assert!((w[0] - 0.5).abs() < 1e-12, "{case}: {w:?}");
+                        assert!((w[1] - 0.25).abs() < 1e-12 && (w[2] - 0.25).abs() < 1e-12);
+                    }
+                    let blocked = mesh.blocked_in_leaf::<2>(&sheared, start..end, t_max);
+                    assert_eq!(blocked, expected.is_some(), "{case}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_pair_is_tested_exactly_as_two_triangles_alone() {
+        // Rays through a fan of triangles around a shared vertex, some
+        // missing, some along the edges: the paired test must give the
+        // single test's result bit for bit (the watertightness proof is
+        // about the single test's arithmetic).
+        let vertices: Vec<DVec3> = (0..7)
+            .map(|k| {
+                let a = f64::from(k) * 0.9;
+                DVec3::new(a.cos(), a.sin(), 0.1 * f64::from(k))
+            })
+            .chain([DVec3::ZERO])
+            .collect();
+        let triangles = (0..6).map(|k| [7, k, k + 1]).collect();
+        let (mesh, _) = Mesh::new(vertices, None, triangles);
+        // From above, and from two sides, so that each axis is once the
+        // ray's z.
+        let origins = [
+            DVec3::new(0.1, -0.2, 3.0),
+            DVec3::new(3.0, 0.2, 0.3),
+            DVec3::new(0.2, -3.0, 0.1),
+        ];
+        let bits = |t: &TriangleTest| (t.hit, t.t.to_bits(), t.areas.map(f64::to_bits));
+        let mut axes = [0; 3];
+        let mut hits = 0;
+        for i in 0..120 {
+            let a = f64::from(i) * 0.37;
+            let target = DVec3::new(0.6 * a.cos(), 0.6 * a.sin(), 0.0) * (f64::from(i % 5) * 0.5);
+            let origin = origins[i as usize % 3];
+            let ray = Ray::new(origin, target - origin);
+            let sheared = ShearedRay::new(&ray);
+            axes[sheared.kz] += 1;
+            for face in 0..mesh.triangle_count() - 1 {
+                let pair = along_z!(mesh, test_pair, &sheared, face, 10.0);
+                let corners = [face, face + 1].map(|f| mesh.corners(f as u32));
+                for (lane, (paired, corners)) in pair.iter().zip(corners).enumerate() {
+                    let alone = match sheared.kz {
+                        0 => sheared.test::<0>(corners, 10.0),
+                        1 => sheared.test::<1>(corners, 10.0),
+                        _ => sheared.test::<2>(corners, 10.0),
+                    };
+                    hits += usize::from(alone.hit);
+                    let case = format!("ray {i}, face {}", face + lane);
+                    assert_eq!(bits(paired), bits(&alone), "{case}");
+                }
+            }
+        }
+        assert!(axes.iter().all(|&n| n > 0), "{axes:?}");
+        assert!(hits > 50, "{hits} hits");
+    }
+
+    #[test]
+    fn vertices_are_stored_in_the_order_the_triangles_use_them() {
+        // Vertices 0 and 5 are used by no triangle; the others out of order.
+        let vertices: Vec<DVec3> = (0..7)
+            .map(|k| DVec3::new(f64::from(k), f64::from(k * k % 5), 1.0))
+            .collect();
+        let normals: Vec<DVec3> = (0..7).map(|k| DVec3::new(0.0, 0.0, f64::from(k))).collect();
+        let triangles = vec![[6, 2, 4], [3, 1, 6], [4, 2, 1]];
+        let original: Vec<[DVec3; 3]> = triangles
+            .iter()
+            .map(|t: &[u32; 3]| t.map(|i| vertices[i as usize]))
+            .collect();
+        let (mesh, _) = Mesh::new(vertices, Some(normals), triangles);
+        assert_eq!(mesh.vertices().len(), 5, "unused vertices are dropped");
+        // First uses, in triangle order, count up from 0.
+        let mut next = 0;
+        for &i in mesh.triangles().iter().flatten() {
+            assert!(i <= next, "vertex {i} used before vertex {next}");
+            next = next.max(i + 1);
+        }
+        // The same triangles (in BVH order), and each normal still with its
+        // vertex: normal k was given to the vertex at x = k.
+        let mut stored: Vec<[DVec3; 3]> = (0..3).map(|f| mesh.corners(f)).collect();
+        for corners in &original {
+            let at = stored
+                .iter()
+                .position(|c| c == corners)
+                .expect("the triangle is kept as it was");
+            stored.swap_remove(at);
+        }
+        let normals = mesh.normals().expect("normals");
+        for (v, n) in mesh.vertices().iter().zip(normals) {
+            assert_eq!(n.z, v.x);
+        }
     }
 }
