@@ -81,12 +81,23 @@ impl ShearedRay {
 
     /// The test of triangle `corners` against the ray. `KZ` must be this
     /// ray's `kz`.
-    ///
-    /// Worked out in full, with no early way out: the leaves test their
-    /// triangles two at a time ([`Mesh::test_pair`]), and two of these side by
-    /// side become vector instructions, one for both triangles at each step.
     #[inline(always)]
     fn test<const KZ: usize>(&self, corners: [DVec3; 3], t_max: f64) -> TriangleTest {
+        let seen = self.project::<KZ>(corners);
+        if seen.inside {
+            self.finish(&seen, t_max)
+        } else {
+            TriangleTest::MISS
+        }
+    }
+
+    /// The first half of the test: the triangle seen along the ray.
+    ///
+    /// Written with no branches: the leaves test their triangles two at a
+    /// time ([`Mesh::test_pair`]), and two of these side by side become vector
+    /// instructions, one for both triangles at each step.
+    #[inline(always)]
+    fn project<const KZ: usize>(&self, corners: [DVec3; 3]) -> Projected {
         debug_assert_eq!(KZ, self.kz);
         let (kx, ky, kz) = ((KZ + 1) % 3, (KZ + 2) % 3, KZ);
         let s = self.shear;
@@ -101,18 +112,41 @@ impl ShearedRay {
         let u = cx * by - cy * bx;
         let v = ax * cy - ay * cx;
         let w = bx * ay - by * ax;
+        Projected {
+            // Inside when no area is negative or none positive (one side or
+            // the other); `|` rather than `||`, so there is nothing to branch on.
+            inside: !(u < 0.0 || v < 0.0 || w < 0.0) | !(u > 0.0 || v > 0.0 || w > 0.0),
+            areas: [u, v, w],
+            heights: [a[kz], b[kz], c[kz]],
+        }
+    }
+
+    /// The second half of the test, for a triangle the ray passes inside:
+    /// where along the ray it is met, and whether that is within `(0, t_max)`.
+    #[inline(always)]
+    fn finish(&self, seen: &Projected, t_max: f64) -> TriangleTest {
+        let [u, v, w] = seen.areas;
+        let [az, bz, cz] = seen.heights;
+        let sz = self.shear.z;
         let det = u + v + w;
-        let t_scaled = u * (s.z * a[kz]) + v * (s.z * b[kz]) + w * (s.z * c[kz]);
+        let t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
         let t = t_scaled / det;
-        // Inside when no area is negative or none positive (one side or the
-        // other); `&` rather than `&&`, so there is nothing to branch on.
-        let inside = !(u < 0.0 || v < 0.0 || w < 0.0) | !(u > 0.0 || v > 0.0 || w > 0.0);
         TriangleTest {
-            hit: inside & (det != 0.0) & (t > 0.0) & (t < t_max),
+            hit: seen.inside & (det != 0.0) & (t > 0.0) & (t < t_max),
             t,
             areas: [u, v, w],
         }
     }
+}
+
+/// A triangle seen along the ray: whether the ray passes inside it, its
+/// signed areas `u`, `v`, `w`, and its corners' heights along the ray's z
+/// axis before the shear.
+#[derive(Clone, Copy)]
+struct Projected {
+    inside: bool,
+    areas: [f64; 3],
+    heights: [f64; 3],
 }
 
 /// One triangle's test: whether the ray meets it within the limit, where
@@ -246,12 +280,23 @@ impl Mesh {
         t_max: f64,
     ) -> [TriangleTest; 2] {
         let corners = [self.corners(face as u32), self.corners(face as u32 + 1)];
-        // A loop over the lanes, not the two calls written out: the compiler
-        // turns the loop into vector instructions more completely (the
+        // Loops over the lanes, not the two calls written out: the compiler
+        // turns loops into vector instructions more completely (the
         // 1M-triangle terrain rendered 2% faster so).
-        let mut tests = [TriangleTest::MISS; 2];
+        let mut seen = [Projected {
+            inside: false,
+            areas: [0.0; 3],
+            heights: [0.0; 3],
+        }; 2];
         for lane in 0..2 {
-            tests[lane] = sheared.test::<KZ>(corners[lane], t_max);
+            seen[lane] = sheared.project::<KZ>(corners[lane]);
+        }
+        let mut tests = [TriangleTest::MISS; 2];
+        // Most pairs a ray is tested against it passes outside of.
+        if seen[0].inside | seen[1].inside {
+            for lane in 0..2 {
+                tests[lane] = sheared.finish(&seen[lane], t_max);
+            }
         }
         tests
     }
@@ -680,7 +725,7 @@ mod tests {
         // Rays through a fan of triangles around a shared vertex, some
         // missing, some along the edges: the paired test must give the
         // single test's result bit for bit (the watertightness proof is
-        // about the single test's arithmetic).
+        // about the single test's arithmetic), and refuse what it refuses.
         let vertices: Vec<DVec3> = (0..7)
             .map(|k| {
                 let a = f64::from(k) * 0.9;
@@ -697,7 +742,8 @@ mod tests {
             DVec3::new(3.0, 0.2, 0.3),
             DVec3::new(0.2, -3.0, 0.1),
         ];
-        let bits = |t: &TriangleTest| (t.hit, t.t.to_bits(), t.areas.map(f64::to_bits));
+        // `t` and the areas are only meaningful for a hit.
+        let bits = |t: &TriangleTest| t.hit.then(|| (t.t.to_bits(), t.areas.map(f64::to_bits)));
         let mut axes = [0; 3];
         let mut hits = 0;
         for i in 0..120 {
