@@ -149,6 +149,14 @@ struct Projected {
     heights: [f64; 3],
 }
 
+impl Projected {
+    const OUTSIDE: Projected = Projected {
+        inside: false,
+        areas: [0.0; 3],
+        heights: [0.0; 3],
+    };
+}
+
 /// One triangle's test: whether the ray meets it within the limit, where
 /// (`t`), and its scaled barycentric weights, the signed areas `u`, `v`, `w`
 /// (meaningful only for a hit).
@@ -283,11 +291,7 @@ impl Mesh {
         // Loops over the lanes, not the two calls written out: the compiler
         // turns loops into vector instructions more completely (the
         // 1M-triangle terrain rendered 2% faster so).
-        let mut seen = [Projected {
-            inside: false,
-            areas: [0.0; 3],
-            heights: [0.0; 3],
-        }; 2];
+        let mut seen = [Projected::OUTSIDE; 2];
         for lane in 0..2 {
             seen[lane] = sheared.project::<KZ>(corners[lane]);
         }
