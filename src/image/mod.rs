@@ -79,12 +79,25 @@ impl Frame {
     }
 
     /// The colour as 8-bit sRGB, row by row, three bytes a pixel.
+    ///
+    /// Converted on all cores, a band of rows at a time: done on one, this
+    /// took about a tenth of the whole run of a small scene such as the seed.
     #[must_use]
     pub fn to_srgb8(&self) -> Vec<u8> {
-        self.color
-            .iter()
-            .flat_map(|rgb| rgb.map(|c| encode_srgb8(f64::from(c))))
-            .collect()
+        use rayon::prelude::*;
+        const PIXELS_PER_BAND: usize = 16 * 1024;
+        let mut bytes = vec![0; 3 * self.color.len()];
+        bytes
+            .par_chunks_mut(3 * PIXELS_PER_BAND)
+            .zip(self.color.par_chunks(PIXELS_PER_BAND))
+            .for_each(|(out, colors)| {
+                for (out, rgb) in out.chunks_exact_mut(3).zip(colors) {
+                    for (byte, c) in out.iter_mut().zip(rgb) {
+                        *byte = encode_srgb8(f64::from(*c));
+                    }
+                }
+            });
+        bytes
     }
 }
 
@@ -150,5 +163,30 @@ mod tests {
             }
             assert_eq!(encode_srgb8(c), (exact + 0.5) as u8, "at {c}");
         }
+    }
+
+    #[test]
+    fn frames_of_many_bands_convert_pixel_by_pixel_in_order() {
+        // 301 x 173 pixels: three bands and a part, none ending on a row's end.
+        let (width, height) = (301, 173);
+        let color: Vec<[f32; 3]> = (0..width * height)
+            .map(|i| {
+                let v = |k: u32| ((i * 7 + k * 31) % 997) as f32 / 996.0;
+                [v(0), v(1), v(2)]
+            })
+            .collect();
+        let frame = Frame {
+            width,
+            height,
+            color: color.clone(),
+            normal: None,
+            depth: None,
+            albedo: None,
+        };
+        let expected: Vec<u8> = color
+            .iter()
+            .flat_map(|rgb| rgb.map(|c| encode_srgb8(f64::from(c))))
+            .collect();
+        assert_eq!(frame.to_srgb8(), expected);
     }
 }
