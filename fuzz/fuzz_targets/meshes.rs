@@ -1,8 +1,9 @@
 //! Any bytes given as a model file (OBJ, PLY, STL, glTF or GLB) must load or
 //! be refused with an error. The first byte picks the format; the rest is
-//! the file. A mesh that loads from OBJ, PLY or STL is then traced: rays at it from around its
-//! box, their nearest hits' surfaces, and shadow rays from those hits, plain
-//! and climbing from the triangle hit, which must agree.
+//! the file. A mesh that loads from OBJ, PLY or STL is then traced: rays at
+//! it from around its box, their nearest hits' surfaces, and shadow rays
+//! back from those hits, searched plainly and climbing from the triangle
+//! hit, which must agree.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -10,8 +11,8 @@ use strahl::geometry::{Mesh, Shape};
 use strahl::math::{DVec3, Ray};
 use strahl::models::{Smoothing, load_gltf, load_meshes};
 
-/// Rays from the corners and faces of a box twice the mesh's size, through
-/// its centre and towards its corners.
+/// 72 rays: from the corners of a box twice the mesh's size, towards its
+/// centre and the corners of a box 0.4 times its size.
 fn trace(mesh: &Mesh) {
     let Some(bounds) = mesh.bounds() else { return };
     let centre = bounds.centroid();
@@ -27,7 +28,11 @@ fn trace(mesh: &Mesh) {
     for from in 0..8 {
         let origin = centre + 2.0 * size * corner(from);
         for to in 0..9 {
-            let target = if to == 8 { centre } else { centre + 0.4 * size * corner(to) };
+            let target = if to == 8 {
+                centre
+            } else {
+                centre + 0.4 * size * corner(to)
+            };
             let ray = Ray::new(origin, target - origin);
             let Some(hit) = mesh.intersect(&ray, f64::INFINITY) else {
                 continue;

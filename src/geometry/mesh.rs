@@ -121,8 +121,9 @@ impl ShearedRay {
         }
     }
 
-    /// The second half of the test, for a triangle the ray passes inside:
-    /// where along the ray it is met, and whether that is within `(0, t_max)`.
+    /// The second half of the test: where along the ray the triangle is met,
+    /// and whether that is within `(0, t_max)` (never for a triangle the ray
+    /// passes outside of).
     #[inline(always)]
     fn finish(&self, seen: &Projected, t_max: f64) -> TriangleTest {
         let [u, v, w] = seen.areas;
