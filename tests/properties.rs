@@ -123,4 +123,33 @@ proptest! {
         let ray = Ray::new(o, d);
         prop_assert_eq!(mesh.occludes_from(&ray, t_max, start), mesh.occludes(&ray, t_max));
     }
+
+    /// A mesh's nearest hit (its BVH, its leaves tested two triangles at a
+    /// time) is the nearest of its triangles' hits tested one by one, each
+    /// alone in a mesh of its own, to the bit; and it is blocked exactly
+    /// when one of them is.
+    #[test]
+    fn mesh_hits_are_the_nearest_of_its_triangles_alone(
+        corners in proptest::collection::vec(vector(10.0), 3..300),
+        o in vector(15.0),
+        d in vector(20.0),
+        t_max in 0.01..4.0f64,
+    ) {
+        let triangles: Vec<[u32; 3]> = (0..corners.len() as u32 / 3)
+            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+            .collect();
+        let alone: Vec<Mesh> = triangles
+            .iter()
+            .map(|t| Mesh::new(t.map(|i| corners[i as usize]).to_vec(), None, vec![[0, 1, 2]]).0)
+            .collect();
+        let (mesh, _) = Mesh::new(corners, None, triangles);
+        let ray = Ray::new(o, d);
+        let nearest = alone
+            .iter()
+            .filter_map(|m| m.intersect(&ray, t_max))
+            .map(|hit| hit.t)
+            .min_by(f64::total_cmp);
+        prop_assert_eq!(mesh.intersect(&ray, t_max).map(|hit| hit.t), nearest);
+        prop_assert_eq!(mesh.occludes(&ray, t_max), nearest.is_some());
+    }
 }
