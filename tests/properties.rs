@@ -5,6 +5,13 @@ use proptest::prelude::*;
 use strahl::geometry::{Cuboid, Mesh, Polyhedron, RegularSolid, Shape, Sphere};
 use strahl::math::{DVec3, Ray, Transform};
 
+/// A triangle soup's faces over `corners` vertices: each three in turn.
+fn soup(corners: usize) -> Vec<[u32; 3]> {
+    (0..corners as u32 / 3)
+        .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+        .collect()
+}
+
 fn vector(range: f64) -> impl Strategy<Value = DVec3> {
     (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| DVec3::new(x, y, z))
 }
@@ -116,9 +123,7 @@ proptest! {
         t_max in 0.01..2.0f64,
         start in 0u32..400,
     ) {
-        let triangles: Vec<[u32; 3]> = (0..corners.len() as u32 / 3)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect();
+        let triangles = soup(corners.len());
         let (mesh, _) = Mesh::new(corners, None, triangles);
         let ray = Ray::new(o, d);
         prop_assert_eq!(mesh.occludes_from(&ray, t_max, start), mesh.occludes(&ray, t_max));
@@ -135,9 +140,7 @@ proptest! {
         d in vector(20.0),
         t_max in 0.01..4.0f64,
     ) {
-        let triangles: Vec<[u32; 3]> = (0..corners.len() as u32 / 3)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect();
+        let triangles = soup(corners.len());
         let alone: Vec<Mesh> = triangles
             .iter()
             .map(|t| Mesh::new(t.map(|i| corners[i as usize]).to_vec(), None, vec![[0, 1, 2]]).0)

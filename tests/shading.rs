@@ -167,23 +167,15 @@ objects:
     let frame = render_yaml(yaml);
     let to_light = strahl::math::DVec3::new(1.0, -1.2, 0.3).normalize();
     let (mut terminator, mut lit) = (0, 0);
-    for y in 0..64 {
-        for x in 0..64 {
-            let ray = scene
-                .camera
-                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, 64, 64);
-            let Some(hit) = scene.intersect(&ray, f64::INFINITY) else {
-                continue;
-            };
-            let shading = hit.shading_normal.dot(to_light);
-            if hit.normal.dot(to_light) >= 0.0 || shading < 0.3 {
-                continue;
-            }
-            terminator += 1;
-            let expected = 0.1 + 0.9 * shading;
-            let got = f64::from(frame.pixel(x, y)[0]);
-            lit += usize::from((got - expected).abs() < 1e-4);
+    for ((x, y), _, hit) in common::pixel_hits(&scene, 64, 64) {
+        let shading = hit.shading_normal.dot(to_light);
+        if hit.normal.dot(to_light) >= 0.0 || shading < 0.3 {
+            continue;
         }
+        terminator += 1;
+        let expected = 0.1 + 0.9 * shading;
+        let got = f64::from(frame.pixel(x, y)[0]);
+        lit += usize::from((got - expected).abs() < 1e-4);
     }
     assert!(
         terminator >= 20,
@@ -241,39 +233,31 @@ objects:
     ];
     let (mut blocked, mut lit) = (0, 0);
     let mut previous = None;
-    for y in 0..32 {
-        for x in 0..48 {
-            let ray = scene
-                .camera
-                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, 48, 32);
-            let Some(hit) = scene.intersect(&ray, f64::INFINITY) else {
-                continue;
-            };
-            assert!(hit.face.is_some(), "a mesh hit names its triangle");
-            let up = if hit.normal.dot(ray.direction) < 0.0 {
-                hit.normal
-            } else {
-                -hit.normal
-            };
-            let origin = hit.point + up * 1e-6;
-            for light in lights {
-                let shadow = strahl::math::Ray::new(origin, light - origin);
-                let plain = scene.transmittance(&shadow, 1.0, None);
-                for from in [hit.face, previous] {
-                    assert_eq!(
-                        scene.transmittance(&shadow, 1.0, from),
-                        plain,
-                        "pixel ({x}, {y}), light {light}"
-                    );
-                }
-                if plain == strahl::math::Rgb::ZERO {
-                    blocked += 1;
-                } else {
-                    lit += 1;
-                }
+    for ((x, y), ray, hit) in common::pixel_hits(&scene, 48, 32) {
+        assert!(hit.face.is_some(), "a hit names its part");
+        let up = if hit.normal.dot(ray.direction) < 0.0 {
+            hit.normal
+        } else {
+            -hit.normal
+        };
+        let origin = hit.point + up * 1e-6;
+        for light in lights {
+            let shadow = strahl::math::Ray::new(origin, light - origin);
+            let plain = scene.transmittance(&shadow, 1.0, None);
+            for from in [hit.face, previous] {
+                assert_eq!(
+                    scene.transmittance(&shadow, 1.0, from),
+                    plain,
+                    "pixel ({x}, {y}), light {light}"
+                );
             }
-            previous = hit.face;
+            if plain == strahl::math::Rgb::ZERO {
+                blocked += 1;
+            } else {
+                lit += 1;
+            }
         }
+        previous = hit.face;
     }
     assert!(blocked > 50 && lit > 50, "{blocked} blocked, {lit} lit");
 }

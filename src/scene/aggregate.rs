@@ -48,39 +48,42 @@ pub struct Intersection {
     pub error: f64,
     /// The material bound nearest to the shape, if any.
     pub material: Option<MaterialId>,
-    /// The triangle hit, if the shape is a mesh: shadow rays leaving it
-    /// search that mesh from beside it (see [`Bvh::any_from`]).
-    pub face: Option<MeshFace>,
+    /// The part of the shape hit (a mesh's triangle, a box's side): shadow
+    /// rays leaving it may search the shape from there
+    /// ([`Shape::occludes_from`]; a mesh climbs its BVH from the triangle's
+    /// leaf, [`Bvh::any_from`]). `None` only for hits made by hand.
+    pub face: Option<HitFace>,
 }
 
-/// A triangle of a placed mesh: the instance that places it, named by a tag
-/// of its address (compared, never followed), and the triangle's index.
+/// The part of a placed shape a hit is on: the instance that places it,
+/// named by a tag of its address (compared, never followed), and the face
+/// index the shape gave ([`ShapeHit::face`]).
 ///
 /// A tag that matches the wrong instance (two instances whose addresses lie
 /// a multiple of 32 GiB apart, or the copies of a shared `define`, which
-/// are one instance placed several times) costs time, not correctness: the
-/// search from any triangle finds every blocker.
+/// are one instance placed several times) costs time, not correctness:
+/// [`Shape::occludes_from`] gives the same answer from any face.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct MeshFace {
+pub struct HitFace {
     instance: NonZeroU32,
     face: u32,
 }
 
-impl MeshFace {
+impl HitFace {
     fn new(instance: &Instance, face: u32) -> Self {
         // The low bits of an address are alignment, always zero; the `| 1`
-        // keeps the tag non-zero, so that `Option<MeshFace>` fits in eight
+        // keeps the tag non-zero, so that `Option<HitFace>` fits in eight
         // bytes and a `Candidate` in 128 (see the size check there).
         let tag = (std::ptr::from_ref(instance).addr() >> 3) as u32;
-        MeshFace {
+        HitFace {
             instance: NonZeroU32::MIN | tag,
             face,
         }
     }
 
-    /// The face, if `instance` is the one this triangle was hit on.
+    /// The face, if `instance` is the one this hit was on.
     fn on(self, instance: &Instance) -> Option<u32> {
-        (MeshFace::new(instance, self.face) == self).then_some(self.face)
+        (HitFace::new(instance, self.face) == self).then_some(self.face)
     }
 }
 
@@ -179,7 +182,7 @@ impl Instance {
         t_max: f64,
         materials: &[Material],
         inherited: Option<MaterialId>,
-        from: Option<MeshFace>,
+        from: Option<HitFace>,
         passed: &mut Rgb,
     ) -> bool {
         let local_ray = self.local_ray(ray);
@@ -274,8 +277,7 @@ impl Candidate<'_> {
                     shadow_origin,
                     error: hit_error(local_ray.origin, surface.point),
                     material: None,
-                    face: matches!(shape, Primitive::Mesh(_))
-                        .then(|| MeshFace::new(instance, hit.face)),
+                    face: Some(HitFace::new(instance, hit.face)),
                 };
                 let error = local.error;
                 instance.to_parent(ray, error, local)
@@ -394,7 +396,7 @@ impl Aggregate {
     /// opaque object blocks it, otherwise the product of the filters
     /// (`transparency * color`) of the transparent objects it passes, each counted
     /// once however often the ray crosses its surface. Stops at the first opaque
-    /// blocker. `from` is the mesh triangle the ray leaves, if any.
+    /// blocker. `from` is the part of a shape the ray leaves, if any.
     #[must_use]
     pub fn transmittance(
         &self,
@@ -402,7 +404,7 @@ impl Aggregate {
         t_max: f64,
         materials: &[Material],
         inherited: Option<MaterialId>,
-        from: Option<MeshFace>,
+        from: Option<HitFace>,
     ) -> Rgb {
         let mut passed = Rgb::ONE;
         let mut blocked = self

@@ -9,7 +9,7 @@
 mod aggregate;
 mod graph;
 
-pub use aggregate::{Aggregate, Instance, Intersection, MeshFace, Object};
+pub use aggregate::{Aggregate, HitFace, Instance, Intersection, Object};
 pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
 
 use crate::camera::Camera;
@@ -124,11 +124,11 @@ impl Scene {
     }
 
     /// The share of light passing along the ray over `(0, t_max)` (see
-    /// [`Aggregate::transmittance`]); `from` is the mesh triangle the ray
+    /// [`Aggregate::transmittance`]); `from` is the part of a shape the ray
     /// leaves ([`Intersection::face`]), if any, which only makes it faster.
     #[must_use]
     #[inline]
-    pub fn transmittance(&self, ray: &Ray, t_max: f64, from: Option<MeshFace>) -> Rgb {
+    pub fn transmittance(&self, ray: &Ray, t_max: f64, from: Option<HitFace>) -> Rgb {
         self.root
             .transmittance(ray, t_max, &self.materials, None, from)
     }

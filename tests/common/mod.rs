@@ -2,13 +2,30 @@
 #![allow(dead_code)]
 
 use strahl::image::{AovSet, Frame};
+use strahl::math::Ray;
 use strahl::render::{RenderOptions, render};
+use strahl::scene::Intersection;
 use strahl::{Scene, format};
 
 /// Loads a scene from YAML text, failing the test with the loader's message.
 pub fn scene(yaml: &str) -> Scene {
     let graph = format::load_str(yaml, "test.yaml").unwrap_or_else(|e| panic!("{e}"));
     Scene::new(graph).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The camera rays through the centres of a `width` × `height` picture's
+/// pixels, row by row, with their pixel, for those that hit something.
+pub fn pixel_hits(scene: &Scene, width: u32, height: u32) -> Vec<((u32, u32), Ray, Intersection)> {
+    (0..height)
+        .flat_map(|y| (0..width).map(move |x| (x, y)))
+        .filter_map(|(x, y)| {
+            let ray = scene
+                .camera
+                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, width, height);
+            let hit = scene.intersect(&ray, f64::INFINITY)?;
+            Some(((x, y), ray, hit))
+        })
+        .collect()
 }
 
 /// Renders YAML text with the given thread count and AOVs.
