@@ -44,6 +44,7 @@ pub mod checkpoint;
 pub mod format;
 pub mod geometry;
 pub mod image;
+pub mod input;
 pub mod integrator;
 pub mod light;
 pub mod limits;
@@ -53,6 +54,7 @@ pub mod models;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod text;
 
 pub use camera::{Camera, Projection};
 pub use geometry::Primitive;

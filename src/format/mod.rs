@@ -18,6 +18,7 @@ pub use error::LoadError;
 pub use path::closest;
 pub use tree::{Location, TreeLimits};
 
+use crate::input::AllowedPaths;
 use crate::limits::Limits;
 use crate::scene::SceneGraph;
 use std::path::Path as FsPath;
@@ -36,8 +37,33 @@ pub fn load_str(text: &str, file: &str) -> Result<SceneGraph, Box<LoadError>> {
     load_str_with(text, file, &Limits::default())
 }
 
+/// How a scene is read: the limits in force, and the folders its model files
+/// may read from beyond their own folder trees (`--allow-path`).
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// The limits in force.
+    pub limits: Limits,
+    /// Folders opened to model files beyond their own.
+    pub allowed: AllowedPaths,
+}
+
 /// Reads and validates the scene file at `path` within `limits`.
 pub fn load_with(path: &FsPath, limits: &Limits) -> Result<SceneGraph, Box<LoadError>> {
+    load_with_options(
+        path,
+        &LoadOptions {
+            limits: *limits,
+            allowed: AllowedPaths::default(),
+        },
+    )
+}
+
+/// Reads and validates the scene file at `path` as `options` say.
+pub fn load_with_options(
+    path: &FsPath,
+    options: &LoadOptions,
+) -> Result<SceneGraph, Box<LoadError>> {
+    let limits = &options.limits;
     let shown = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
     if meta.is_dir() {
