@@ -9,12 +9,14 @@ use super::path::{Path, Segment, closest, format_segments};
 use super::tree::{NodeRef, Value};
 use crate::camera::{Camera, Projection};
 use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
+use crate::input::{AllowedPaths, FileId};
 use crate::light::{Light, LightKind};
 use crate::limits::{Limits, MAX_DEPTH, MAX_IMAGE_SIDE};
 use crate::material::{Material, MaterialId};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::models::{
-    GltfScene, MeshPart, ModelError, Smoothing, load_gltf, load_meshes, report_note,
+    GltfScene, MeshPart, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with,
+    report_note,
 };
 use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
 use std::collections::BTreeMap;
@@ -87,19 +89,27 @@ pub(crate) fn build(
     file: &ast::SceneFile,
     root: NodeRef,
     limits: &Limits,
+    allowed: &AllowedPaths,
     base: &std::path::Path,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root, limits, base).map_err(|e| e.located(root))
+    build_graph(file, root, limits, allowed, base).map_err(|e| e.located(root))
 }
 
 fn build_graph(
     file: &ast::SceneFile,
     root: NodeRef,
     limits: &Limits,
+    allowed: &AllowedPaths,
     base: &std::path::Path,
 ) -> Result<SceneGraph> {
     let top = Path::Root;
-    let mut models = Models::new(base);
+    let mut models = Models::new(
+        base,
+        ModelOptions {
+            max_file_bytes: limits.max_scene_bytes,
+            allowed: allowed.clone(),
+        },
+    );
     let camera = camera(&file.camera, &top.key("camera"), &mut models)?;
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
@@ -227,50 +237,66 @@ struct Builder {
     define_names: BTreeMap<String, DefineId>,
     models: Models,
     /// Meshes of each file (and smoothing) with the ids of their materials in
-    /// the graph's table, so a file used twice is read and stored once.
-    placed_meshes: HashMap<(std::path::PathBuf, Smoothing), Vec<MeshPart>>,
+    /// the graph's table, so a file used twice, however spelled, is read and
+    /// stored once.
+    placed_meshes: HashMap<(FileId, Smoothing), Vec<MeshPart>>,
     /// The root node of each imported glTF file, its materials in the table.
-    placed_imports: HashMap<std::path::PathBuf, Node>,
+    placed_imports: HashMap<FileId, Node>,
 }
 
 /// Model files read while building, each once, relative to the scene's folder.
 struct Models {
     base: std::path::PathBuf,
-    gltf: HashMap<std::path::PathBuf, Arc<GltfScene>>,
+    /// How model files are read: the size bound, the folders allowed.
+    options: ModelOptions,
+    gltf: HashMap<FileId, Arc<GltfScene>>,
     /// What the glTF files read so far had to leave out, once per file,
     /// whatever the scene takes from them (objects, lights or a camera).
     notes: Vec<String>,
     /// Every model file read, once, in order (see [`SceneGraph::sources`]).
     sources: Vec<std::path::PathBuf>,
+    /// The identities of the files in `sources`.
+    source_ids: std::collections::HashSet<FileId>,
 }
 
 impl Models {
-    fn new(base: &std::path::Path) -> Self {
+    fn new(base: &std::path::Path, options: ModelOptions) -> Self {
         Models {
             base: base.to_path_buf(),
+            options,
             gltf: HashMap::new(),
             notes: Vec::new(),
             sources: Vec::new(),
+            source_ids: std::collections::HashSet::new(),
         }
     }
 
-    fn resolve(&self, file: &str) -> std::path::PathBuf {
-        self.base.join(file)
+    /// The path of a model file the scene names (any path: the scene's
+    /// author chose it), and its identity if it exists.
+    fn resolve(&self, file: &str) -> (std::path::PathBuf, Option<FileId>) {
+        let resolved = self.base.join(file);
+        let id = FileId::of(&resolved).ok();
+        (resolved, id)
     }
 
-    /// Records files a picture is made from, each once (a mesh file can be
-    /// read with two smoothings, two OBJs can share a material library).
+    /// Records files a picture is made from, each once however spelled (a
+    /// mesh file can be read with two smoothings, two OBJs can share a
+    /// material library).
     fn add_sources<'p>(&mut self, files: impl IntoIterator<Item = &'p std::path::PathBuf>) {
         for file in files {
-            if !self.sources.contains(file) {
+            let new = match FileId::of(file) {
+                Ok(id) => self.source_ids.insert(id),
+                Err(_) => !self.sources.contains(file),
+            };
+            if new {
                 self.sources.push(file.clone());
             }
         }
     }
 
     fn gltf(&mut self, file: &str, path: &Path) -> Result<Arc<GltfScene>> {
-        let resolved = self.resolve(file);
-        if let Some(scene) = self.gltf.get(&resolved) {
+        let (resolved, id) = self.resolve(file);
+        if let Some(scene) = id.as_ref().and_then(|id| self.gltf.get(id)) {
             return Ok(scene.clone());
         }
         let ext = resolved
@@ -278,19 +304,31 @@ impl Models {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
-            return fail(path, format!("`{file}` is not a glTF file (.gltf or .glb)"));
+            return fail(
+                path,
+                format!("`{}` is not a glTF file (.gltf or .glb)", shown(file)),
+            );
         }
-        let scene = Arc::new(load_gltf(&resolved).map_err(|e| model_error(path, file, &e))?);
+        let scene = Arc::new(
+            load_gltf_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?,
+        );
         self.notes.extend(scene.notes.iter().cloned());
         self.add_sources(std::iter::once(&resolved).chain(&scene.also_read));
-        self.gltf.insert(resolved, scene.clone());
+        if let Some(id) = id {
+            self.gltf.insert(id, scene.clone());
+        }
         Ok(scene)
     }
 }
 
+/// A file name from the scene, safe to print.
+fn shown(file: &str) -> String {
+    crate::text::for_terminal(file, 1024)
+}
+
 /// A model file's error, placed at the scene's key that names the file.
 fn model_error(path: &Path, file: &str, e: &ModelError) -> BuildError {
-    BuildError::invalid(path, format!("cannot use `{file}`: {e}"))
+    BuildError::invalid(path, format!("cannot use `{}`: {e}", shown(file)))
 }
 
 impl Builder {
@@ -420,25 +458,30 @@ impl Builder {
             Some(true) => Smoothing::Smooth,
             Some(false) => Smoothing::Flat,
         };
-        let resolved = self.models.resolve(&def.file);
-        let key = (resolved.clone(), smoothing);
-        if !self.placed_meshes.contains_key(&key) {
-            let file =
-                load_meshes(&resolved, smoothing).map_err(|e| model_error(path, &def.file, &e))?;
-            self.graph.notes.extend(file.notes);
-            let loaded = file.meshes;
-            self.models
-                .add_sources(std::iter::once(&resolved).chain(&file.also_read));
-            let shown = resolved.display().to_string();
-            let mut placed = Vec::with_capacity(loaded.len());
-            for mesh in loaded {
-                self.graph.notes.extend(report_note(&shown, &mesh));
-                let material = mesh.material.map(|m| self.graph.add_material(m));
-                placed.push((mesh.mesh, material));
+        let (resolved, id) = self.models.resolve(&def.file);
+        let key = id.map(|id| (id, smoothing));
+        let placed = match key.as_ref().and_then(|k| self.placed_meshes.get(k)) {
+            Some(placed) => placed.clone(),
+            None => {
+                let file = load_meshes_with(&resolved, smoothing, &self.models.options)
+                    .map_err(|e| model_error(path, &def.file, &e))?;
+                self.graph.notes.extend(file.notes);
+                self.models
+                    .add_sources(std::iter::once(&resolved).chain(&file.also_read));
+                let shown = resolved.display().to_string();
+                let mut placed = Vec::with_capacity(file.meshes.len());
+                for mesh in file.meshes {
+                    self.graph.notes.extend(report_note(&shown, &mesh));
+                    let material = mesh.material.map(|m| self.graph.add_material(m));
+                    placed.push((mesh.mesh, material));
+                }
+                if let Some(key) = key {
+                    self.placed_meshes.insert(key, placed.clone());
+                }
+                placed
             }
-            self.placed_meshes.insert(key.clone(), placed);
-        }
-        Ok(self.placed_meshes[&key]
+        };
+        Ok(placed
             .iter()
             .map(|(mesh, material)| {
                 let mut node = Node::shape(Primitive::Mesh(mesh.clone()));
@@ -450,13 +493,15 @@ impl Builder {
 
     /// The root of an imported glTF scene, its materials added to the table once.
     fn import_root(&mut self, file: &str, path: &Path) -> Result<Node> {
-        let resolved = self.models.resolve(file);
-        if let Some(root) = self.placed_imports.get(&resolved) {
+        let (_, id) = self.models.resolve(file);
+        if let Some(root) = id.as_ref().and_then(|id| self.placed_imports.get(id)) {
             return Ok(root.clone());
         }
         let scene = self.models.gltf(file, path)?;
         let root = scene.place_in(&mut self.graph);
-        self.placed_imports.insert(resolved, root.clone());
+        if let Some(id) = id {
+            self.placed_imports.insert(id, root.clone());
+        }
         Ok(root)
     }
 
@@ -779,7 +824,7 @@ fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
         None => d.ior,
         Some(n) => positive(n, &path.key("ior"), "the index of refraction")?,
     };
-    Ok(Material {
+    let m = Material {
         color: optional_color(&def.color, d.color, &path.key("color"))?,
         ambient: optional_color(&def.ambient, d.ambient, &path.key("ambient"))?,
         diffuse: optional_color(&def.diffuse, d.diffuse, &path.key("diffuse"))?,
@@ -789,7 +834,12 @@ fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
         transparency: unit_interval(def.transparency, d.transparency, &path.key("transparency"))?,
         ior,
         fresnel: def.fresnel.unwrap_or(d.fresnel),
-    })
+    };
+    // The check every format's materials pass; the ones above say the same
+    // for each key as it is read.
+    crate::models::check_material(&m)
+        .map_err(|f| BuildError::invalid(&path.key(f.field), f.message))?;
+    Ok(m)
 }
 
 fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {

@@ -65,7 +65,8 @@ pub fn load_with_options(
 ) -> Result<SceneGraph, Box<LoadError>> {
     let limits = &options.limits;
     let shown = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
+    let meta = std::fs::metadata(path)
+        .map_err(|e| LoadError::file(&shown, crate::input::io_message(&e)))?;
     if meta.is_dir() {
         return Err(LoadError::file(
             &shown,
@@ -83,17 +84,10 @@ pub fn load_with_options(
             format!("unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"),
         ));
     }
-    if meta.len() > limits.max_scene_bytes {
-        return Err(LoadError::file(
-            &shown,
-            format!(
-                "the file has {} bytes, more than the limit of {} (raise it with --max-scene-size)",
-                meta.len(),
-                limits.max_scene_bytes
-            ),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| LoadError::file(&shown, io_message(&e)))?;
+    // Read through the opened handle, bounded: a FIFO, a device or a file
+    // in /proc must neither hang the read nor slip past the size limit.
+    let bytes = crate::input::read_bounded(path, limits.max_scene_bytes, "--max-scene-size")
+        .map_err(|e| LoadError::file(&shown, e.0))?;
     let text = match std::str::from_utf8(&bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -115,7 +109,7 @@ pub fn load_with_options(
     if ext == "nff" {
         return load_nff(path, text, &shown, limits);
     }
-    load_str_with(text, &shown, limits)
+    load_text(text, &shown, limits, &options.allowed)
 }
 
 /// An NFF scene (see [`crate::models::load_nff`] for how it maps to strahl's).
@@ -150,19 +144,22 @@ fn load_nff(
     Ok(graph)
 }
 
-fn io_message(e: &std::io::Error) -> String {
-    match e.kind() {
-        std::io::ErrorKind::NotFound => "no such file".into(),
-        std::io::ErrorKind::PermissionDenied => "permission denied: the file cannot be read".into(),
-        _ => format!("cannot read the file: {e}"),
-    }
-}
-
 /// Validates a scene given as text within `limits`; `file` names it in errors.
 pub fn load_str_with(
     text: &str,
     file: &str,
     limits: &Limits,
+) -> Result<SceneGraph, Box<LoadError>> {
+    load_text(text, file, limits, &AllowedPaths::default())
+}
+
+/// Validates a scene given as text; its model files may read from their own
+/// folder trees and `allowed`.
+fn load_text(
+    text: &str,
+    file: &str,
+    limits: &Limits,
+    allowed: &AllowedPaths,
 ) -> Result<SceneGraph, Box<LoadError>> {
     if text.trim().is_empty() {
         return Err(LoadError::file(
@@ -179,5 +176,5 @@ pub fn load_str_with(
     let root = tree.root();
     let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
     let base = FsPath::new(file).parent().unwrap_or(FsPath::new(""));
-    build::build(&ast, root, limits, base).map_err(located)
+    build::build(&ast, root, limits, allowed, base).map_err(located)
 }

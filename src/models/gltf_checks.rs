@@ -6,41 +6,45 @@
 //! file into an error that names the element, before the crate looks.
 
 use super::ModelError;
+use crate::text::for_terminal;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::json::validation::Validate;
 use std::path::Path;
 
-/// Reads and validates the glTF (or GLB) file at `path`.
-pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
-    let invalid = |m: String| ModelError::new(path, None, format!("not a valid glTF file: {m}"));
-    let mut file = std::fs::File::open(path).map_err(|e| invalid(e.to_string()))?;
+/// Parses and validates the glTF (or GLB) file at `path`, whose bytes are
+/// `bytes`.
+pub(super) fn open(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, ModelError> {
+    let invalid = |m: String| {
+        ModelError::new(
+            path,
+            None,
+            format!("not a valid glTF file: {}", for_terminal(&m, 1000)),
+        )
+    };
     // A .glb that is not binary glTF would otherwise be read as JSON, and
     // refused with a message about JSON syntax.
     let glb = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    if glb {
-        use std::io::{Read, Seek};
-        let mut magic = [0u8; 4];
-        let read = file.read(&mut magic).map_err(|e| invalid(e.to_string()))?;
-        if read < 4 || &magic != b"glTF" {
-            return Err(invalid(
-                "a .glb file starts with the bytes `glTF`, and this one does not".into(),
-            ));
-        }
-        file.rewind().map_err(|e| invalid(e.to_string()))?;
+    if glb && !bytes.starts_with(b"glTF") {
+        return Err(invalid(
+            "a .glb file starts with the bytes `glTF`, and this one does not".into(),
+        ));
     }
-    let gltf =
-        gltf::Gltf::from_reader_without_validation(std::io::BufReader::new(file)).map_err(|e| {
-            match &e {
-                gltf::Error::Io(io) | gltf::Error::Binary(gltf::binary::Error::Io(io))
-                    if io.kind() == std::io::ErrorKind::UnexpectedEof =>
-                {
-                    invalid("the file ends before its header and chunks say it does".into())
-                }
-                _ => invalid(e.to_string()),
-            }
-        })?;
+    if bytes.starts_with(b"glTF") {
+        check_glb_length(bytes).map_err(invalid)?;
+    }
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match &e {
+        gltf::Error::Io(io) | gltf::Error::Binary(gltf::binary::Error::Io(io))
+            if io.kind() == std::io::ErrorKind::UnexpectedEof =>
+        {
+            invalid(SHORT_GLB.into())
+        }
+        gltf::Error::Binary(
+            gltf::binary::Error::Length { .. } | gltf::binary::Error::ChunkLength { .. },
+        ) => invalid(SHORT_GLB.into()),
+        _ => invalid(e.to_string()),
+    })?;
     let root = gltf.document.as_json();
     if !root.asset.version.starts_with("2.") {
         return Err(invalid(format!(
@@ -76,6 +80,32 @@ pub(super) fn open(path: &Path) -> Result<gltf::Gltf, ModelError> {
     Ok(gltf)
 }
 
+const SHORT_GLB: &str = "the file ends before its header and chunks say it does";
+
+/// Checks the length a GLB header states against the bytes there are, and
+/// that it leaves room for a chunk (the `gltf` crate subtracts the header's
+/// size from it without looking).
+fn check_glb_length(bytes: &[u8]) -> Result<(), String> {
+    let Some(stated) = bytes.get(8..12) else {
+        return Err(SHORT_GLB.into());
+    };
+    let stated = u64::from(u32::from_le_bytes([
+        stated[0], stated[1], stated[2], stated[3],
+    ]));
+    if stated > bytes.len() as u64 {
+        return Err(format!(
+            "its header says it has {stated} bytes, but it has {}; {SHORT_GLB}",
+            bytes.len()
+        ));
+    }
+    if stated < 20 {
+        return Err(format!(
+            "its header says it has {stated} bytes, too few for the header and a chunk"
+        ));
+    }
+    Ok(())
+}
+
 /// The glTF extension that lets positions and normals be stored as integers.
 const QUANTIZATION: &str = "KHR_mesh_quantization";
 
@@ -108,6 +138,10 @@ fn check_attribute_accessors_exist(root: &gltf::json::Root) -> Result<(), String
     }
     Ok(())
 }
+
+/// The bytes of one of a file's buffers, shared: buffers may name the same
+/// file or binary chunk.
+pub(super) type Buffer = std::sync::Arc<Vec<u8>>;
 
 /// What a mesh primitive's accessor is read as, and the types the format
 /// allows for it.
@@ -159,7 +193,7 @@ impl Use {
 pub(super) fn check_accessor(
     accessor: &gltf::Accessor,
     what: Use,
-    buffers: &[Vec<u8>],
+    buffers: &[Buffer],
     quantized: bool,
 ) -> Result<(), String> {
     let (i, name) = (accessor.index(), what.name());
@@ -192,7 +226,23 @@ pub(super) fn check_accessor(
         None if accessor.sparse().is_none() => {
             return Err(format!("{place} has no buffer view"));
         }
-        None => {}
+        // Its elements are zeros the file does not hold (but for the sparse
+        // ones): no more of them than its buffers could hold, so that a
+        // few bytes cannot stand for gigabytes.
+        None => {
+            let held: usize = buffers.iter().map(|b| b.len()).sum();
+            if accessor
+                .count()
+                .checked_mul(element)
+                .is_none_or(|bytes| bytes > held)
+            {
+                return Err(format!(
+                    "{place} has {} elements of {element} bytes and no buffer view (zeros but \
+                     for its sparse ones), more than the file's buffers hold ({held} bytes)",
+                    accessor.count()
+                ));
+            }
+        }
     }
     let Some(sparse) = accessor.sparse() else {
         return Ok(());
@@ -255,7 +305,7 @@ fn check_span(
     element: usize,
     offset: usize,
     view: &gltf::buffer::View,
-    buffers: &[Vec<u8>],
+    buffers: &[Buffer],
 ) -> Result<(), String> {
     let stride = view.stride().unwrap_or(element);
     if stride < element {
@@ -281,7 +331,7 @@ fn check_span(
         ));
     }
     let buffer = view.buffer().index();
-    let bytes = buffers.get(buffer).map_or(0, Vec::len);
+    let bytes = buffers.get(buffer).map_or(0, |b| b.len());
     if view
         .offset()
         .checked_add(view.length())

@@ -6,19 +6,24 @@
 
 mod gltf_checks;
 mod gltf_import;
+mod mtl;
 mod nff;
 mod obj;
 mod ply;
 mod stl;
 mod triangulate;
+pub mod values;
 
-pub use gltf_import::{GltfCamera, GltfScene, load_gltf};
+pub use gltf_import::{GltfCamera, GltfScene, load_gltf, load_gltf_with};
 pub use nff::load_nff;
 pub use triangulate::triangulate;
+pub use values::{ValueFault, check_light, check_material};
 
 use crate::geometry::{Mesh, MeshReport};
+use crate::input::{AllowedPaths, FileId};
 use crate::material::Material;
 use crate::math::DVec3;
+use crate::text::{NAME_CHARS, escape, for_terminal};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -34,12 +39,17 @@ pub struct ModelError {
     pub message: String,
 }
 
+/// The most characters of a path or message in a model error: what a file
+/// holds must not make a message run to megabytes or drive the terminal.
+const PATH_CHARS: usize = 1024;
+const MESSAGE_CHARS: usize = 4096;
+
 impl ModelError {
     pub(crate) fn new(file: &Path, place: Option<String>, message: impl Into<String>) -> Self {
         ModelError {
-            file: file.display().to_string(),
-            place,
-            message: message.into(),
+            file: escape(&file.display().to_string(), PATH_CHARS, false),
+            place: place.map(|p| escape(&p, MESSAGE_CHARS, false)),
+            message: escape(&message.into(), MESSAGE_CHARS, false),
         }
     }
 }
@@ -97,9 +107,43 @@ pub struct MeshFile {
     pub also_read: Vec<PathBuf>,
 }
 
-/// Reads the meshes of an `.obj`, `.ply` or `.stl` file.
+/// The flag that raises the bound on the size of every file read.
+pub const SIZE_FLAG: &str = "--max-scene-size";
+
+/// How model files are read: the most bytes each file may have (the model
+/// file and every file it names), and the folders beyond the model's own
+/// folder tree that it may name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModelOptions {
+    /// The largest model file, material library or buffer read, in bytes
+    /// (the scene file's bound, `--max-scene-size`).
+    pub max_file_bytes: u64,
+    /// Folders opened to model files beyond their own (`--allow-path`).
+    pub allowed: AllowedPaths,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            max_file_bytes: crate::limits::Limits::default().max_scene_bytes,
+            allowed: AllowedPaths::default(),
+        }
+    }
+}
+
+/// Reads the meshes of an `.obj`, `.ply` or `.stl` file with the default
+/// [`ModelOptions`].
 pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
-    let mut file = read_meshes(path, smoothing)?;
+    load_meshes_with(path, smoothing, &ModelOptions::default())
+}
+
+/// Reads the meshes of an `.obj`, `.ply` or `.stl` file as `options` say.
+pub fn load_meshes_with(
+    path: &Path,
+    smoothing: Smoothing,
+    options: &ModelOptions,
+) -> Result<MeshFile, ModelError> {
+    let mut file = read_meshes(path, smoothing, options)?;
     let triangles: usize = file
         .meshes
         .iter()
@@ -114,22 +158,25 @@ pub fn load_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
     Ok(file)
 }
 
-fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
+fn read_meshes(
+    path: &Path,
+    smoothing: Smoothing,
+    options: &ModelOptions,
+) -> Result<MeshFile, ModelError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
-    require_file(path)?;
     let only_meshes = |meshes| MeshFile {
         meshes,
         notes: Vec::new(),
         also_read: Vec::new(),
     };
     match ext.as_str() {
-        "obj" => obj::load(path, smoothing),
-        "ply" => ply::load(path, smoothing).map(only_meshes),
-        "stl" => stl::load(path, smoothing).map(only_meshes),
+        "obj" => obj::load(path, &read_model(path, options)?, smoothing, options),
+        "ply" => ply::load(path, &read_model(path, options)?, smoothing).map(only_meshes),
+        "stl" => stl::load(path, &read_model(path, options)?, smoothing).map(only_meshes),
         _ => Err(ModelError::new(
             path,
             None,
@@ -140,22 +187,56 @@ fn read_meshes(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError
     }
 }
 
-/// Refuses a path that is not a readable file, saying which.
-pub(crate) fn require_file(path: &Path) -> Result<(), ModelError> {
-    if path.is_file() {
-        // An empty model file is a mistake (a failed export, say), whatever
-        // its format; the formats' readers would only say that they ran out.
-        if path.metadata().is_ok_and(|m| m.len() == 0) {
-            return Err(ModelError::new(path, None, "the file is empty"));
-        }
-        return Ok(());
+/// The bytes of the model file at `path`: a regular file (judged by the
+/// opened handle, so a FIFO or a device cannot stand in for one) of at most
+/// `options.max_file_bytes`, and not empty.
+pub(crate) fn read_model(path: &Path, options: &ModelOptions) -> Result<Vec<u8>, ModelError> {
+    let bytes = crate::input::read_bounded(path, options.max_file_bytes, SIZE_FLAG)
+        .map_err(|e| ModelError::new(path, None, e.0))?;
+    // An empty model file is a mistake (a failed export, say), whatever its
+    // format; the formats' readers would only say that they ran out.
+    if bytes.is_empty() {
+        return Err(ModelError::new(path, None, "the file is empty"));
     }
-    let why = if path.exists() {
-        "not a file"
-    } else {
-        "no such file"
-    };
-    Err(ModelError::new(path, None, why))
+    Ok(bytes)
+}
+
+/// A file that a model file names, read.
+pub(crate) struct Reference {
+    /// The path as the model names it, beside the model (for messages and
+    /// [`MeshFile::also_read`]).
+    pub shown: PathBuf,
+    /// Its identity, so that a file named twice is read once.
+    pub id: Option<FileId>,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+}
+
+/// Reads `reference`, a file named inside the model file at `model`: only
+/// inside the model's folder tree or a folder `options` allows, a regular
+/// file of at most `options.max_file_bytes`. The message of a refusal names
+/// the reference and says nothing of the file it would be.
+pub(crate) fn read_reference(
+    model: &Path,
+    reference: &str,
+    options: &ModelOptions,
+) -> Result<Reference, String> {
+    let target = options.allowed.resolve(model, reference).map_err(|e| e.0)?;
+    let shown = model.parent().unwrap_or(Path::new("")).join(reference);
+    let bytes =
+        crate::input::read_bounded(&target, options.max_file_bytes, SIZE_FLAG).map_err(|e| {
+            format!(
+                "cannot read `{}` (tried {}): {}",
+                for_terminal(reference, NAME_CHARS),
+                escape(&shown.display().to_string(), PATH_CHARS, false),
+                e.0
+            )
+        })?;
+    Ok(Reference {
+        shown,
+        id: FileId::of(&target).ok(),
+        bytes,
+    })
 }
 
 /// Builds a mesh from flat arrays, choosing its normals by `smoothing`.
@@ -201,7 +282,7 @@ pub fn report_note(file: &str, loaded: &LoadedMesh) -> Option<String> {
         }
         format!(
             "{file}: mesh `{}`: skipped {} of its triangles ({})",
-            loaded.name,
+            for_terminal(&loaded.name, NAME_CHARS),
             r.skipped(),
             parts.join(", ")
         )

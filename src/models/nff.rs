@@ -17,13 +17,14 @@
 //! NFF's coordinates are taken as right-handed, as NFF.TXT describes its
 //! vertex order; triangles are double-sided in strahl anyway.
 
-use super::{ModelError, Smoothing, build_mesh, triangulate};
-use crate::camera::{Camera, Projection};
+use super::{ModelError, Smoothing, build_mesh, triangulate, values};
+use crate::camera::{Camera, CameraError, Projection};
 use crate::geometry::{Cone, Primitive, Sphere};
 use crate::light::{Light, LightKind};
 use crate::material::{Material, MaterialId};
 use crate::math::{DVec3, Rgb};
 use crate::scene::{Node, SceneGraph};
+use crate::text::{NAME_CHARS, for_terminal};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -61,7 +62,16 @@ impl<'a> Tokens<'a> {
     }
 
     fn error(&self, message: impl Into<String>) -> ModelError {
-        ModelError::new(self.path, Some(format!("line {}", self.line())), message)
+        self.error_at(self.line(), message)
+    }
+
+    fn error_at(&self, line: usize, message: impl Into<String>) -> ModelError {
+        ModelError::new(self.path, Some(format!("line {line}")), message)
+    }
+
+    /// How many words are left: what a count may be trusted to hold.
+    fn remaining(&self) -> usize {
+        self.words.len().saturating_sub(self.next)
     }
 
     fn word(&mut self) -> Option<&'a str> {
@@ -76,7 +86,10 @@ impl<'a> Tokens<'a> {
             .ok_or_else(|| self.error(format!("the file ends where {what} should be")))?;
         match word.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(self.error(format!("expected {what}, found `{word}`"))),
+            _ => Err(self.error(format!(
+                "expected {what}, found `{}`",
+                for_terminal(word, NAME_CHARS)
+            ))),
         }
     }
 
@@ -92,7 +105,8 @@ impl<'a> Tokens<'a> {
         match self.word() {
             Some(w) if w == expected => Ok(()),
             Some(w) => Err(self.error(format!(
-                "expected `{expected}` in the view block, found `{w}`"
+                "expected `{expected}` in the view block, found `{}`",
+                for_terminal(w, NAME_CHARS)
             ))),
             None => Err(self.error(format!("the file ends where `{expected}` should be"))),
         }
@@ -107,13 +121,15 @@ impl<'a> Tokens<'a> {
     }
 }
 
-/// The view block.
+/// The view block, with the lines of what the camera may refuse.
 struct View {
     from: DVec3,
     at: DVec3,
     up: DVec3,
     angle: f64,
     resolution: (u32, u32),
+    /// The lines of `v`, `at`, `up` and `angle`.
+    lines: [usize; 4],
 }
 
 /// Triangles gathered per material and kind (flat or smooth).
@@ -136,18 +152,24 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
     let mut meshes: BTreeMap<(usize, bool), MeshParts> = BTreeMap::new();
     // Entities that cannot be drawn, by kind, for the user to hear of.
     let mut skipped: BTreeMap<&str, usize> = BTreeMap::new();
+    // The first line of a material with an index of refraction of 0.
+    let mut zero_ior: Option<usize> = None;
     let current = |materials: &Vec<Material>| materials.len().checked_sub(1);
 
     while let Some(word) = t.word() {
         match word {
             "v" => {
+                let v_line = t.line();
                 t.keyword("from")?;
                 let from = t.vector("a number of `from`")?;
                 t.keyword("at")?;
+                let at_line = t.line();
                 let at = t.vector("a number of `at`")?;
                 t.keyword("up")?;
+                let up_line = t.line();
                 let up = t.vector("a number of `up`")?;
                 t.keyword("angle")?;
+                let angle_line = t.line();
                 let angle = t.number("the angle in degrees")?;
                 t.keyword("hither")?;
                 let _hither = t.number("the hither distance")?;
@@ -165,15 +187,24 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                     up,
                     angle,
                     resolution: (w as u32, h as u32),
+                    lines: [v_line, at_line, up_line, angle_line],
                 });
             }
-            "b" => background = t.vector("a background colour component")?,
+            "b" => {
+                let c = t.vector("a background colour component")?;
+                background = values::colour(c.to_array())
+                    .map_err(|m| t.error(format!("the background: {m}")))?;
+            }
             "l" => {
                 let position = t.vector("a light coordinate")?;
                 // The colour is optional: three more numbers on the same line.
                 let line = t.words[t.next - 1].1;
                 let color = if t.words.get(t.next).is_some_and(|w| w.1 == line) {
-                    Some(t.vector("a light colour component")?)
+                    let c = t.vector("a light colour component")?;
+                    Some(
+                        values::colour(c.to_array())
+                            .map_err(|m| t.error(format!("the light's colour: {m}")))?,
+                    )
                 } else {
                     None
                 };
@@ -186,21 +217,47 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                 let shine = t.number("Shine")?;
                 let transmittance = t.number("T")?;
                 let ior = t.number("the index of refraction")?;
-                materials.push(Material {
+                // Checked as the scene format checks the values they become.
+                let check = |what: &str, checked: Result<f64, String>| {
+                    checked.map_err(|m| t.error(format!("`f`: {what}: {m}")))
+                };
+                let color = values::colour(color.to_array())
+                    .map_err(|m| t.error(format!("`f`: the colour: {m}")))?;
+                let kd = check("Kd", values::non_negative(kd, "Kd"))?;
+                let ks = check("Ks (the share reflected)", values::fraction(ks))?;
+                let shine = check("Shine", values::non_negative(shine, "Shine"))?;
+                let transmittance = check("T", values::fraction(transmittance))?;
+                // Files of the SPD's era write 0 for "no refraction".
+                let ior = if ior == 0.0 {
+                    zero_ior.get_or_insert(t.line());
+                    1.0
+                } else {
+                    check("ior", values::positive(ior, "the index of refraction"))?
+                };
+                let material = Material {
                     color,
-                    ambient: Rgb::splat(kd.max(0.0)),
-                    diffuse: Rgb::splat(kd.max(0.0)),
-                    specular: Rgb::splat(ks.max(0.0)),
-                    shininess: shine.max(0.0),
-                    reflective: ks.clamp(0.0, 1.0),
-                    transparency: transmittance.clamp(0.0, 1.0),
-                    ior: if ior > 0.0 { ior } else { 1.0 },
+                    ambient: Rgb::splat(kd),
+                    diffuse: Rgb::splat(kd),
+                    specular: Rgb::splat(ks),
+                    shininess: shine,
+                    reflective: ks,
+                    transparency: transmittance,
+                    ior,
                     fresnel: false,
-                });
+                };
+                values::check_material(&material).map_err(|f| {
+                    t.error(format!("`f`: as a material, {}: {}", f.field, f.message))
+                })?;
+                materials.push(material);
             }
             "s" => {
                 let center = t.vector("a sphere coordinate")?;
-                let radius = t.number("the sphere's radius")?.abs();
+                let radius = t.number("the sphere's radius")?;
+                if radius < 0.0 {
+                    return Err(t.error(format!(
+                        "the sphere's radius must not be negative, found {radius}"
+                    )));
+                }
                 if radius > 0.0 {
                     objects.push((
                         Node::shape(Primitive::Sphere(Sphere::new(center, radius))),
@@ -231,8 +288,10 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
             "p" | "pp" => {
                 let smooth = word == "pp";
                 let n = t.count("the number of vertices")?;
-                let mut corners = Vec::with_capacity(n);
-                let mut normals = Vec::with_capacity(if smooth { n } else { 0 });
+                // No more room than the words left can fill.
+                let room = n.min(t.remaining() / 3);
+                let mut corners = Vec::with_capacity(room);
+                let mut normals = Vec::with_capacity(if smooth { room } else { 0 });
                 for _ in 0..n {
                     corners.push(t.vector("a vertex coordinate")?);
                     if smooth {
@@ -256,7 +315,8 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
             }
             other => {
                 return Err(t.error(format!(
-                    "unknown entity `{other}`: expected v, b, l, f, s, c, p or pp"
+                    "unknown entity `{}`: expected v, b, l, f, s, c, p or pp",
+                    for_terminal(other, NAME_CHARS)
                 )));
             }
         }
@@ -278,7 +338,17 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         view.up,
         Projection::Perspective { fov_y: fov },
     )
-    .map_err(|e| ModelError::new(path, Some("view".into()), e.to_string()))?;
+    .map_err(|e| {
+        let [v, at, up, angle] = view.lines;
+        // Otherwise the view as a whole (`from` and `at` too far apart, say).
+        let line = match e {
+            CameraError::NoDirection => at,
+            CameraError::UpParallel => up,
+            CameraError::FieldOfView => angle,
+            _ => v,
+        };
+        t.error_at(line, format!("the view: {e}"))
+    })?;
     let mut graph = SceneGraph::new(camera);
     graph.settings.width = w;
     graph.settings.height = h;
@@ -302,6 +372,12 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         .into_iter()
         .map(|(what, n)| format!("{}: {what} skipped: {n}", path.display()))
         .collect();
+    if let Some(line) = zero_ior {
+        notes.push(format!(
+            "{}: line {line}: an index of refraction of 0 is read as 1 (no refraction)",
+            path.display()
+        ));
+    }
     for (mut node, material) in objects {
         node.material = material.and_then(|m| ids.get(m).copied());
         graph.objects.push(node);

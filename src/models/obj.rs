@@ -5,44 +5,79 @@
 //! `Ks` the specular colour, `Ns` the shininess, `d` (dissolve) gives
 //! transparency `1 - d` and `Ni` the index of refraction; illumination models 3
 //! and above (ray-traced reflection) make the surface reflect by the mean of
-//! `Ks`. `Ka` and textures are not used.
+//! `Ks`. `Ka` and textures are not used. The libraries (`mtllib`) are read
+//! by `mtl.rs`, each once, and only from the OBJ's own folder tree or a
+//! folder the user allows; one that cannot be read is a warning.
 
-use super::{MeshFile, ModelError, Smoothing, build_mesh};
+use super::{MeshFile, ModelError, ModelOptions, Smoothing, build_mesh, mtl, read_reference};
+use crate::input::FileId;
 use crate::material::Material;
-use crate::math::{DVec3, Rgb};
-use std::path::Path;
+use crate::math::DVec3;
+use crate::text::{NAME_CHARS, for_terminal};
+use std::cell::RefCell;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
 
-pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelError> {
-    let options = tobj::LoadOptions {
+pub(super) fn load(
+    path: &Path,
+    bytes: &[u8],
+    smoothing: Smoothing,
+    options: &ModelOptions,
+) -> Result<MeshFile, ModelError> {
+    // tobj reads line by line into strings, so bytes that are not UTF-8 end
+    // its read with no more said: say where they are.
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        ModelError::new(path, Some(format!("line {line}")), "is not UTF-8 text")
+    })?;
+    // tobj does arithmetic on face indices as written; out of range, it
+    // overflows or reads the wrong vertex, so they are checked first.
+    check_faces(text)
+        .map_err(|(line, m)| ModelError::new(path, Some(format!("line {line}")), m))?;
+    let tobj_options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
         ..tobj::LoadOptions::default()
     };
-    let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
-    // Material libraries are found beside the file, as tobj's own loader
-    // does; the ones tried are noted for messages and the fingerprint.
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let libraries = std::cell::RefCell::new(Vec::new());
-    let (models, materials) =
-        tobj::load_obj_buf(&mut std::io::BufReader::new(file), &options, |name| {
-            let library = dir.join(name);
-            let read = tobj::load_mtl(&library);
-            libraries.borrow_mut().push((library, read.is_ok()));
-            read
-        })
-        .map_err(|e| locate(path, e))?;
+    // Material libraries are read here (tobj asks for each `mtllib`), from
+    // the model's folder tree only, each once.
+    let libraries = RefCell::new(Libraries {
+        model: path,
+        options,
+        materials: Vec::new(),
+        asked: HashSet::new(),
+        seen: Vec::new(),
+        read: Vec::new(),
+        failures: Vec::new(),
+        warnings: Vec::new(),
+        fatal: None,
+    });
+    let result = tobj::load_obj_buf(&mut text.as_bytes(), &tobj_options, |name| {
+        libraries.borrow_mut().load(name)
+    });
     let libraries = libraries.into_inner();
+    if let Some(fatal) = libraries.fatal {
+        return Err(fatal);
+    }
+    let (models, _) = result.map_err(|e| locate(path, text, e))?;
+    let mut notes = libraries.warnings;
+    let materials = libraries.materials;
     // A missing or broken .mtl leaves the meshes without materials (they
     // take the scene's), which the user hears about.
-    let mut notes = Vec::new();
-    let materials: Vec<tobj::Material> = materials.unwrap_or_else(|e| {
-        notes.push(material_library_note(path, &e, &libraries));
-        Vec::new()
-    });
-    // Faces without a material from a library that was read: their
-    // `usemtl` names one it lacks (the note above covers unread ones).
-    if notes.is_empty() && models.iter().any(|m| m.mesh.material_id.is_none()) {
-        notes.extend(unknown_material_note(path, &materials));
+    if !libraries.failures.is_empty() {
+        notes.push(material_library_note(
+            path,
+            &libraries.failures,
+            materials.is_empty(),
+        ));
+    } else if models.iter().any(|m| m.mesh.material_id.is_none()) {
+        // Faces without a material from a library that was read: their
+        // `usemtl` names one it lacks.
+        notes.extend(unknown_material_note(path, text, &materials));
     }
     let mut out = Vec::with_capacity(models.len());
     for model in models {
@@ -63,37 +98,212 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<MeshFile, ModelE
             .chunks_exact(3)
             .map(|t| [t[0], t[1], t[2]])
             .collect();
-        let material = m.material_id.and_then(|i| materials.get(i)).map(phong);
+        let material = m
+            .material_id
+            .and_then(|i| materials.get(i))
+            .map(|(_, m)| m.clone());
         out.push(build_mesh(
             model.name, vertices, normals, triangles, smoothing, material,
         ));
     }
-    let also_read = libraries
-        .into_iter()
-        .filter_map(|(library, read)| read.then_some(library))
-        .collect();
     Ok(MeshFile {
         meshes: out,
         notes,
-        also_read,
+        also_read: libraries.read,
     })
+}
+
+/// The most material libraries one OBJ file may name.
+const MAX_LIBRARIES: usize = 1000;
+
+/// The material libraries of one OBJ file, as tobj asks for them.
+struct Libraries<'a> {
+    model: &'a Path,
+    options: &'a ModelOptions,
+    /// The materials of the libraries read, with their names, in the order
+    /// tobj numbers them.
+    materials: Vec<(String, Material)>,
+    /// The references asked for so far: each is read once.
+    asked: HashSet<String>,
+    /// The identities of the libraries read.
+    seen: Vec<FileId>,
+    /// The libraries read, as the model names them.
+    read: Vec<PathBuf>,
+    /// Why libraries could not be used.
+    failures: Vec<String>,
+    /// What was adjusted in the libraries read.
+    warnings: Vec<String>,
+    /// A value no material may have: the model is refused.
+    fatal: Option<ModelError>,
+}
+
+impl Libraries<'_> {
+    fn load(&mut self, name: &Path) -> tobj::MTLLoadResult {
+        let reference = name.to_string_lossy().into_owned();
+        let nothing_more = || tobj::load_mtl_buf(&mut &b""[..]);
+        if self.fatal.is_some() || self.asked.contains(&reference) {
+            return nothing_more();
+        }
+        // Each library costs a look at the disk: an OBJ of a million
+        // `mtllib` lines would take minutes.
+        if self.asked.len() == MAX_LIBRARIES {
+            self.failures.push(format!(
+                "only the first {MAX_LIBRARIES} material libraries are read"
+            ));
+        }
+        if self.asked.len() >= MAX_LIBRARIES {
+            return nothing_more();
+        }
+        self.asked.insert(reference.clone());
+        let library = match read_reference(self.model, &reference, self.options) {
+            Ok(library) => library,
+            Err(why) => {
+                self.failures.push(why);
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+        };
+        if let Some(id) = library.id {
+            if self.seen.contains(&id) {
+                return nothing_more();
+            }
+            self.seen.push(id);
+        }
+        let shown = for_terminal(&library.shown.display().to_string(), 1024);
+        let text = match std::str::from_utf8(&library.bytes) {
+            Ok(text) => text,
+            Err(e) => {
+                let valid = &library.bytes[..e.valid_up_to()];
+                let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
+                self.failures
+                    .push(format!("{shown}: line {line}: is not UTF-8 text"));
+                return Err(tobj::LoadError::ReadError);
+            }
+        };
+        match mtl::read(text, &shown) {
+            Err(mtl::Fault::Syntax(line, m)) => {
+                self.failures.push(format!("{shown}: line {line}: {m}"));
+                Err(tobj::LoadError::MaterialParseError)
+            }
+            Err(mtl::Fault::Value(line, m)) => {
+                let place = Some(format!("line {line}"));
+                self.fatal = Some(ModelError::new(&library.shown, place, m));
+                Err(tobj::LoadError::MaterialParseError)
+            }
+            Ok(read) => {
+                self.read.push(library.shown);
+                self.warnings.extend(read.warnings);
+                // tobj needs the names (and its own map of them) to find the
+                // materials `usemtl` names: it reads them from a library of
+                // names only.
+                let names: String = read
+                    .materials
+                    .iter()
+                    .map(|(name, _)| format!("newmtl {name}\n"))
+                    .collect();
+                self.materials.extend(read.materials);
+                tobj::load_mtl_buf(&mut names.as_bytes())
+            }
+        }
+    }
+}
+
+/// Checks the vertex indices of every face (and line) against the vertices,
+/// texture coordinates and normals the file has (for negative indices, those
+/// before the face), giving the line and the corner of the first that is
+/// out of range or not an index.
+fn check_faces(text: &str) -> Result<(), (usize, String)> {
+    let kind = |word: Option<&str>| match word {
+        Some("v") => Some(0),
+        Some("vt") => Some(1),
+        Some("vn") => Some(2),
+        _ => None,
+    };
+    let mut total = [0u64; 3];
+    for line in text.lines() {
+        if let Some(k) = kind(line.split_whitespace().next()) {
+            total[k] += 1;
+        }
+    }
+    let mut before = [0u64; 3];
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let first = words.next();
+        if let Some(k) = kind(first) {
+            before[k] += 1;
+        } else if matches!(first, Some("f" | "l")) {
+            for corner in words {
+                check_corner(corner, &before, &total).map_err(|m| (i + 1, m))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_corner(corner: &str, before: &[u64; 3], total: &[u64; 3]) -> Result<(), String> {
+    const WHAT: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+    let shown = || for_terminal(corner, NAME_CHARS);
+    let parts: Vec<&str> = corner.split('/').collect();
+    if parts.len() > 3 {
+        return Err(not_a_corner(&shown()));
+    }
+    for (k, part) in parts.iter().enumerate() {
+        if part.is_empty() && k > 0 {
+            continue;
+        }
+        let Ok(index) = part.parse::<i64>() else {
+            return Err(not_a_corner(&shown()));
+        };
+        if index == 0 {
+            return Err(format!(
+                "`{}` has the index 0; OBJ counts from 1 (and back from -1)",
+                shown()
+            ));
+        }
+        // tobj passes over the indices of what the file has none of.
+        if k > 0 && total[k] == 0 {
+            continue;
+        }
+        let (n, has) = if index < 0 {
+            (before[k], "the lines before it define")
+        } else {
+            (total[k], "the file defines")
+        };
+        if index.unsigned_abs() > n {
+            return Err(format!(
+                "`{}` names {} {index}, but {has} {n}",
+                shown(),
+                WHAT[k]
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn not_a_corner(corner: &str) -> String {
+    format!(
+        "expected face corners of vertex indices (`v`, `v/vt`, `v//vn` or `v/vt/vn`), \
+         found `{corner}`"
+    )
 }
 
 /// Says which `usemtl` lines name a material the libraries do not have
 /// (tobj leaves their faces without one, so they take the scene's).
-fn unknown_material_note(path: &Path, materials: &[tobj::Material]) -> Option<String> {
-    let text = std::fs::read(path).ok()?;
-    let text = String::from_utf8_lossy(&text);
+fn unknown_material_note(
+    path: &Path,
+    text: &str,
+    materials: &[(String, Material)],
+) -> Option<String> {
     if !text.contains("usemtl") {
         return None;
     }
     // tobj takes the name as the rest of the line after the first space.
+    let known: HashSet<&str> = materials.iter().map(|(name, _)| name.as_str()).collect();
     let unknown: Vec<(usize, &str)> = text
         .lines()
         .enumerate()
         .filter(|(_, l)| l.split_whitespace().next() == Some("usemtl"))
         .filter_map(|(i, l)| Some((i, l.split_once(' ')?.1.trim())))
-        .filter(|(_, name)| !materials.iter().any(|m| m.name == *name))
+        .filter(|(_, name)| !known.contains(name))
         .collect();
     let (line, name) = unknown.first()?;
     let others = match unknown.len() - 1 {
@@ -101,91 +311,53 @@ fn unknown_material_note(path: &Path, materials: &[tobj::Material]) -> Option<St
         1 => " (and 1 more `usemtl` line)".to_owned(),
         n => format!(" (and {n} more `usemtl` lines)"),
     };
-    let names = materials.iter().map(|m| m.name.as_str());
+    let names = materials.iter().map(|(name, _)| name.as_str());
+    let shown = |n: &str| for_terminal(n, NAME_CHARS);
     let known = if materials.is_empty() {
         "the file has no materials".to_owned()
     } else if let Some(near) = crate::format::closest(name, names.clone()) {
-        format!("did you mean `{near}`?")
+        format!("did you mean `{}`?", shown(near))
     } else {
-        let list: Vec<String> = names.take(5).map(|n| format!("`{n}`")).collect();
+        let list: Vec<String> = names.take(5).map(|n| format!("`{}`", shown(n))).collect();
         let more = if materials.len() > 5 { ", ..." } else { "" };
         format!("the file has {}{more}", list.join(", "))
     };
     Some(format!(
-        "{}: line {}: `usemtl {name}` names no material ({known}){others}; \
+        "{}: line {}: `usemtl {}` names no material ({known}){others}; \
          those faces take the scene's material",
         path.display(),
-        line + 1
+        line + 1,
+        shown(name)
     ))
 }
 
-/// Says that the file's material libraries (`mtllib`) could not be read,
-/// and where they were looked for.
-fn material_library_note(
-    path: &Path,
-    e: &tobj::LoadError,
-    libraries: &[(std::path::PathBuf, bool)],
-) -> String {
-    let tried: Vec<String> = libraries
-        .iter()
-        .map(|(library, _)| library.display().to_string())
-        .collect();
-    format!(
-        "{}: its materials could not be read ({e}; tried {}); its meshes get the \
-         scene's material",
-        path.display(),
-        if tried.is_empty() {
-            "no mtllib line".to_owned()
-        } else {
-            tried.join(", ")
-        }
-    )
-}
-
-fn rgb(c: [f64; 3]) -> Rgb {
-    Rgb::new(c[0], c[1], c[2])
-}
-
-fn phong(m: &tobj::Material) -> Material {
-    let d = Material::default();
-    let specular = m.specular.map_or(d.specular, rgb);
-    let reflects = m.illumination_model.is_some_and(|i| i >= 3);
-    Material {
-        color: m.diffuse.map_or(d.color, rgb),
-        diffuse: Rgb::ONE,
-        specular,
-        shininess: m.shininess.map_or(d.shininess, |s| s.max(0.0)),
-        reflective: if reflects {
-            (specular.element_sum() / 3.0).clamp(0.0, 1.0)
-        } else {
-            0.0
-        },
-        transparency: m.dissolve.map_or(0.0, |a| (1.0 - a).clamp(0.0, 1.0)),
-        ior: m
-            .optical_density
-            .map_or(d.ior, |n| if n > 0.0 { n } else { d.ior }),
-        ..d
+/// Says that material libraries (`mtllib`) could not be used, and why.
+fn material_library_note(path: &Path, failures: &[String], none_read: bool) -> String {
+    const SHOWN: usize = 3;
+    let mut listed = failures[..failures.len().min(SHOWN)].join("; ");
+    if failures.len() > SHOWN {
+        listed.push_str(&format!("; and {} more", failures.len() - SHOWN));
+    }
+    let failures = listed;
+    if none_read {
+        format!(
+            "{}: its materials could not be read ({}); its meshes get the scene's material",
+            path.display(),
+            failures
+        )
+    } else {
+        format!(
+            "{}: some of its material libraries could not be read ({}); the faces that use \
+             their materials get the scene's material",
+            path.display(),
+            failures
+        )
     }
 }
 
 /// tobj reports what went wrong but not where: find the first line of the
 /// kind the error is about that does not parse, so the message can name it.
-fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
-    let bytes = std::fs::read(path).unwrap_or_default();
-    if matches!(e, tobj::LoadError::ReadError) {
-        // tobj reads line by line into strings, so a line that is not UTF-8
-        // ends the read with no more said.
-        if let Some(line) = bytes
-            .split(|&b| b == b'\n')
-            .position(|l| std::str::from_utf8(l).is_err())
-        {
-            return ModelError::new(
-                path,
-                Some(format!("line {}", line + 1)),
-                "is not UTF-8 text".to_owned(),
-            );
-        }
-    }
+fn locate(path: &Path, text: &str, e: tobj::LoadError) -> ModelError {
     let prefix = match e {
         tobj::LoadError::PositionParseError
         | tobj::LoadError::ScalingByZeroError
@@ -197,10 +369,10 @@ fn locate(path: &Path, e: tobj::LoadError) -> ModelError {
         | tobj::LoadError::FaceVertexOutOfBounds
         | tobj::LoadError::FaceNormalOutOfBounds
         | tobj::LoadError::FaceTexCoordOutOfBounds => Some("f"),
+        tobj::LoadError::MaterialParseError => Some("usemtl"),
         _ => None,
     };
-    let text = String::from_utf8_lossy(&bytes);
-    let counts = counts(&text);
+    let counts = counts(text);
     let line = prefix.and_then(|p| {
         text.lines().position(|l| {
             let mut words = l.split_whitespace();
@@ -244,16 +416,18 @@ fn line_is_valid(kind: &str, words: Vec<&str>, counts: &[usize; 3]) -> bool {
             4 => numbers(4, 4) && words[3].parse::<f64>().is_ok_and(|w| w != 0.0),
             _ => false,
         },
-        "vt" => numbers(1, 3),
-        "vn" => numbers(3, 3),
+        // tobj reads the first two or three numbers and passes over the rest.
+        "vt" => words.len() >= 2 && words[..2].iter().all(|w| w.parse::<f64>().is_ok()),
+        "vn" => words.len() >= 3 && words[..3].iter().all(|w| w.parse::<f64>().is_ok()),
+        "usemtl" => !words.is_empty(),
         "f" => {
             words.len() >= 3
                 && words.iter().all(|w| {
                     w.split('/').enumerate().all(|(k, part)| {
                         part.is_empty() && k > 0
                             || part.parse::<i64>().is_ok_and(|i| {
-                                let n = counts[[0, 1, 2][k.min(2)]] as i64;
-                                i != 0 && i.abs() <= n
+                                let n = counts[k.min(2)] as u64;
+                                i != 0 && i.unsigned_abs() <= n
                             })
                     })
                 })

@@ -4,9 +4,10 @@
 
 use super::{LoadedMesh, ModelError, Smoothing, build_mesh, triangulate};
 use crate::math::DVec3;
+use crate::text::{NAME_CHARS, for_terminal};
 use ply_rs::parser::Parser;
 use ply_rs::ply::{
-    DefaultElement, ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType,
+    ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType, ScalarType,
 };
 use std::io::BufRead;
 use std::path::Path;
@@ -74,46 +75,72 @@ fn ends_early(path: &Path, element: &ElementDef, read: Option<usize>) -> ModelEr
     let read = read.map_or_else(String::new, |n| format!("after {n} of them, "));
     ModelError::new(
         path,
-        Some(format!("element {}", element.name)),
+        Some(format!("element {}", name(element))),
         format!(
             "not a valid PLY file: it ends {read}before the {} `{}` elements its header announces",
-            element.count, element.name
+            element.count,
+            name(element)
         ),
     )
 }
 
-/// Reads the data of `element`. Binary data goes to ply-rs whole. Text is
-/// read here line by line, each line parsed by ply-rs, so that an error can
-/// name the file's line (ply-rs counts lines within an element without
-/// saying which), and so that a row of numbers some of which are `nan` or
-/// `inf`, which ply-rs's number grammar refuses, is read as written: the
-/// mesh then skips and reports its triangles, as for a binary file.
+/// An element's name, safe to print.
+fn name(element: &ElementDef) -> String {
+    for_terminal(&element.name, NAME_CHARS)
+}
+
+/// How many binary elements ply-rs reads at a time: it makes a value per
+/// property of each (a map of names for an element of no known kind), so
+/// they are read in batches and each is turned into compact data at once.
+const BATCH: usize = 1 << 14;
+
+/// Reads the data of `element`, handing each element in turn to `each`.
+/// Binary data goes to ply-rs in batches. Text is read here line by line,
+/// each line parsed by ply-rs, so that an error can name the file's line
+/// (ply-rs counts lines within an element without saying which), and so
+/// that a row of numbers some of which are `nan` or `inf`, which ply-rs's
+/// number grammar refuses, is read as written: the mesh then skips and
+/// reports its triangles, as for a binary file.
 fn read_element<E: PropertyAccess>(
     path: &Path,
     reader: &mut impl BufRead,
     header: &Header,
     element: &ElementDef,
     next_line: &mut usize,
-) -> Result<Vec<E>, ModelError> {
+    mut each: impl FnMut(usize, E) -> Result<(), ModelError>,
+) -> Result<(), ModelError> {
     let parser = Parser::<E>::new();
     if header.encoding != Encoding::Ascii {
-        return parser
-            .read_payload_for_element(reader, element, header)
-            .map_err(|e| {
-                // ply-rs says either when binary data stops short: an early
-                // end, or a list whose last values are missing.
-                if e.kind() == std::io::ErrorKind::UnexpectedEof
-                    || e.to_string().starts_with("Couldn't find a list element")
-                {
-                    ends_early(path, element, None)
-                } else {
-                    let text = e.to_string();
-                    let first = text.lines().next().unwrap_or(&text).trim();
-                    ModelError::new(path, None, format!("not a valid PLY file: {first}"))
-                }
-            });
+        let mut batch = element.clone();
+        let mut done = 0;
+        while done < element.count {
+            batch.count = (element.count - done).min(BATCH);
+            let read = parser
+                .read_payload_for_element(reader, &batch, header)
+                .map_err(|e| {
+                    // ply-rs says either when binary data stops short: an
+                    // early end, or a list whose last values are missing.
+                    if e.kind() == std::io::ErrorKind::UnexpectedEof
+                        || e.to_string().starts_with("Couldn't find a list element")
+                    {
+                        ends_early(path, element, None)
+                    } else {
+                        let text = e.to_string();
+                        let first = text.lines().next().unwrap_or(&text).trim();
+                        ModelError::new(
+                            path,
+                            Some(format!("element {}", name(element))),
+                            format!("not a valid PLY file: {first}"),
+                        )
+                    }
+                })?;
+            for (k, item) in read.into_iter().enumerate() {
+                each(done + k, item)?;
+            }
+            done += batch.count;
+        }
+        return Ok(());
     }
-    let mut elements = Vec::with_capacity(element.count.min(1 << 12));
     let mut line = String::new();
     for i in 0..element.count {
         line.clear();
@@ -138,15 +165,24 @@ fn read_element<E: PropertyAccess>(
                 Some(format!("line {next_line}")),
                 format!(
                     "cannot read `{}` {i} there: expected {} as the header declares",
-                    element.name,
+                    name(element),
                     expected_values(element)
                 ),
             ));
         };
-        elements.push(read);
+        each(i, read)?;
         *next_line += 1;
     }
-    Ok(elements)
+    Ok(())
+}
+
+/// An element of a kind strahl does not use: read and dropped.
+struct Unused;
+
+impl PropertyAccess for Unused {
+    fn new() -> Self {
+        Unused
+    }
 }
 
 /// An element of scalar properties read from a row of numbers of which some
@@ -179,9 +215,12 @@ fn expected_values(element: &ElementDef) -> String {
     let values: Vec<String> = element
         .properties
         .iter()
-        .map(|(name, p)| match p.data_type {
-            PropertyType::Scalar(_) => format!("`{name}`"),
-            PropertyType::List(..) => format!("`{name}` (a count, then as many values)"),
+        .map(|(name, p)| {
+            let name = for_terminal(name, NAME_CHARS);
+            match p.data_type {
+                PropertyType::Scalar(_) => format!("`{name}`"),
+                PropertyType::List(..) => format!("`{name}` (a count, then as many values)"),
+            }
         })
         .collect();
     values.join(", ")
@@ -190,11 +229,9 @@ fn expected_values(element: &ElementDef) -> String {
 /// Reads the header's lines up to `end_header` and returns how many there
 /// are, after checking what ply-rs would not survive: its header grammar
 /// unwraps every whole number as a `u64`, so one of 20 digits made it panic.
-fn scan_header(path: &Path) -> Result<usize, ModelError> {
-    let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
+fn scan_header(path: &Path, bytes: &[u8]) -> Result<usize, ModelError> {
     let mut count = 0;
-    for line in std::io::BufReader::new(file).split(b'\n') {
-        let Ok(line) = line else { break };
+    for line in bytes.split(|&b| b == b'\n') {
         count += 1;
         let line = line.trim_ascii();
         if line == b"end_header" {
@@ -219,22 +256,50 @@ fn scan_header(path: &Path) -> Result<usize, ModelError> {
     Ok(count)
 }
 
-/// Refuses the binary elements ply-rs would read without end: one without
-/// properties takes no bytes, so any count of them "fits" (10^18 of them
-/// took forever), and no element takes less than a byte.
-fn check_binary_counts(path: &Path, header: &Header) -> Result<(), ModelError> {
-    let size = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
+/// The fewest bytes an element of `element` can take: a binary scalar its
+/// size and a list its count (the list may be empty); in text, a number and
+/// a space or line end per property.
+fn smallest_record(element: &ElementDef, encoding: Encoding) -> u64 {
+    let size = |t: &ScalarType| match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    };
+    element
+        .properties
+        .values()
+        .map(|p| match (&p.data_type, encoding) {
+            (_, Encoding::Ascii) => 2,
+            (PropertyType::Scalar(t) | PropertyType::List(t, _), _) => size(t),
+        })
+        .sum()
+}
+
+/// Refuses binary elements the data after the header cannot hold, before
+/// any is read: each takes at least [`smallest_record`] bytes, so a 12-byte
+/// header line cannot announce 10^9 of them. One without properties would
+/// take no bytes, so any count of it would "fit" (10^18 of them took
+/// forever).
+fn check_counts(path: &Path, header: &Header, data: u64) -> Result<(), ModelError> {
+    let mut needed = 0u64;
     for element in header.elements.values() {
-        let place = Some(format!("element {}", element.name));
-        if element.count > 0 && element.properties.is_empty() {
+        let place = Some(format!("element {}", name(element)));
+        let record = smallest_record(element, header.encoding);
+        if element.count > 0 && record == 0 {
             return Err(ModelError::new(path, place, "has no properties"));
         }
-        if element.count as u64 > size {
+        needed = (element.count as u64)
+            .checked_mul(record)
+            .and_then(|n| n.checked_add(needed))
+            .unwrap_or(u64::MAX);
+        if needed > data {
             return Err(ModelError::new(
                 path,
                 place,
                 format!(
-                    "announces {} elements, more than the file's {size} bytes can hold",
+                    "announces {} elements, more than the file's {data} bytes of data can \
+                     hold (with the elements before it, at least {record} bytes each)",
                     element.count
                 ),
             ));
@@ -243,67 +308,115 @@ fn check_binary_counts(path: &Path, header: &Header) -> Result<(), ModelError> {
     Ok(())
 }
 
-pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
-    let header_lines = scan_header(path)?;
-    let file = std::fs::File::open(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
-    let mut reader = std::io::BufReader::new(file);
+/// Faces as read: their corners' vertex indices one after another, and
+/// where each face's end.
+#[derive(Default)]
+struct Faces {
+    indices: Vec<u32>,
+    ends: Vec<usize>,
+}
+
+pub(super) fn load(
+    path: &Path,
+    bytes: &[u8],
+    smoothing: Smoothing,
+) -> Result<Vec<LoadedMesh>, ModelError> {
+    let header_lines = scan_header(path, bytes)?;
+    let mut reader = bytes;
     let header = Parser::<PlyVertex>::new()
         .read_header(&mut reader)
         .map_err(|e| header_error(path, &e))?;
+    let data = reader.len() as u64;
+    // Text is read line by line, and a line that is missing or wrong is
+    // named; binary data is read by ply-rs, so its counts are checked first.
     if header.encoding != Encoding::Ascii {
-        check_binary_counts(path, &header)?;
+        check_counts(path, &header, data)?;
     }
+    // Room for what the data can hold, whatever the header says.
+    let room = |element: &ElementDef| {
+        let most = data / smallest_record(element, header.encoding).max(1);
+        element
+            .count
+            .min(usize::try_from(most).unwrap_or(usize::MAX))
+    };
     // The file's line of the next text data line.
     let mut next_line = header_lines + 1;
-    // One type of element per kind keeps each vertex and face small (the
-    // default element of ply-rs is a map of names for every vertex).
-    let (mut vertex_elements, mut face_elements) = (Vec::new(), Vec::new());
+    let mut vertices = Vec::new();
+    let mut normals = Vec::new();
+    let mut has_normals = true;
+    let mut faces = Faces::default();
     for element in header.elements.values() {
         let (at, reader) = (&mut next_line, &mut reader);
         match element.name.as_str() {
             "vertex" => {
-                vertex_elements = read_element::<PlyVertex>(path, reader, &header, element, at)?
+                reserve(path, &mut vertices, room(element))?;
+                read_element::<PlyVertex>(path, reader, &header, element, at, |i, v| {
+                    let [Some(x), Some(y), Some(z)] = v.position else {
+                        return Err(ModelError::new(
+                            path,
+                            Some(format!("vertex {i}")),
+                            "a vertex needs numbers x, y and z",
+                        ));
+                    };
+                    vertices.push(DVec3::new(x, y, z));
+                    match v.normal {
+                        [Some(a), Some(b), Some(c)] if has_normals => {
+                            normals.push(DVec3::new(a, b, c));
+                        }
+                        _ => has_normals = false,
+                    }
+                    Ok(())
+                })?;
             }
-            "face" => face_elements = read_element::<PlyFace>(path, reader, &header, element, at)?,
+            "face" => {
+                reserve(path, &mut faces.ends, room(element))?;
+                read_element::<PlyFace>(path, reader, &header, element, at, |i, f| {
+                    let Some(indices) = f.indices else {
+                        return Err(ModelError::new(
+                            path,
+                            Some(format!("face {i}")),
+                            "a face needs a list `vertex_indices`",
+                        ));
+                    };
+                    faces.indices.extend(indices);
+                    faces.ends.push(faces.indices.len());
+                    Ok(())
+                })?;
+            }
             _ => {
-                read_element::<DefaultElement>(path, reader, &header, element, at)?;
+                // Binary elements of scalars alone have a fixed size: passed
+                // over whole (a million of them is a million values else).
+                let scalars = element
+                    .properties
+                    .values()
+                    .all(|p| matches!(p.data_type, PropertyType::Scalar(_)));
+                if header.encoding != Encoding::Ascii && scalars {
+                    let size = smallest_record(element, header.encoding);
+                    let skip = (element.count as u64).saturating_mul(size);
+                    let Some(rest) = usize::try_from(skip).ok().and_then(|n| reader.get(n..))
+                    else {
+                        return Err(ends_early(path, element, None));
+                    };
+                    *reader = rest;
+                } else {
+                    read_element::<Unused>(path, reader, &header, element, at, |_, _| Ok(()))?;
+                }
             }
         }
     }
-    if vertex_elements.is_empty() {
+    if vertices.is_empty() {
         return Err(ModelError::new(
             path,
             Some("element vertex".into()),
             "the file has no vertices",
         ));
     }
-    let mut vertices = Vec::with_capacity(vertex_elements.len());
-    let mut normals = Vec::with_capacity(vertex_elements.len());
-    let mut has_normals = true;
-    for (i, v) in vertex_elements.iter().enumerate() {
-        let [Some(x), Some(y), Some(z)] = v.position else {
-            return Err(ModelError::new(
-                path,
-                Some(format!("vertex {i}")),
-                "a vertex needs numbers x, y and z",
-            ));
-        };
-        vertices.push(DVec3::new(x, y, z));
-        match v.normal {
-            [Some(a), Some(b), Some(c)] => normals.push(DVec3::new(a, b, c)),
-            _ => has_normals = false,
-        }
-    }
-    drop(vertex_elements);
-    let mut triangles = Vec::with_capacity(face_elements.len());
-    for (i, f) in face_elements.iter().enumerate() {
-        let Some(indices) = &f.indices else {
-            return Err(ModelError::new(
-                path,
-                Some(format!("face {i}")),
-                "a face needs a list `vertex_indices`",
-            ));
-        };
+    let mut triangles = Vec::new();
+    reserve(path, &mut triangles, faces.ends.len())?;
+    let mut start = 0;
+    for &end in &faces.ends {
+        let indices = &faces.indices[start..end];
+        start = end;
         if indices.len() == 3 {
             triangles.push([indices[0], indices[1], indices[2]]);
             continue;
@@ -326,6 +439,7 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
             triangles.push(t.map(|k| indices[k as usize]));
         }
     }
+    drop(faces);
     let name = path
         .file_stem()
         .map_or_else(|| "ply".into(), |s| s.to_string_lossy().into_owned());
@@ -333,6 +447,14 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
     Ok(vec![build_mesh(
         name, vertices, normals, triangles, smoothing, None,
     )])
+}
+
+/// Makes room for `n` more items, or says that memory ran out (`n` is
+/// bounded by the file's size, checked before).
+fn reserve<T>(path: &Path, items: &mut Vec<T>, n: usize) -> Result<(), ModelError> {
+    items
+        .try_reserve(n)
+        .map_err(|_| ModelError::new(path, None, "not enough memory for the file's data"))
 }
 
 fn scalar(p: &Property) -> Option<f64> {

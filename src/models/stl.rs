@@ -8,14 +8,17 @@ use crate::math::DVec3;
 use std::collections::HashMap;
 use std::path::Path;
 
-pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>, ModelError> {
-    let bytes = std::fs::read(path).map_err(|e| ModelError::new(path, None, e.to_string()))?;
+pub(super) fn load(
+    path: &Path,
+    bytes: &[u8],
+    smoothing: Smoothing,
+) -> Result<Vec<LoadedMesh>, ModelError> {
     // Text is read here: stl_io refuses a whole file for one `nan`, where a
     // binary file's NaN is read and its triangle skipped. Some binary files
     // start with `solid` too, so text that does not parse goes on to stl_io.
     let text_fault = match bytes
         .starts_with(b"solid")
-        .then(|| std::str::from_utf8(&bytes))
+        .then(|| std::str::from_utf8(bytes))
     {
         Some(Ok(text)) => match read_ascii(text) {
             Ok(corners) => {
@@ -26,8 +29,20 @@ pub(super) fn load(path: &Path, smoothing: Smoothing) -> Result<Vec<LoadedMesh>,
         },
         _ => None,
     };
+    // A binary file is an 80-byte header, a count, and 50 bytes per
+    // triangle: a count the file cannot hold is refused before reading.
+    let stated = bytes
+        .get(80..84)
+        .map(|c| u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+    if text_fault.is_none() && stated.is_some_and(|n| 84 + 50 * n > bytes.len() as u64) {
+        return Err(ModelError::new(
+            path,
+            None,
+            "not a valid STL file: it ends before the triangles its header counts",
+        ));
+    }
     let mesh =
-        stl_io::read_stl(&mut std::io::Cursor::new(&bytes)).map_err(|e| match text_fault {
+        stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| match text_fault {
             Some((line, expected)) => ModelError::new(
                 path,
                 Some(format!("line {line}")),

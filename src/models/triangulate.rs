@@ -2,10 +2,15 @@
 
 use crate::math::DVec3;
 
+/// The most corners of a polygon cut by ear clipping; larger ones are cut as
+/// a fan, as if convex.
+pub const MAX_CLIPPED: usize = 256;
+
 /// Triangles (as indices into `polygon`) covering a simple planar polygon, by
 /// ear clipping in the plane that the polygon's largest projection spans. The
 /// triangles keep the polygon's winding. A polygon that cannot be clipped
-/// (self-intersecting, or with no area) falls back to a fan.
+/// (self-intersecting, or with no area) or has more than [`MAX_CLIPPED`]
+/// corners falls back to a fan.
 #[must_use]
 pub fn triangulate(polygon: &[DVec3]) -> Vec<[u32; 3]> {
     let n = polygon.len();
@@ -25,6 +30,11 @@ pub fn triangulate(polygon: &[DVec3]) -> Vec<[u32; 3]> {
         )
     });
     let fan = || (1..n as u32 - 1).map(|i| [0, i, i + 1]).collect();
+    // Clipping takes time quadratic in the corners (cubic at worst): a
+    // polygon of a million corners would never finish.
+    if n > MAX_CLIPPED {
+        return fan();
+    }
     let drop = normal.abs();
     let (u, v) = if drop.x >= drop.y && drop.x >= drop.z {
         (1, 2)
