@@ -1,21 +1,80 @@
 //! Writing files so that a reader finds the old content or the new, never a
-//! part: the data goes to a temporary file in the target folder, which is then
-//! renamed over the target. A failed or interrupted write leaves the target as
-//! it was (and the temporary file is removed).
+//! part: the data goes to a temporary file in the target's folder, which is
+//! then renamed over the target. A failed or interrupted write leaves the
+//! target as it was, and no temporary file: one that an error or a drop
+//! abandons is removed at once, and one in progress when a signal ends the
+//! program is removed by [`remove_pending`], which the signal handler calls.
+//!
+//! A symlink is written through: the file it points to is replaced and the
+//! link stays. An existing file keeps its permission bits. Renaming makes a
+//! new file, so other hard links to the old one keep the old content.
 
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `path` atomically with the bytes `write` produces. The new file gets
-/// the permissions an ordinary new file would (the temporary file is private).
+/// The temporary files being written now, for [`remove_pending`].
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Keeps a temporary file's path in [`PENDING`] while it lives.
+struct Registered(PathBuf);
+
+impl Registered {
+    fn new(path: &Path) -> Self {
+        if let Ok(mut pending) = PENDING.lock() {
+            pending.push(path.to_path_buf());
+        }
+        Registered(path.to_path_buf())
+    }
+}
+
+impl Drop for Registered {
+    fn drop(&mut self) {
+        if let Ok(mut pending) = PENDING.lock()
+            && let Some(i) = pending.iter().position(|p| *p == self.0)
+        {
+            pending.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every temporary file a write in progress has made, for a program
+/// about to exit without unwinding (a second Ctrl-C, a signal). A write that
+/// goes on afterwards fails instead of renaming a file that is gone.
+pub fn remove_pending() {
+    remove_pending_where(|_| true);
+}
+
+fn remove_pending_where(select: impl Fn(&Path) -> bool) {
+    // A handler must not wait on a writer that holds the lock and is itself
+    // being ended; a poisoned lock still holds the list.
+    let pending = match PENDING.try_lock() {
+        Ok(p) => p,
+        Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+        Err(std::sync::TryLockError::WouldBlock) => return,
+    };
+    for path in pending.iter().filter(|p| select(p)) {
+        let _ = std::fs::remove_file(path);
+    }
+}
+
+/// Writes `path` atomically with the bytes `write` produces, through a
+/// symlink to the file it names. An existing file keeps its permissions; a
+/// new one gets those an ordinary new file would (the temporary file is
+/// private until then).
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<&std::fs::File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let dir = match path.parent() {
+    let target = crate::input::write_target(path);
+    let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    let kept = std::fs::metadata(&target)
+        .ok()
+        .filter(std::fs::Metadata::is_file)
+        .map(|m| m.permissions());
     let mut builder = tempfile::Builder::new();
     builder.prefix(".strahl-").suffix(".partial");
     #[cfg(unix)]
@@ -24,12 +83,85 @@ pub fn write_atomically(
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let temp = builder.tempfile_in(dir)?;
+    let registered = Registered::new(temp.path());
     {
         let mut out = BufWriter::new(temp.as_file());
         write(&mut out)?;
         out.flush()?;
     }
+    if let Some(permissions) = kept {
+        temp.as_file().set_permissions(permissions)?;
+    }
     temp.as_file().sync_all()?;
-    temp.persist(path).map_err(|e| e.error)?;
+    temp.persist(&target).map_err(|e| e.error)?;
+    drop(registered);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(path: &Path, text: &str) -> std::io::Result<()> {
+        write_atomically(path, |out| out.write_all(text.as_bytes()))
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_target_and_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.png");
+        write(&path, "old").unwrap();
+        let failed = write_atomically(&path, |_| Err(std::io::Error::other("disk full")));
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert!(
+            !PENDING
+                .lock()
+                .unwrap()
+                .iter()
+                .any(|p| p.starts_with(dir.path()))
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn symlinks_are_written_through_and_modes_kept() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real.png");
+        write(&real, "old").unwrap();
+        std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let link = dir.path().join("link.png");
+        std::os::unix::fs::symlink("real.png", &link).unwrap();
+        write(&link, "new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
+        let mode = std::fs::metadata(&real).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o600);
+        // A dangling link makes its target.
+        let dangling = dir.path().join("dangling.png");
+        std::os::unix::fs::symlink("made.png", &dangling).unwrap();
+        write(&dangling, "made").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("made.png")).unwrap(),
+            "made"
+        );
+    }
+
+    #[test]
+    fn pending_files_are_removed_on_request() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.png");
+        let result = write_atomically(&path, |out| {
+            out.write_all(b"part")?;
+            out.flush()?;
+            remove_pending_where(|p| p.starts_with(dir.path()));
+            Ok(())
+        });
+        // The temporary file was taken away under the write, as a signal
+        // handler does before exiting: nothing is left, not even the target.
+        assert!(result.is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
 }

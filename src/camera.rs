@@ -23,6 +23,11 @@ pub enum CameraError {
     /// The eye is at the point it looks at.
     #[error("the camera's position equals look_at: there is no view direction")]
     NoDirection,
+    /// `look_at` and `position` are so far apart that their difference overflows.
+    #[error(
+        "the camera's position and look_at are too far apart: their difference overflows the range of numbers"
+    )]
+    TooFar,
     /// The up vector is zero or parallel to the view direction.
     #[error("the camera's up vector is zero or parallel to the view direction")]
     UpParallel,
@@ -56,9 +61,11 @@ impl Camera {
         up: DVec3,
         projection: Projection,
     ) -> Result<Self, CameraError> {
-        let forward = (look_at - position)
-            .try_normalize()
-            .ok_or(CameraError::NoDirection)?;
+        let view = look_at - position;
+        if !view.is_finite() {
+            return Err(CameraError::TooFar);
+        }
+        let forward = view.try_normalize().ok_or(CameraError::NoDirection)?;
         let right = forward.cross(up);
         // Relative test: up may have any length.
         if right.length() <= 1e-9 * up.length() || up.length() == 0.0 {

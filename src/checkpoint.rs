@@ -4,15 +4,39 @@
 //!
 //! The file is binary, little-endian: the magic `STRAHLCK`, a format version,
 //! a fingerprint of the scene and settings, the picture's size and AOVs, then
-//! each finished row (its index and its samples). A checkpoint is only resumed
-//! by a render with the same fingerprint.
+//! each finished row (its index and its samples), and last a CRC-32 of all
+//! that came before, so that a flipped bit or an edited row index is refused
+//! rather than resumed into a wrong picture. A checkpoint is only resumed by
+//! a render with the same fingerprint.
 
 use crate::image::AovSet;
 use std::io::{Read, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"STRAHLCK";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
+
+/// The bytes before the rows: magic, version, reserved word, fingerprint,
+/// width, height, AOV bits and row count.
+const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 4 * 4;
+
+/// A writer that keeps the CRC-32 of what passes through it.
+struct Summing<W> {
+    inner: W,
+    crc: crc32fast::Hasher,
+}
+
+impl<W: Write> Write for Summing<W> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(bytes)?;
+        self.crc.update(&bytes[..n]);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
 
 /// One finished row of the picture: its colours and the AOVs asked for (the
 /// vectors of AOVs not asked for are empty).
@@ -117,7 +141,11 @@ impl Checkpoint {
         rows: impl Iterator<Item = (u32, &'r RenderedRow)>,
     ) -> Result<(), CheckpointError> {
         let rows: Vec<(u32, &RenderedRow)> = rows.collect();
-        crate::atomic::write_atomically(path, |out| {
+        crate::atomic::write_atomically(path, |file| {
+            let mut out = Summing {
+                inner: file,
+                crc: crc32fast::Hasher::new(),
+            };
             out.write_all(MAGIC)?;
             for word in [VERSION, 0] {
                 out.write_all(&word.to_le_bytes())?;
@@ -133,7 +161,8 @@ impl Checkpoint {
                     out.write_all(&v.to_le_bytes())?;
                 }
             }
-            Ok(())
+            let sum = out.crc.clone().finalize();
+            out.inner.write_all(&sum.to_le_bytes())
         })
         .map_err(|source| CheckpointError::Io {
             path: path.display().to_string(),
@@ -141,34 +170,60 @@ impl Checkpoint {
         })
     }
 
-    /// Reads the checkpoint at `path`.
+    /// Reads the checkpoint at `path`: a regular file whose length its header
+    /// accounts for, read only then, and whose checksum verifies.
     pub fn load(path: &Path) -> Result<Checkpoint, CheckpointError> {
         let shown = path.display().to_string();
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map_err(|source| CheckpointError::Io {
-                path: shown.clone(),
-                source,
-            })?;
         let damaged = |reason: &str| CheckpointError::Damaged {
             path: shown.clone(),
             reason: reason.to_owned(),
         };
-        let mut r = Reader {
-            bytes: &bytes,
-            at: 0,
+        let (mut file, meta) =
+            crate::input::open_regular(path).map_err(|e| CheckpointError::Io {
+                path: shown.clone(),
+                source: std::io::Error::other(e.0),
+            })?;
+        let io = |source| CheckpointError::Io {
+            path: shown.clone(),
+            source,
         };
-        if r.take(8).ok_or_else(|| damaged("too short"))? != MAGIC {
+        let mut head = [0u8; HEADER_BYTES];
+        if meta.len() < HEADER_BYTES as u64 {
+            return Err(damaged("too short"));
+        }
+        file.read_exact(&mut head).map_err(io)?;
+        if &head[..8] != MAGIC {
             return Err(damaged("wrong magic number"));
         }
-        let version = r.u32().ok_or_else(|| damaged("too short"))?;
+        let version = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
         if version != VERSION {
             return Err(damaged(&format!(
-                "format version {version}, expected {VERSION}"
+                "format version {version}, expected {VERSION}: made by another version of strahl"
             )));
         }
-        let _reserved = r.u32();
+        let expected = Self::expected_length(&head).ok_or_else(|| damaged("implausible size"))?;
+        if meta.len() != expected {
+            return Err(damaged("cut short or too long"));
+        }
+        let mut bytes = Vec::new();
+        bytes
+            .try_reserve_exact(usize::try_from(expected).unwrap_or(usize::MAX))
+            .map_err(|_| io(std::io::Error::from(std::io::ErrorKind::OutOfMemory)))?;
+        bytes.extend_from_slice(&head);
+        file.take(expected - HEADER_BYTES as u64)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 != expected {
+            return Err(damaged("cut short while it was read"));
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 4);
+        if crc32fast::hash(body).to_le_bytes() != sum {
+            return Err(damaged("its checksum does not match its contents"));
+        }
+        let bytes = body;
+        let mut r = Reader { bytes, at: 0 };
+        // Magic, version and the reserved word were checked above.
+        let _checked = r.take(16);
         let fingerprint = r.u64().ok_or_else(|| damaged("too short"))?;
         let header: Option<[u32; 4]> = (|| Some([r.u32()?, r.u32()?, r.u32()?, r.u32()?]))();
         let [width, height, bits, count] = header.ok_or_else(|| damaged("too short"))?;
@@ -184,17 +239,18 @@ impl Checkpoint {
         let floats_per_row =
             3 * width as usize * (1 + usize::from(aovs.normal) + usize::from(aovs.albedo))
                 + width as usize * usize::from(aovs.depth);
-        let expected = r.at + count as usize * (4 + 4 * floats_per_row);
-        if bytes.len() != expected {
+        if bytes.len() != r.at + count as usize * (4 + 4 * floats_per_row) {
             return Err(damaged("cut short or too long"));
         }
         let w = width as usize;
         let mut rows = Vec::with_capacity(count as usize);
+        let mut seen = vec![false; height as usize];
         for _ in 0..count {
             let y = r.u32().ok_or_else(|| damaged("too short"))?;
-            if y >= height || rows.iter().any(|(done, _)| *done == y) {
+            if seen.get(y as usize).copied() != Some(false) {
                 return Err(damaged("a row is out of range or repeated"));
             }
+            seen[y as usize] = true;
             let mut triples = |n: usize| -> Option<Vec<[f32; 3]>> {
                 (0..n)
                     .map(|_| Some([r.f32()?, r.f32()?, r.f32()?]))
@@ -226,6 +282,24 @@ impl Checkpoint {
             aovs,
             rows,
         })
+    }
+}
+
+impl Checkpoint {
+    /// The length of the whole file the header describes (its checksum
+    /// included), or `None` for a header that is not a checkpoint's or claims
+    /// an impossible size.
+    fn expected_length(head: &[u8; HEADER_BYTES]) -> Option<u64> {
+        let word =
+            |at: usize| u32::from_le_bytes([head[at], head[at + 1], head[at + 2], head[at + 3]]);
+        let (width, height, bits, count) = (word(24), word(28), word(32), word(36));
+        if count > height || width == 0 || width > crate::limits::MAX_IMAGE_SIDE {
+            return None;
+        }
+        let floats =
+            3 * (1 + u64::from(bits & 1) + u64::from(bits >> 2 & 1)) + u64::from(bits >> 1 & 1);
+        let row = 4 + 4 * floats * u64::from(width);
+        Some(HEADER_BYTES as u64 + u64::from(count) * row + 4)
     }
 }
 
@@ -316,6 +390,52 @@ mod tests {
             Checkpoint::load(&path),
             Err(CheckpointError::Damaged { .. })
         ));
+    }
+
+    #[test]
+    fn every_flipped_bit_and_moved_row_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("render.ckpt");
+        let row = |v: f32| RenderedRow {
+            color: vec![[v, 0.5, 0.25]; 2],
+            ..RenderedRow::default()
+        };
+        let rows = [(0u32, row(1.0)), (2, row(2.0))];
+        Checkpoint::save(
+            &path,
+            9,
+            (2, 3),
+            AovSet::default(),
+            rows.iter().map(|(y, r)| (*y, r)),
+        )
+        .unwrap();
+        let good = std::fs::read(&path).unwrap();
+        assert!(Checkpoint::load(&path).is_ok());
+        for bit in 0..good.len() * 8 {
+            let mut bad = good.clone();
+            bad[bit / 8] ^= 1 << (bit % 8);
+            std::fs::write(&path, &bad).unwrap();
+            assert!(
+                Checkpoint::load(&path).is_err(),
+                "bit {bit} flipped was accepted"
+            );
+        }
+        // Row 2 renamed row 1: a plausible file, but not the one written.
+        let mut moved = good.clone();
+        let second_row = HEADER_BYTES + 4 + 2 * 12;
+        moved[second_row] = 1;
+        std::fs::write(&path, &moved).unwrap();
+        let err = Checkpoint::load(&path).unwrap_err().to_string();
+        assert!(err.contains("checksum"), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn special_files_are_refused_without_waiting() {
+        let err = Checkpoint::load(Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not a regular file"), "{err}");
     }
 
     #[test]

@@ -43,12 +43,8 @@ pub fn open_regular(path: &Path) -> Result<(File, Metadata), InputError> {
         use std::os::unix::fs::OpenOptionsExt;
         options.custom_flags(libc::O_NONBLOCK);
     }
-    let file = options
-        .open(path)
-        .map_err(|e| InputError(io_message(&e)))?;
-    let meta = file
-        .metadata()
-        .map_err(|e| InputError(io_message(&e)))?;
+    let file = options.open(path).map_err(|e| InputError(io_message(&e)))?;
+    let meta = file.metadata().map_err(|e| InputError(io_message(&e)))?;
     if !meta.is_file() {
         return Err(InputError(format!(
             "not a regular file ({}); strahl reads only regular files",
@@ -329,7 +325,12 @@ mod tests {
         assert!(allowed.resolve(&model, "tex/a.bin").is_ok());
         assert!(allowed.resolve(&model, "tex/../tex/a.bin").is_ok());
         assert!(allowed.resolve(&model, "missing.bin").is_ok());
-        for outside in ["../secret", "../missing", "/etc/passwd", "/proc/self/environ"] {
+        for outside in [
+            "../secret",
+            "../missing",
+            "/etc/passwd",
+            "/proc/self/environ",
+        ] {
             let err = allowed.resolve(&model, outside).unwrap_err();
             assert!(err.0.contains("outside the model's folder"), "{err}");
         }

@@ -23,6 +23,16 @@ pub struct Limits {
     /// the concern: copies that overlap all make every ray pass through all of
     /// them, and a tree of instances can double at every level.
     pub max_shapes: u64,
+    /// The most shapes whose bounds may overlap at one point, every instanced
+    /// copy counted (`--max-overlap`): copies in one place cannot be culled
+    /// by the BVH, so each ray there meets them all.
+    pub max_overlap: u64,
+    /// The most memory a frame may need, in bytes (`--max-memory`): its pixels,
+    /// the AOVs asked for and the encoding of the output.
+    pub max_frame_bytes: u64,
+    /// The most reflected and refracted rays one camera sample may spawn
+    /// (`--max-rays-per-sample`); a sample that reaches it traces no more.
+    pub max_rays_per_sample: u32,
 }
 
 impl Default for Limits {
@@ -33,6 +43,9 @@ impl Default for Limits {
             max_scene_bytes: 1 << 30,
             max_alias_expansion: 8,
             max_shapes: 100_000_000,
+            max_overlap: 100_000,
+            max_frame_bytes: 4 << 30,
+            max_rays_per_sample: 1 << 16,
         }
     }
 }
@@ -69,6 +82,40 @@ impl Limits {
                 self.max_shapes
             ));
         }
+        self.check_overlap(summary)
+    }
+
+    /// Checks how many shapes overlap at one point of a compiled scene.
+    pub fn check_overlap(&self, summary: &SceneSummary) -> Result<(), String> {
+        // Beyond what is counted, a limit as high is taken at its word.
+        let counted = crate::scene::Scene::OVERLAP_COUNTED;
+        if summary.overlap > self.max_overlap && self.max_overlap < counted {
+            return Err(format!(
+                "{} shapes overlap in one place once instances are expanded, more than the \
+                 limit of {}: every ray there would meet them all (raise it with --max-overlap)",
+                if summary.overlap > counted {
+                    format!("more than {counted}")
+                } else {
+                    format!("up to {}", summary.overlap)
+                },
+                self.max_overlap
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the memory a frame of `width` × `height` needs with `channels`
+    /// 32-bit channels per pixel (3 for colour, more with AOVs).
+    pub fn check_frame_memory(&self, width: u32, height: u32, channels: u32) -> Result<(), String> {
+        let bytes = frame_bytes(width, height, channels);
+        if bytes > self.max_frame_bytes {
+            return Err(format!(
+                "a {width}x{height} picture with {channels} channels needs about {} MiB of memory \
+                 to render and write, more than the limit of {} MiB (raise it with --max-memory)",
+                bytes >> 20,
+                self.max_frame_bytes >> 20
+            ));
+        }
         Ok(())
     }
 
@@ -95,4 +142,11 @@ impl Limits {
         }
         Ok(())
     }
+}
+
+/// An estimate of the memory a frame needs: the rendered rows, the frame they
+/// are gathered into, and the encoder's copy, each of 4 bytes per channel.
+#[must_use]
+pub fn frame_bytes(width: u32, height: u32, channels: u32) -> u64 {
+    u64::from(width) * u64::from(height) * u64::from(channels) * 4 * 3
 }

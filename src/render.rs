@@ -90,6 +90,16 @@ pub enum RenderError {
     /// A checkpoint could not be written.
     #[error("{0}")]
     Checkpoint(#[from] CheckpointError),
+    /// The memory for the frame could not be had.
+    #[error(
+        "not enough memory for a {width}x{height} frame; render it smaller, or in fewer channels"
+    )]
+    OutOfMemory {
+        /// The frame's width.
+        width: u32,
+        /// The frame's height.
+        height: u32,
+    },
 }
 
 /// The progress bar appears only once a render has run this long, so quick
@@ -123,14 +133,14 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         scene,
         options,
         rows: &rows,
-        rays: [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)],
+        rays: std::array::from_fn(|_| AtomicU64::new(0)),
         progress: Progress::new(
             options.progress,
             u64::from(s.height),
             u64::from(rows_resumed),
             start,
         ),
-        last_save: Mutex::new(Instant::now()),
+        last_save: Mutex::new((Instant::now(), Duration::ZERO)),
         save_error: Mutex::new(None),
     };
     pool.install(|| {
@@ -152,6 +162,7 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         primary: job.rays[0].load(Ordering::Relaxed),
         secondary: job.rays[1].load(Ordering::Relaxed),
         shadow: job.rays[2].load(Ordering::Relaxed),
+        over_budget: job.rays[3].load(Ordering::Relaxed),
     };
     let stats = RenderStats {
         elapsed: start.elapsed(),
@@ -161,7 +172,11 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         rows_resumed,
         interrupted,
     };
-    Ok((assemble(scene, options.aovs, rows), stats))
+    let frame = assemble(scene, options.aovs, rows).ok_or(RenderError::OutOfMemory {
+        width: s.width,
+        height: s.height,
+    })?;
+    Ok((frame, stats))
 }
 
 /// Refuses a checkpoint made for another scene, size or set of AOVs.
@@ -193,9 +208,10 @@ struct Job<'a> {
     scene: &'a Scene,
     options: &'a RenderOptions,
     rows: &'a [OnceLock<RenderedRow>],
-    rays: [AtomicU64; 3],
+    rays: [AtomicU64; 4],
     progress: Progress,
-    last_save: Mutex<Instant>,
+    /// When the last save ended, and how long it took.
+    last_save: Mutex<(Instant, Duration)>,
     save_error: Mutex<Option<CheckpointError>>,
 }
 
@@ -213,11 +229,12 @@ impl Job<'_> {
         let mut counts = RayCounts::default();
         let row = render_row(self.scene, self.options.aovs, y, &mut counts);
         let _ = slot.set(row);
-        for (total, n) in self
-            .rays
-            .iter()
-            .zip([counts.primary, counts.secondary, counts.shadow])
-        {
+        for (total, n) in self.rays.iter().zip([
+            counts.primary,
+            counts.secondary,
+            counts.shadow,
+            counts.over_budget,
+        ]) {
             total.fetch_add(n, Ordering::Relaxed);
         }
         self.progress.row_done();
@@ -226,21 +243,29 @@ impl Job<'_> {
         }
     }
 
-    /// Saves a checkpoint if the interval has passed and no other thread is saving.
+    /// Saves a checkpoint if the interval has passed and no other thread is
+    /// saving. Saves are spaced by at least nine times the last one took, so
+    /// that even `--checkpoint-interval 0` spends at most a tenth of the time
+    /// rewriting the file.
     fn maybe_save(&self, ck: &CheckpointOptions) {
         let Ok(mut last) = self.last_save.try_lock() else {
             return;
         };
-        if last.elapsed() < ck.interval {
+        let (ended, took) = *last;
+        if ended.elapsed() < ck.interval.max(took * Self::SAVE_SPACING) {
             return;
         }
+        let started = Instant::now();
         if let Err(e) = self.save(ck)
             && let Ok(mut slot) = self.save_error.lock()
         {
             *slot = Some(e);
         }
-        *last = Instant::now();
+        *last = (Instant::now(), started.elapsed());
     }
+
+    /// The least time between saves, in units of the time the last one took.
+    const SAVE_SPACING: u32 = 9;
 
     fn save(&self, ck: &CheckpointOptions) -> Result<(), CheckpointError> {
         let s = self.scene.settings;
@@ -259,18 +284,35 @@ impl Job<'_> {
     }
 }
 
+/// A vector with room for `n` items, or `None` where the memory cannot be had.
+fn room_for<T>(n: usize) -> Option<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).ok()?;
+    Some(v)
+}
+
+/// Room for `n` items where `wanted`: `Some(None)` where not, `None` where the
+/// memory cannot be had.
+fn room_if<T>(wanted: bool, n: usize) -> Option<Option<Vec<T>>> {
+    if wanted {
+        room_for(n).map(Some)
+    } else {
+        Some(None)
+    }
+}
+
 /// The frame from the finished rows; rows never rendered are black (and have
-/// no hit in the AOVs).
-fn assemble(scene: &Scene, aovs: AovSet, rows: Vec<OnceLock<RenderedRow>>) -> Frame {
+/// no hit in the AOVs). `None` where the memory for it cannot be had.
+fn assemble(scene: &Scene, aovs: AovSet, rows: Vec<OnceLock<RenderedRow>>) -> Option<Frame> {
     let s = scene.settings;
     let (w, pixels) = (s.width as usize, (s.width as usize) * (s.height as usize));
     let mut frame = Frame {
         width: s.width,
         height: s.height,
-        color: Vec::with_capacity(pixels),
-        normal: aovs.normal.then(|| Vec::with_capacity(pixels)),
-        depth: aovs.depth.then(|| Vec::with_capacity(pixels)),
-        albedo: aovs.albedo.then(|| Vec::with_capacity(pixels)),
+        color: room_for(pixels)?,
+        normal: room_if(aovs.normal, pixels)?,
+        depth: room_if(aovs.depth, pixels)?,
+        albedo: room_if(aovs.albedo, pixels)?,
     };
     for slot in rows {
         let row = slot.into_inner().unwrap_or_else(|| RenderedRow {
@@ -290,7 +332,7 @@ fn assemble(scene: &Scene, aovs: AovSet, rows: Vec<OnceLock<RenderedRow>>) -> Fr
             a.extend(row.albedo);
         }
     }
-    frame
+    Some(frame)
 }
 
 fn to_f32(v: DVec3) -> [f32; 3] {

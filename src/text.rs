@@ -30,15 +30,13 @@ pub fn is_unsafe(c: char) -> bool {
 #[must_use]
 pub fn escape(s: &str, max_chars: usize, keep_tabs: bool) -> String {
     let mut out = String::with_capacity(s.len().min(max_chars * 4));
-    let mut shown = 0usize;
     let mut chars = s.chars();
-    for c in chars.by_ref() {
+    for (shown, c) in chars.by_ref().enumerate() {
         if shown == max_chars {
             let rest = 1 + chars.count();
             let _ = write!(out, "... ({rest} more characters)");
             return out;
         }
-        shown += 1;
         match c {
             '\t' if keep_tabs => out.push('\t'),
             '\0' => out.push_str("\\0"),
@@ -68,7 +66,10 @@ mod tests {
     #[test]
     fn control_and_bidi_characters_are_escaped() {
         assert_eq!(for_terminal("a\0b\x1b[31mc", 80), "a\\0b\\e[31mc");
-        assert_eq!(for_terminal("x\u{202e}y\u{2066}", 80), "x\\u{202e}y\\u{2066}");
+        assert_eq!(
+            for_terminal("x\u{202e}y\u{2066}", 80),
+            "x\\u{202e}y\\u{2066}"
+        );
         assert_eq!(escape("\tk", 80, true), "\tk");
         assert_eq!(escape("\tk", 80, false), "\\tk");
         assert_eq!(for_terminal("grün ✓", 80), "grün ✓");

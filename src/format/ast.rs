@@ -47,6 +47,7 @@ pub struct ImageDef {
     pub height: Option<Count>,
     pub samples: Option<Count>,
     pub max_depth: Option<Count>,
+    pub adc_bailout: Option<Number>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -525,12 +525,27 @@ fn lookup<T: Copy>(names: &BTreeMap<String, T>, name: &str, what: &str, path: &P
     let known = if names.is_empty() {
         format!("there are no {what}s")
     } else {
-        let list: Vec<&str> = names.keys().map(String::as_str).collect();
-        format!("known: {}", super::error::one_of(&list))
+        // A long table is named in part: the message stays a line.
+        const SHOWN: usize = 12;
+        let list: Vec<String> = names
+            .keys()
+            .take(SHOWN)
+            .map(|n| crate::text::for_terminal(n, crate::text::NAME_CHARS))
+            .collect();
+        let list: Vec<&str> = list.iter().map(String::as_str).collect();
+        let more = names.len().saturating_sub(SHOWN);
+        if more > 0 {
+            format!("known: {} and {more} more", list.join(", "))
+        } else {
+            format!("known: {}", super::error::one_of(&list))
+        }
     };
     Err(BuildError::Invalid {
         path: path.segments(),
-        message: format!("unknown {what} `{name}` ({known})"),
+        message: format!(
+            "unknown {what} `{}` ({known})",
+            crate::text::for_terminal(name, crate::text::NAME_CHARS)
+        ),
         suggestion: closest(name, names.keys().map(String::as_str)).map(str::to_owned),
     })
 }
@@ -662,6 +677,8 @@ fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
             MAX_DEPTH,
             &path.key("max_depth"),
         )?,
+        adc_bailout: unit_interval(image.adc_bailout, d.adc_bailout, &path.key("adc_bailout"))?,
+        max_rays_per_sample: d.max_rays_per_sample,
     })
 }
 
@@ -763,7 +780,9 @@ fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Came
     let up = def.up.as_ref().map_or(DVec3::Y, vec3);
     Camera::look_at(vec3(position), vec3(look_at), up, projection).map_err(|e| {
         let at = match e {
-            crate::camera::CameraError::NoDirection => path.key("look_at"),
+            crate::camera::CameraError::NoDirection | crate::camera::CameraError::TooFar => {
+                path.key("look_at")
+            }
             crate::camera::CameraError::UpParallel if def.up.is_some() => path.key("up"),
             crate::camera::CameraError::UpParallel => path.key("look_at"),
             // Caught above with the value in the file's units; this is the
@@ -983,6 +1002,12 @@ fn cone(def: &ast::ConeDef, path: &Path) -> Result<(Cone, Transform)> {
 fn axis(base: Option<&Numbers<3>>, apex: Option<&Numbers<3>>, path: &Path) -> Result<Transform> {
     let base = base.map_or(DVec3::ZERO, vec3);
     let apex = apex.map_or(DVec3::Y, vec3);
+    if !(apex - base).is_finite() {
+        return fail(
+            &path.key("apex"),
+            "the base and the apex are too far apart: their distance overflows the range of numbers",
+        );
+    }
     Cone::between(base, apex)
         .ok_or_else(|| BuildError::invalid(&path.key("apex"), "the apex must differ from the base"))
 }

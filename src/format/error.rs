@@ -41,23 +41,33 @@ impl LoadError {
         let number = location.line.to_string();
         let pad = " ".repeat(number.len());
         // Show at most a window of the line around the column, for generated files
-        // with very long lines.
+        // with very long lines; characters that would act on the terminal are
+        // shown escaped, and the caret still stands under the column.
         const WINDOW: usize = 60;
         let column = location.column.saturating_sub(1) as usize;
         let first = column.saturating_sub(WINDOW);
-        let chars: Vec<char> = line.chars().collect();
-        let last = (column + WINDOW).min(chars.len());
-        let shown: String = chars
-            .get(first..last)
-            .map(|c| c.iter().collect())
-            .unwrap_or_default();
+        let chars: Vec<char> = line
+            .chars()
+            .skip(first)
+            .take(column - first + WINDOW + 1)
+            .collect();
+        let last = (column - first + WINDOW).min(chars.len());
+        let shown_chars = chars.get(..last).unwrap_or_default();
+        let escaped = |c: &char| crate::text::escape(c.encode_utf8(&mut [0; 4]), 1, true);
+        let shown: String = shown_chars.iter().map(escaped).collect();
         let lead = if first > 0 { "..." } else { "" };
-        let tail = if last < chars.len() { "..." } else { "" };
-        let caret_at: String = chars
-            .get(first..column.min(chars.len()))
+        let tail = if chars.len() > last { "..." } else { "" };
+        let caret_at: String = shown_chars
+            .get(..(column - first).min(shown_chars.len()))
             .unwrap_or_default()
             .iter()
-            .map(|c| if *c == '\t' { '\t' } else { ' ' })
+            .map(|c| {
+                if *c == '\t' {
+                    "\t".to_owned()
+                } else {
+                    " ".repeat(escaped(c).chars().count())
+                }
+            })
             .collect();
         let lead_pad = " ".repeat(lead.len());
         Some(format!(
@@ -68,17 +78,19 @@ impl LoadError {
 
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
+        use crate::text::escape;
+        // Everything here may hold text from the file: shown escaped and cut.
+        write!(f, "{}", escape(&self.file, 1000, false))?;
         if let Some(l) = self.location {
             write!(f, ":{}:{}", l.line, l.column)?;
         }
         write!(f, ": ")?;
         if let Some(p) = &self.path {
-            write!(f, "{p}: ")?;
+            write!(f, "{}: ", escape(p, 400, false))?;
         }
-        write!(f, "{}", self.message)?;
+        write!(f, "{}", escape(&self.message, 2000, false))?;
         if let Some(s) = &self.suggestion {
-            write!(f, " (did you mean `{s}`?)")?;
+            write!(f, " (did you mean `{}`?)", escape(s, 200, false))?;
         }
         Ok(())
     }
@@ -179,7 +191,8 @@ impl serde::de::Error for NodeError {
 
     fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
         NodeError::new(format!(
-            "unknown kind `{variant}`, expected {}",
+            "unknown kind `{}`, expected {}",
+            crate::text::for_terminal(variant, crate::text::NAME_CHARS),
             one_of(expected)
         ))
         .with_suggestion(super::path::closest(variant, expected.iter().copied()))
@@ -187,7 +200,8 @@ impl serde::de::Error for NodeError {
 
     fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
         NodeError::new(format!(
-            "unknown key `{field}`, expected {}",
+            "unknown key `{}`, expected {}",
+            crate::text::for_terminal(field, crate::text::NAME_CHARS),
             one_of(expected)
         ))
         .with_suggestion(super::path::closest(field, expected.iter().copied()))

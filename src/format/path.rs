@@ -71,7 +71,7 @@ pub fn format_segments(segments: &[Segment]) -> String {
                 if !s.is_empty() {
                     s.push('.');
                 }
-                s.push_str(k);
+                s.push_str(&crate::text::for_terminal(k, crate::text::NAME_CHARS));
             }
             Segment::Index(i) => s.push_str(&format!("[{i}]")),
         }
@@ -89,6 +89,11 @@ impl fmt::Display for Path<'_> {
 /// plausible intent (at most a third of the letters, and at least 2, differ).
 #[must_use]
 pub fn closest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+    // A name far longer than any keyword is no misspelling of one (and the
+    // edit distance's table grows with the product of the lengths).
+    if name.len() > 64 {
+        return None;
+    }
     let limit = (name.chars().count() / 3).max(2);
     candidates
         .into_iter()

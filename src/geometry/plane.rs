@@ -18,7 +18,7 @@ impl Plane {
     /// The plane through `point` with normal `normal` (any non-zero length).
     #[must_use]
     pub fn through(point: DVec3, normal: DVec3) -> Self {
-        let n = normal.normalize();
+        let n = within_range(normal).normalize();
         Self {
             normal: n,
             offset: -n.dot(point),
@@ -28,12 +28,29 @@ impl Plane {
     /// The plane `A x + B y + C z + D = 0`; `(A, B, C)` must be non-zero.
     #[must_use]
     pub fn from_equation(a: f64, b: f64, c: f64, d: f64) -> Self {
-        let n = DVec3::new(a, b, c);
+        let raw = DVec3::new(a, b, c);
+        // Scaling the equation keeps its plane and keeps the length finite.
+        let (n, d) = if raw.length().is_finite() {
+            (raw, d)
+        } else {
+            let scale = raw.abs().max_element();
+            (raw / scale, d / scale)
+        };
         let len = n.length();
         Self {
             normal: n / len,
             offset: d / len,
         }
+    }
+}
+
+/// `v` itself, or where its length would overflow (components near 1e300),
+/// `v` divided by its largest component: the same direction, a finite length.
+fn within_range(v: DVec3) -> DVec3 {
+    if v.length().is_finite() {
+        v
+    } else {
+        v / v.abs().max_element()
     }
 }
 

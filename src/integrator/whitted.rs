@@ -15,6 +15,9 @@ pub struct RayCounts {
     pub secondary: u64,
     /// Rays towards lights.
     pub shadow: u64,
+    /// Camera samples that reached the ray budget
+    /// ([`RenderSettings::max_rays_per_sample`](crate::scene::RenderSettings)).
+    pub over_budget: u64,
 }
 
 impl RayCounts {
@@ -29,6 +32,7 @@ impl RayCounts {
         self.primary += other.primary;
         self.secondary += other.secondary;
         self.shadow += other.shadow;
+        self.over_budget += other.over_budget;
     }
 }
 
@@ -62,6 +66,30 @@ impl Medium<'_> {
     };
 }
 
+/// What one camera sample may still spend: its share of the pixel below which
+/// a ray is not traced, and the reflected and refracted rays it has left.
+struct Budget {
+    bailout: f64,
+    rays_left: u32,
+    exhausted: bool,
+}
+
+impl Budget {
+    /// Takes one ray from the budget for a ray of `weight`, if it is worth
+    /// tracing and one is left.
+    fn spend(&mut self, weight: f64) -> bool {
+        if weight < self.bailout || weight <= 0.0 {
+            return false;
+        }
+        if self.rays_left == 0 {
+            self.exhausted = true;
+            return false;
+        }
+        self.rays_left -= 1;
+        true
+    }
+}
+
 /// The Whitted integrator over one scene.
 #[derive(Clone, Copy, Debug)]
 pub struct Whitted<'s> {
@@ -87,25 +115,47 @@ impl<'s> Whitted<'s> {
             depth: hit.t,
             albedo: material.color,
         };
-        (self.shade(ray, &hit, 0, &Medium::AIR, counts), Some(first))
+        let s = self.scene.settings;
+        let mut budget = Budget {
+            bailout: s.adc_bailout,
+            rays_left: s.max_rays_per_sample,
+            exhausted: false,
+        };
+        let color = self.shade(ray, &hit, 0, 1.0, &Medium::AIR, &mut budget, counts);
+        counts.over_budget += u64::from(budget.exhausted);
+        (color, Some(first))
     }
 
-    /// The colour seen along a secondary ray at recursion `depth`.
-    fn trace(&self, ray: &Ray, depth: u32, medium: &Medium, counts: &mut RayCounts) -> Rgb {
+    /// The colour seen along a secondary ray at recursion `depth`, whose
+    /// share of the pixel is `weight`.
+    #[allow(clippy::too_many_arguments)]
+    fn trace(
+        &self,
+        ray: &Ray,
+        depth: u32,
+        weight: f64,
+        medium: &Medium,
+        budget: &mut Budget,
+        counts: &mut RayCounts,
+    ) -> Rgb {
         counts.secondary += 1;
         match self.scene.intersect(ray, f64::INFINITY) {
-            Some(hit) => self.shade(ray, &hit, depth, medium, counts),
+            Some(hit) => self.shade(ray, &hit, depth, weight, medium, budget, counts),
             None => self.scene.background,
         }
     }
 
-    /// The colour leaving the hit towards the ray's origin.
+    /// The colour leaving the hit towards the ray's origin; `weight` is the
+    /// ray's share of the pixel.
+    #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         ray: &Ray,
         hit: &Intersection,
         depth: u32,
+        weight: f64,
         medium: &Medium,
+        budget: &mut Budget,
         counts: &mut RayCounts,
     ) -> Rgb {
         let m = self.scene.material(hit.material);
@@ -153,18 +203,35 @@ impl<'s> Whitted<'s> {
         if wants_reflection {
             let dir = reflect(ray.direction, n);
             let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
-            let weight = m.reflective * fresnel.unwrap_or(1.0);
-            if weight > 0.0 {
-                color += weight * self.trace(&reflected, depth + 1, medium, counts);
+            let share = m.reflective * fresnel.unwrap_or(1.0);
+            if budget.spend(weight * share) {
+                let seen = self.trace(
+                    &reflected,
+                    depth + 1,
+                    weight * share,
+                    medium,
+                    budget,
+                    counts,
+                );
+                color += share * seen;
             }
         }
         if wants_refraction {
-            let weight = m.transparency * (1.0 - fresnel.unwrap_or(0.0));
-            if weight > 0.0
+            let share = m.transparency * (1.0 - fresnel.unwrap_or(0.0));
+            if share > 0.0
                 && let Some(dir) = refract(ray.direction, n, eta_from / eta_to)
+                && budget.spend(weight * share)
             {
                 let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
-                color += weight * self.trace(&refracted, depth + 1, &beyond, counts);
+                let seen = self.trace(
+                    &refracted,
+                    depth + 1,
+                    weight * share,
+                    &beyond,
+                    budget,
+                    counts,
+                );
+                color += share * seen;
             }
         }
         color

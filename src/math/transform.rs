@@ -15,6 +15,9 @@ pub enum TransformError {
     /// An entry is NaN or infinite.
     #[error("the matrix has an entry that is not a finite number")]
     NotFinite,
+    /// The entries are so large that the matrix's scale or inverse overflows.
+    #[error("the matrix's entries are so large that its scale overflows the range of numbers")]
+    Overflow,
 }
 
 /// An affine map `world_from_object` together with its inverse.
@@ -119,6 +122,9 @@ impl Transform {
         }
         let linear = DMat3::from_mat4(m);
         let scale = linear.x_axis.length() * linear.y_axis.length() * linear.z_axis.length();
+        if !scale.is_finite() || !linear.determinant().is_finite() {
+            return Err(TransformError::Overflow);
+        }
         if scale == 0.0 || linear.determinant().abs() <= SINGULAR_TOLERANCE * scale {
             return Err(TransformError::Singular);
         }
@@ -145,6 +151,13 @@ impl Transform {
             m: next.m * self.m,
             inv: self.inv * next.inv,
         }
+    }
+
+    /// Whether both matrices hold only finite numbers: a composition of
+    /// finite transforms can overflow (forty nested scales of 1e10).
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.m.is_finite() && self.inv.is_finite()
     }
 
     /// The inverse map (free: the cached matrices swap roles).

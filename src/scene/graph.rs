@@ -8,8 +8,8 @@ use crate::light::Light;
 use crate::material::{Material, MaterialId};
 use crate::math::{Rgb, Transform};
 
-/// Image size, samples and recursion depth.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Image size, samples and the bounds on recursion.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
     /// Image width in pixels.
     pub width: u32,
@@ -19,6 +19,18 @@ pub struct RenderSettings {
     pub samples: u32,
     /// How many secondary (reflection and refraction) bounces a path may take.
     pub max_depth: u32,
+    /// A reflected or refracted ray whose share of the pixel's colour (the
+    /// product of the weights along its path) falls below this is not traced,
+    /// as POV-Ray's `adc_bailout`.
+    pub adc_bailout: f64,
+    /// The most reflected and refracted rays one camera sample may spawn; a
+    /// sample that reaches it traces no more (`--max-rays-per-sample`).
+    pub max_rays_per_sample: u32,
+}
+
+impl RenderSettings {
+    /// The default `adc_bailout`, POV-Ray's: one step of an 8-bit channel.
+    pub const ADC_BAILOUT: f64 = 1.0 / 255.0;
 }
 
 impl Default for RenderSettings {
@@ -28,6 +40,8 @@ impl Default for RenderSettings {
             height: 480,
             samples: 1,
             max_depth: 5,
+            adc_bailout: Self::ADC_BAILOUT,
+            max_rays_per_sample: crate::limits::Limits::default().max_rays_per_sample,
         }
     }
 }

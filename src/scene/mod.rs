@@ -8,6 +8,7 @@
 
 mod aggregate;
 mod graph;
+mod overlap;
 
 pub use aggregate::{Aggregate, HitFace, Instance, Intersection, Object};
 pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
@@ -35,6 +36,14 @@ pub enum SceneError {
     /// Groups and instances nest deeper than the renderer allows.
     #[error("the scene graph nests more than {max} levels deep", max = Scene::MAX_NESTING)]
     TooDeep,
+    /// Transforms composed down nested groups and instances, or the bounds
+    /// they give, overflow the range of numbers.
+    #[error(
+        "objects[{0}]: the transforms composed down its nested groups and instances overflow \
+         the range of numbers (scales or translations of about 1e308 in all); each node's own \
+         transform is fine, their product is not"
+    )]
+    Overflow(usize),
 }
 
 /// Counts for a summary of what a scene holds.
@@ -52,6 +61,10 @@ pub struct SceneSummary {
     pub bounds: Option<Aabb>,
     /// How many unbounded shapes (planes) there are.
     pub unbounded: u64,
+    /// A bound on how many shapes overlap in one place, instanced copies
+    /// counted (see `overlap.rs`); counted up to [`Scene::OVERLAP_COUNTED`],
+    /// above which it is only known to be larger.
+    pub overlap: u64,
 }
 
 /// A scene ready to render.
@@ -82,19 +95,28 @@ impl Scene {
     /// instead of being shared (see [`Aggregate::small_shapes`]).
     pub const COPY_DEFINES_UP_TO: usize = 16;
 
+    /// How far [`SceneSummary::overlap`] is counted.
+    pub const OVERLAP_COUNTED: u64 = 1 << 24;
+
     /// Compiles a scene graph.
     pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
         let mut compiler = Compiler {
             graph: &graph,
             defines: vec![DefineState::Unvisited; graph.defines.len()],
+            overflowed: false,
         };
         let mut instances = Vec::new();
-        for node in &graph.objects {
+        for (i, node) in graph.objects.iter().enumerate() {
+            let first = instances.len();
             compiler.flatten(node, &Transform::IDENTITY, None, 0, &mut instances)?;
+            if compiler.overflowed || instances[first..].iter().any(|m| !finite_bounds(m)) {
+                return Err(SceneError::Overflow(i));
+            }
         }
         let mut summary = summarise(&graph);
         let root = Aggregate::new(instances);
         summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
+        summary.overlap = overlap::overlap_bound(&root, Scene::OVERLAP_COUNTED);
         let SceneGraph {
             settings,
             camera,
@@ -220,6 +242,7 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
         lights: graph.lights.len(),
         bounds: None,
         unbounded: total.unbounded,
+        overlap: 0,
     }
 }
 
@@ -233,6 +256,17 @@ enum DefineState {
 struct Compiler<'g> {
     graph: &'g SceneGraph,
     defines: Vec<DefineState>,
+    /// Set when a composed transform or a nested collection's bounds overflow.
+    overflowed: bool,
+}
+
+/// Whether an instance's bounds are finite numbers (unbounded ones pass:
+/// their infinity is meant).
+fn finite_bounds(instance: &Instance) -> bool {
+    !instance.is_bounded() || {
+        let b = instance.bounds();
+        b.is_empty() || (b.min.is_finite() && b.max.is_finite())
+    }
 }
 
 impl Compiler<'_> {
@@ -251,6 +285,9 @@ impl Compiler<'_> {
             return Err(SceneError::TooDeep);
         }
         let here = node.transform().then(parent);
+        if !here.is_finite() {
+            self.overflowed = true;
+        }
         let material = node.material.or(inherited);
         if let Some(m) = material
             && m.0 as usize >= self.graph.materials.len()
@@ -273,6 +310,7 @@ impl Compiler<'_> {
                 for child in children {
                     self.flatten(child, &Transform::IDENTITY, None, depth + 1, &mut members)?;
                 }
+                self.overflowed |= !members.iter().all(finite_bounds);
                 let group = Object::Aggregate(Arc::new(Aggregate::new(members)));
                 out.push(Instance::placed(group, &here, material));
             }
@@ -294,6 +332,7 @@ impl Compiler<'_> {
                             .copied()
                             .unwrap_or(Transform::IDENTITY);
                         let object = member.object.clone();
+                        self.overflowed |= !inner.then(&here).is_finite();
                         out.push(Instance::placed(
                             object,
                             &inner.then(&here),
@@ -320,6 +359,7 @@ impl Compiler<'_> {
                 let mut instances = Vec::new();
                 let node = &self.graph.defines[index];
                 self.flatten(node, &Transform::IDENTITY, None, depth, &mut instances)?;
+                self.overflowed |= !instances.iter().all(finite_bounds);
                 let shared = Arc::new(Aggregate::new(instances));
                 self.defines[index] = DefineState::Done(shared.clone());
                 Ok(shared)

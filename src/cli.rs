@@ -1,0 +1,616 @@
+//! The `strahl` command: thin glue from arguments to `format::load`, `render`
+//! and `image::save`, and the checks on the command line itself (option
+//! ranges, and paths that would overwrite an input or each other). It lives
+//! in the library so that tests and the command-line fuzz target run it
+//! exactly as the binary does.
+
+use crate::checkpoint::{Checkpoint, Fingerprint};
+use crate::format::{self, LoadError, LoadOptions};
+use crate::image::{self, AovSet, OutputFormat};
+use crate::input::{AllowedPaths, FileId};
+use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
+use crate::render::{CheckpointOptions, RenderOptions, render};
+use crate::{Limits, Scene, SceneGraph};
+use clap::{Args, Parser, Subcommand};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+/// strahl: a classic ray tracer. Renders YAML scenes with Phong shading,
+/// shadows, reflection and refraction.
+#[derive(Parser)]
+#[command(name = "strahl", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to an image (.png, .exr or .ppm).
+    Render(RenderArgs),
+    /// Validate a scene and print a summary, without rendering.
+    Check {
+        /// The scene file (.yaml, .yml or .json).
+        scene: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+}
+
+/// Limits that protect against hostile or mistaken input; raise them when you
+/// mean it.
+#[derive(Args, Clone)]
+struct LimitArgs {
+    /// The most pixels a picture may have.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_pixels)]
+    max_pixels: u64,
+    /// The most samples per pixel.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_samples)]
+    max_samples: u32,
+    /// The largest scene file to read, in bytes.
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().max_scene_bytes)]
+    max_scene_size: u64,
+    /// How many times more values a file may stand for, once its YAML aliases
+    /// are expanded, than it holds.
+    #[arg(long, value_name = "FACTOR", default_value_t = Limits::default().max_alias_expansion)]
+    max_alias_expansion: u64,
+    /// The most shapes a scene may draw, counting every copy that instancing makes.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_shapes)]
+    max_shapes: u64,
+    /// The most shapes that may overlap in one place, every instanced copy
+    /// counted (each ray there meets them all).
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_overlap)]
+    max_overlap: u64,
+    /// The most memory a picture may need while it is rendered and written,
+    /// in bytes.
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().max_frame_bytes)]
+    max_memory: u64,
+    /// The most reflected and refracted rays one camera sample may spawn; a
+    /// sample that reaches it traces no more, and a warning says how many did.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_rays_per_sample,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    max_rays_per_sample: u32,
+    /// A folder whose files model files (glTF, OBJ) may read besides those in
+    /// their own folder tree; may be given several times.
+    #[arg(long = "allow-path", value_name = "DIR")]
+    allow_path: Vec<PathBuf>,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Limits {
+        Limits {
+            max_pixels: self.max_pixels,
+            max_samples: self.max_samples,
+            max_scene_bytes: self.max_scene_size,
+            max_alias_expansion: self.max_alias_expansion,
+            max_shapes: self.max_shapes,
+            max_overlap: self.max_overlap,
+            max_frame_bytes: self.max_memory,
+            max_rays_per_sample: self.max_rays_per_sample,
+        }
+    }
+
+    fn load_options(&self) -> Result<LoadOptions, String> {
+        Ok(LoadOptions {
+            limits: self.limits(),
+            allowed: AllowedPaths::new(&self.allow_path).map_err(|e| format!("error: {e}"))?,
+        })
+    }
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// The scene file (.yaml, .yml or .json).
+    scene: PathBuf,
+    /// The image to write; the extension picks the format (.png, .exr, .ppm).
+    /// Default: the scene's name with .png, in the current directory.
+    #[arg(short, long, value_name = "OUT")]
+    output: Option<PathBuf>,
+    /// Image width in pixels (overrides the scene's image.width).
+    #[arg(long, value_name = "W", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_IMAGE_SIDE)))]
+    width: Option<u32>,
+    /// Image height in pixels (overrides the scene's image.height).
+    #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_IMAGE_SIDE)))]
+    height: Option<u32>,
+    /// Samples per pixel (overrides image.samples); 1 traces the pixel centre.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    samples: Option<u32>,
+    /// Reflection/refraction bounces (overrides image.max_depth).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
+    max_depth: Option<u32>,
+    /// Worker threads (default: all cores). The picture is the same for any count.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+    /// Extra EXR channels, comma-separated: normal, depth, albedo.
+    #[arg(long, value_name = "LIST", value_parser = parse_aovs)]
+    aov: Option<AovSet>,
+    /// Print nothing but errors: no warnings, no progress bar, no closing line.
+    #[arg(short, long)]
+    quiet: bool,
+    /// When stopped with Ctrl-C, write the rows rendered so far (the rest black).
+    #[arg(long)]
+    partial: bool,
+    /// Save the finished rows to FILE periodically, so that an interrupted
+    /// render can be continued with --resume.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints (0 to a year); saves are also spaced so
+    /// that they take at most a tenth of the render's time.
+    #[arg(long, value_name = "SECONDS", default_value = "30", value_parser = parse_interval)]
+    checkpoint_interval: Duration,
+    /// Continue the render saved in FILE (made by --checkpoint with the same
+    /// scene and options); it goes on being updated unless --checkpoint names
+    /// another file.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
+    #[command(flatten)]
+    limits: LimitArgs,
+}
+
+fn parse_aovs(list: &str) -> Result<AovSet, String> {
+    AovSet::parse(list)
+}
+
+/// The longest `--checkpoint-interval`: a year.
+const MAX_INTERVAL_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
+
+fn parse_interval(text: &str) -> Result<Duration, String> {
+    let seconds: f64 = text.trim().parse().map_err(|_| {
+        format!(
+            "`{}` is not a number of seconds",
+            crate::text::for_terminal(text, 40)
+        )
+    })?;
+    if !(0.0..=MAX_INTERVAL_SECONDS).contains(&seconds) {
+        return Err(format!(
+            "must be a number of seconds from 0 to {MAX_INTERVAL_SECONDS} (a year)"
+        ));
+    }
+    Duration::try_from_secs_f64(seconds).map_err(|e| e.to_string())
+}
+
+/// The exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells do).
+const INTERRUPTED: u8 = 130;
+
+/// How a command ended, when not in success.
+enum Failure {
+    /// An error: the message is printed, the status is 1.
+    Error(String),
+    /// Stopped by the user: the message is printed, the status is 130.
+    Interrupted(String),
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Failure::Error(message)
+    }
+}
+
+/// Runs the command line `args` (the program's name first) as the `strahl`
+/// binary does, printing to stdout and stderr, and returns the exit status.
+pub fn main(args: impl IntoIterator<Item = impl Into<OsString> + Clone>) -> ExitCode {
+    match Cli::try_parse_from(args) {
+        Ok(cli) => run(&cli),
+        Err(e) => {
+            // Help and version go to stdout with success, errors to stderr.
+            let _ = e.print();
+            if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+    }
+}
+
+impl Cli {
+    /// Parses a command line (the program's name first), as the binary does.
+    pub fn parse_from_args(
+        args: impl IntoIterator<Item = impl Into<OsString> + Clone>,
+    ) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(args)
+    }
+
+    /// Caps the work a render may ask for (size, samples, depth, threads),
+    /// for harnesses that run many command lines: the command-line fuzz target.
+    pub fn cap_work(&mut self, max_side: u32, max_samples: u32, max_depth: u32) {
+        if let Command::Render(args) = &mut self.command {
+            args.width = Some(args.width.unwrap_or(max_side).min(max_side));
+            args.height = Some(args.height.unwrap_or(max_side).min(max_side));
+            args.samples = Some(args.samples.unwrap_or(1).min(max_samples));
+            args.max_depth = Some(args.max_depth.unwrap_or(max_depth).min(max_depth));
+            args.threads = Some(1);
+            args.quiet = true;
+        }
+    }
+}
+
+/// Runs a parsed command line and returns the exit status.
+pub fn run(cli: &Cli) -> ExitCode {
+    let result = match &cli.command {
+        Command::Render(args) => run_render(args),
+        Command::Check { scene, limits } => run_check(scene, limits).map_err(Failure::Error),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Error(message)) => {
+            eprintln!("{message}");
+            ExitCode::FAILURE
+        }
+        Err(Failure::Interrupted(message)) => {
+            eprintln!("{message}");
+            ExitCode::from(INTERRUPTED)
+        }
+    }
+}
+
+/// A flag set by the first Ctrl-C (or SIGTERM, or SIGHUP), which lets the
+/// render stop after the rows in progress; a second one ends the program at
+/// once, leaving no temporary file.
+fn install_interrupt_handler() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    let presses = AtomicUsize::new(0);
+    // Without a handler (an unusual platform), Ctrl-C simply ends the program,
+    // which leaves no partial file behind either.
+    let _ = ctrlc::set_handler(move || {
+        if presses.fetch_add(1, Ordering::SeqCst) == 0 {
+            flag.store(true, Ordering::SeqCst);
+            eprintln!("\nstopping after the rows in progress (Ctrl-C again to quit now)");
+        } else {
+            // Exiting skips every destructor: take away the temporary file
+            // of a picture or checkpoint being written first.
+            crate::atomic::remove_pending();
+            std::process::exit(i32::from(INTERRUPTED));
+        }
+    });
+    cancel
+}
+
+/// An error for the terminal: the one-line message and, for a scene error,
+/// the offending line with a caret.
+fn describe_load_error(e: &LoadError) -> String {
+    let mut out = format!("error: {e}");
+    if let Some(snippet) = e.snippet() {
+        out.push('\n');
+        out.push_str(&snippet);
+    }
+    out
+}
+
+/// The fingerprint that ties a checkpoint to the files its picture is made
+/// from and to the settings that change it.
+fn checkpoint_fingerprint(
+    scene: &Path,
+    sources: &[PathBuf],
+    settings: crate::scene::RenderSettings,
+    aovs: AovSet,
+    max_bytes: u64,
+) -> Result<u64, String> {
+    let mut print = Fingerprint::new();
+    // One file in memory at a time: model files can be large.
+    for file in std::iter::once(scene).chain(sources.iter().map(PathBuf::as_path)) {
+        let bytes = crate::input::read_bounded(file, max_bytes, "--max-scene-size")
+            .map_err(|e| format!("error: {}: {e}", file.display()))?;
+        print.add(&bytes);
+    }
+    let settings = format!(
+        "{} {}x{} {} {} {aovs:?} {:e} {}",
+        env!("CARGO_PKG_VERSION"),
+        settings.width,
+        settings.height,
+        settings.samples,
+        settings.max_depth,
+        settings.adc_bailout,
+        settings.max_rays_per_sample
+    );
+    print.add(settings.as_bytes());
+    Ok(print.finish())
+}
+
+/// Loads a scene, printing what the loader skipped or changed as warnings
+/// unless `quiet`.
+fn load(scene: &Path, options: &LoadOptions, quiet: bool) -> Result<SceneGraph, String> {
+    let graph = format::load_with_options(scene, options).map_err(|e| describe_load_error(&e))?;
+    if !quiet {
+        for note in &graph.notes {
+            eprintln!("warning: {}", crate::text::escape(note, 2000, false));
+        }
+    }
+    Ok(graph)
+}
+
+fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {
+    let compiled = Scene::new(graph).map_err(|e| format!("error: {}: {e}", scene.display()))?;
+    limits
+        .check_scene(compiled.summary())
+        .map_err(|e| format!("error: {}: {e}", scene.display()))?;
+    Ok(compiled)
+}
+
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map_or_else(|| "render".into(), |s| s.to_os_string());
+    let mut name = PathBuf::from(stem);
+    name.set_extension("png");
+    name
+}
+
+/// A file the render reads or writes, with the option that names it.
+struct Role<'p> {
+    path: &'p Path,
+    what: &'static str,
+    /// Whether the render writes (or removes) it.
+    written: bool,
+}
+
+/// Refuses paths that name one file twice where that would destroy it: an
+/// output that is an input, or two outputs that are one file, by the files'
+/// identities (so a symlink or a `..` spelling is seen through). The one
+/// pairing allowed is `--resume F` going on saving to F.
+fn check_paths(roles: &[Role]) -> Result<(), String> {
+    let ids: Vec<Option<FileId>> = roles
+        .iter()
+        .map(|r| {
+            if r.written {
+                FileId::of_target(r.path)
+            } else {
+                FileId::of(r.path).ok()
+            }
+        })
+        .collect();
+    for (i, a) in roles.iter().enumerate() {
+        for (j, b) in roles.iter().enumerate().skip(i + 1) {
+            let same = match (&ids[i], &ids[j]) {
+                (Some(x), Some(y)) => x == y,
+                _ => false,
+            };
+            let resumed_in_place = matches!((a.what, b.what), ("--resume", "--checkpoint"))
+                || matches!((a.what, b.what), ("--checkpoint", "--resume"));
+            if same && (a.written || b.written) && !resumed_in_place {
+                return Err(format!(
+                    "error: {} {} and {} {} name the same file, which the render would \
+                     overwrite or delete; name another file",
+                    a.what,
+                    a.path.display(),
+                    b.what,
+                    b.path.display(),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The 32-bit channels per pixel a render keeps for its output.
+fn channels(aovs: AovSet) -> u32 {
+    3 + 3 * u32::from(aovs.normal) + u32::from(aovs.depth) + 3 * u32::from(aovs.albedo)
+}
+
+fn run_render(args: &RenderArgs) -> Result<(), Failure> {
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.scene));
+    // Refuse a bad output before spending time on the render.
+    let output_format = OutputFormat::from_path(&output).map_err(|e| format!("error: {e}"))?;
+    let aovs = args.aov.unwrap_or_default();
+    if aovs.any() && output_format != OutputFormat::Exr {
+        return Err(Failure::Error(format!(
+            "error: {}: --aov needs an .exr output, the other formats hold colour only",
+            output.display()
+        )));
+    }
+
+    // Installed first: a signal from here on stops the render cleanly.
+    let cancel = install_interrupt_handler();
+    let options = args.limits.load_options()?;
+    let limits = options.limits;
+    // A field the command line replaces is checked only once replaced: the
+    // file's own value, never rendered, may be over the limit.
+    let mut file_options = options.clone();
+    if args.width.is_some() || args.height.is_some() {
+        file_options.limits.max_pixels = u64::MAX;
+    }
+    if args.samples.is_some() {
+        file_options.limits.max_samples = u32::MAX;
+    }
+    let mut graph = load(&args.scene, &file_options, args.quiet)?;
+    let s = &mut graph.settings;
+    s.width = args.width.unwrap_or(s.width);
+    s.height = args.height.unwrap_or(s.height);
+    s.samples = args.samples.unwrap_or(s.samples);
+    s.max_depth = args.max_depth.unwrap_or(s.max_depth);
+    s.max_rays_per_sample = limits.max_rays_per_sample;
+    limits.check(s).map_err(|e| format!("error: {e}"))?;
+    limits
+        .check_frame_memory(s.width, s.height, channels(aovs))
+        .map_err(|e| format!("error: {e}"))?;
+    let settings = *s;
+    let sources = std::mem::take(&mut graph.sources);
+
+    // Nothing the render writes or removes may be one of its inputs, or
+    // another of its outputs.
+    let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
+    let mut roles = vec![
+        Role {
+            path: &output,
+            what: "the output",
+            written: true,
+        },
+        Role {
+            path: &args.scene,
+            what: "the scene",
+            written: false,
+        },
+    ];
+    if let Some(path) = &args.checkpoint {
+        roles.push(Role {
+            path,
+            what: "--checkpoint",
+            written: true,
+        });
+    }
+    if let Some(path) = &args.resume {
+        roles.push(Role {
+            path,
+            what: "--resume",
+            // Saved to again unless --checkpoint names another file.
+            written: args.checkpoint.is_none(),
+        });
+    }
+    roles.extend(sources.iter().map(|path| Role {
+        path,
+        what: "the model file",
+        written: false,
+    }));
+    check_paths(&roles)?;
+
+    let scene = compile(graph, &args.scene, &limits)?;
+
+    // A checkpoint belongs to the exact bytes of the scene file and of the
+    // model files it names, and to everything else that changes the picture.
+    let print = match checkpoint_path {
+        Some(_) => checkpoint_fingerprint(
+            &args.scene,
+            &sources,
+            settings,
+            aovs,
+            limits.max_scene_bytes,
+        )?,
+        None => 0,
+    };
+    let resume = match &args.resume {
+        Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
+        None => None,
+    };
+    let options = RenderOptions {
+        threads: args.threads.map(|n| n as usize),
+        progress: !args.quiet,
+        aovs,
+        cancel: Some(cancel),
+        checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
+            path: path.clone(),
+            interval: args.checkpoint_interval,
+            fingerprint: print,
+        }),
+        resume,
+    };
+    let (frame, stats) = render(&scene, &options).map_err(|e| format!("error: {e}"))?;
+    if stats.rays.over_budget > 0 && !args.quiet {
+        eprintln!(
+            "warning: {} camera samples reached the limit of {} reflected and refracted rays; \
+             their deeper bounces were left out (raise it with --max-rays-per-sample, or lower \
+             max_depth)",
+            stats.rays.over_budget, settings.max_rays_per_sample
+        );
+    }
+    if stats.interrupted {
+        let mut message = format!(
+            "interrupted after {} of {} rows",
+            stats.rows_done, settings.height
+        );
+        if let Some(path) = &checkpoint_path {
+            message.push_str(&format!("; continue with --resume {}", path.display()));
+        }
+        if args.partial {
+            image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
+            message.push_str(&format!(
+                "; the rows rendered so far are in {}",
+                output.display()
+            ));
+        } else {
+            message.push_str("; nothing written (--partial writes the rows rendered so far)");
+        }
+        return Err(Failure::Interrupted(message));
+    }
+    image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
+    if let Some(path) = &checkpoint_path {
+        // The render is complete: its checkpoint has served.
+        let _ = std::fs::remove_file(path);
+    }
+    if !args.quiet {
+        let resumed = if stats.rows_resumed > 0 {
+            format!(", {} rows resumed", stats.rows_resumed)
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "rendered {}x{} ({} spp) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+            settings.width,
+            settings.height,
+            settings.samples,
+            stats.elapsed.as_secs_f64(),
+            stats.rays.total(),
+            stats.rays_per_second() / 1e6,
+            stats.threads,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
+    use std::fmt::Write as _;
+    let options = args.load_options()?;
+    let limits = &options.limits;
+    let graph = load(scene_path, &options, false)?;
+    let scene = compile(graph, scene_path, limits)?;
+    let summary = scene.summary();
+    let s = scene.settings;
+    let total: u64 = summary.shapes.values().sum();
+    let kinds: Vec<String> = summary
+        .shapes
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect();
+    let mut out = String::new();
+    let _ = writeln!(out, "{}: ok", scene_path.display());
+    let _ = writeln!(
+        out,
+        "  image:   {}x{}, {} sample{} per pixel, max depth {}",
+        s.width,
+        s.height,
+        s.samples,
+        if s.samples == 1 { "" } else { "s" },
+        s.max_depth
+    );
+    let _ = writeln!(
+        out,
+        "  objects: {total} shapes ({}), {} stored, {} instances",
+        if kinds.is_empty() {
+            "none".into()
+        } else {
+            kinds.join(", ")
+        },
+        summary.stored_shapes,
+        summary.instances
+    );
+    let _ = writeln!(out, "  lights:  {}", summary.lights);
+    let unbounded = if summary.unbounded > 0 {
+        format!(" and {} unbounded", summary.unbounded)
+    } else {
+        String::new()
+    };
+    let _ = match summary.bounds {
+        Some(b) => writeln!(
+            out,
+            "  bounds:  [{:.4}, {:.4}, {:.4}] to [{:.4}, {:.4}, {:.4}]{unbounded}",
+            b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+        ),
+        None if summary.unbounded > 0 => writeln!(
+            out,
+            "  bounds:  unbounded only ({} planes)",
+            summary.unbounded
+        ),
+        None => writeln!(out, "  bounds:  empty scene"),
+    };
+    // A reader that stops early (`strahl check x | head -1`) is not an error.
+    let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
+    Ok(())
+}
