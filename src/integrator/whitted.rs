@@ -66,15 +66,17 @@ impl Medium<'_> {
     };
 }
 
-/// What one camera sample may still spend: its share of the pixel below which
-/// a ray is not traced, and the reflected and refracted rays it has left.
-struct Budget {
+/// One camera sample's tree of rays: what it may still spend (the share of
+/// the pixel below which a ray is not traced, the reflected and refracted
+/// rays it has left) and the rays it has traced.
+struct Sample<'c> {
     bailout: f64,
     rays_left: u32,
     exhausted: bool,
+    counts: &'c mut RayCounts,
 }
 
-impl Budget {
+impl Sample<'_> {
     /// Takes one ray from the budget for a ray of `weight`, if it is worth
     /// tracing and one is left.
     fn spend(&mut self, weight: f64) -> bool {
@@ -116,38 +118,36 @@ impl<'s> Whitted<'s> {
             albedo: material.color,
         };
         let s = self.scene.settings;
-        let mut budget = Budget {
+        let mut sample = Sample {
             bailout: s.adc_bailout,
             rays_left: s.max_rays_per_sample,
             exhausted: false,
+            counts,
         };
-        let color = self.shade(ray, &hit, 0, 1.0, &Medium::AIR, &mut budget, counts);
-        counts.over_budget += u64::from(budget.exhausted);
+        let color = self.shade(ray, &hit, 0, 1.0, &Medium::AIR, &mut sample);
+        sample.counts.over_budget += u64::from(sample.exhausted);
         (color, Some(first))
     }
 
     /// The colour seen along a secondary ray at recursion `depth`, whose
     /// share of the pixel is `weight`.
-    #[allow(clippy::too_many_arguments)]
     fn trace(
         &self,
         ray: &Ray,
         depth: u32,
         weight: f64,
         medium: &Medium,
-        budget: &mut Budget,
-        counts: &mut RayCounts,
+        sample: &mut Sample,
     ) -> Rgb {
-        counts.secondary += 1;
+        sample.counts.secondary += 1;
         match self.scene.intersect(ray, f64::INFINITY) {
-            Some(hit) => self.shade(ray, &hit, depth, weight, medium, budget, counts),
+            Some(hit) => self.shade(ray, &hit, depth, weight, medium, sample),
             None => self.scene.background,
         }
     }
 
     /// The colour leaving the hit towards the ray's origin; `weight` is the
     /// ray's share of the pixel.
-    #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         ray: &Ray,
@@ -155,13 +155,12 @@ impl<'s> Whitted<'s> {
         depth: u32,
         weight: f64,
         medium: &Medium,
-        budget: &mut Budget,
-        counts: &mut RayCounts,
+        sample: &mut Sample,
     ) -> Rgb {
         let m = self.scene.material(hit.material);
         let n = shading_normal(hit, ray.direction);
         let view = -ray.direction;
-        let mut color = self.local(hit, n, view, m, counts);
+        let mut color = self.local(hit, n, view, m, sample.counts);
         if depth >= self.scene.settings.max_depth {
             return color;
         }
@@ -204,14 +203,13 @@ impl<'s> Whitted<'s> {
             let dir = reflect(ray.direction, n);
             let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
             let share = m.reflective * fresnel.unwrap_or(1.0);
-            if budget.spend(weight * share) {
+            if sample.spend(weight * share) {
                 let seen = self.trace(
                     &reflected,
                     depth + 1,
                     weight * share,
                     medium,
-                    budget,
-                    counts,
+                    sample,
                 );
                 color += share * seen;
             }
@@ -220,7 +218,7 @@ impl<'s> Whitted<'s> {
             let share = m.transparency * (1.0 - fresnel.unwrap_or(0.0));
             if share > 0.0
                 && let Some(dir) = refract(ray.direction, n, eta_from / eta_to)
-                && budget.spend(weight * share)
+                && sample.spend(weight * share)
             {
                 let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
                 let seen = self.trace(
@@ -228,8 +226,7 @@ impl<'s> Whitted<'s> {
                     depth + 1,
                     weight * share,
                     &beyond,
-                    budget,
-                    counts,
+                    sample,
                 );
                 color += share * seen;
             }
