@@ -20,7 +20,7 @@ use crate::math::{Aabb, Ray};
 use build::{BuildItem, MAX_DEPTH, build_node};
 use glam::Vec4;
 use std::ops::Range;
-use wide::{WIDTH, WideNode};
+use wide::{MAX, MIN, WIDTH, WideNode};
 
 /// Traversal keeps pending children on a fixed stack. Each interior node on
 /// the path to the current one may have left three of its four lanes there,
@@ -373,6 +373,39 @@ impl Bvh {
         }
     }
 
+    /// Visits the items (by stored index) of the leaves whose boxes meet
+    /// `query`, touching included, until `visit` returns `false`: the
+    /// neighbours of a box, for a bound on how many boxes overlap.
+    pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize) -> bool) {
+        let mut pending = Vec::new();
+        if !self.nodes.is_empty() {
+            pending.push(0u32);
+        }
+        while let Some(index) = pending.pop() {
+            let node = &self.nodes[index as usize];
+            for lane in 0..WIDTH {
+                let meets = !node.is_empty(lane)
+                    && (0..3).all(|axis| {
+                        f64::from(node.planes[MIN][axis][lane]) <= query.max[axis]
+                            && query.min[axis] <= f64::from(node.planes[MAX][axis][lane])
+                    });
+                if !meets {
+                    continue;
+                }
+                if node.count[lane] == 0 {
+                    pending.push(node.child[lane]);
+                    continue;
+                }
+                let first = node.child[lane] as usize;
+                for item in first..first + node.count[lane] as usize {
+                    if !visit(item) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
     /// Visits every leaf the ray may meet within `(0, t_max)` until `leaf`
     /// returns `true` (stop): the any-hit traversal of shadow rays, which
     /// takes the children in any order.
@@ -632,6 +665,32 @@ fn push_nearest_last<const MASK: u32, const N: usize>(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn overlapping_boxes_are_found_as_by_brute_force() {
+        let boxes: Vec<Aabb> = (0..500)
+            .map(|i| {
+                let f = f64::from(i);
+                let min = DVec3::new((f * 7.3) % 40.0, (f * 3.1) % 9.0, (f * 1.7) % 25.0);
+                Aabb::new(min, min + DVec3::splat(0.5 + (f % 5.0)))
+            })
+            .collect();
+        let (bvh, order) = Bvh::build(boxes.iter().copied());
+        for query in boxes.iter().step_by(7) {
+            let meets = |b: &Aabb| query.min.cmple(b.max).all() && b.min.cmple(query.max).all();
+            let mut found: Vec<u32> = Vec::new();
+            bvh.overlapping(query, |item| {
+                found.push(order[item]);
+                true
+            });
+            found.retain(|&i| meets(&boxes[i as usize]));
+            found.sort_unstable();
+            let expected: Vec<u32> = (0..boxes.len() as u32)
+                .filter(|&i| meets(&boxes[i as usize]))
+                .collect();
+            assert_eq!(found, expected);
+        }
+    }
+
     use super::*;
     use crate::math::DVec3;
 

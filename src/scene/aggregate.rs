@@ -348,6 +348,12 @@ impl Aggregate {
         small.then_some(self.bounded.as_slice())
     }
 
+    /// The bounded members in the BVH's stored order, the BVH over them, and
+    /// the unbounded ones.
+    pub(crate) fn parts(&self) -> (&[Instance], &Bvh, &[Instance]) {
+        (&self.bounded, &self.bvh, &self.unbounded)
+    }
+
     /// The members, bounded ones first.
     pub fn instances(&self) -> impl Iterator<Item = &Instance> {
         self.bounded.iter().chain(&self.unbounded)

@@ -7,16 +7,16 @@
 //! member's own bound plus the bounds of the members whose boxes meet its box
 //! (every unbounded member counts everywhere). It overestimates (boxes that
 //! meet pairwise need not share a point) and is exact for copies stacked on
-//! each other. Each shared collection is visited once.
+//! each other. A member's neighbours are found through the collection's own
+//! BVH, and each shared collection is visited once.
 
 use super::aggregate::{Aggregate, Instance, Object};
-use crate::math::Aabb;
 use std::collections::HashMap;
 
-/// Boxes compared per collection at most; a collection of many members that
-/// all meet would be refused long before, so this only bounds the time spent
-/// on members spread along the sweep axis yet overlapping on it.
-const MAX_COMPARISONS: u64 = 1 << 27;
+/// Neighbours visited per collection at most. Only collections of very many
+/// members that nearly all meet (a starburst of long thin shapes) come near
+/// it; beyond it the bound is the largest found so far, which is less.
+const MAX_VISITS: u64 = 1 << 26;
 
 /// The bound for `root`, or a value above `cap` as soon as one is known.
 pub(crate) fn overlap_bound(root: &Aggregate, cap: u64) -> u64 {
@@ -36,67 +36,41 @@ fn bound(aggregate: &Aggregate, cap: u64, memo: &mut HashMap<usize, u64>) -> u64
     if let Some(&known) = memo.get(&key) {
         return known;
     }
+    let (bounded, bvh, unbounded) = aggregate.parts();
     let mut everywhere = 0u64;
-    let mut boxes: Vec<(Aabb, u64)> = Vec::new();
-    for member in aggregate.instances() {
-        let own = member_bound(member, cap, memo);
-        if own > cap {
-            memo.insert(key, own);
-            return own;
+    for member in unbounded {
+        everywhere = everywhere.saturating_add(member_bound(member, cap, memo));
+    }
+    let mut own = Vec::with_capacity(bounded.len());
+    for member in bounded {
+        let b = member_bound(member, cap, memo);
+        if b > cap {
+            memo.insert(key, b);
+            return b;
         }
-        if member.is_bounded() {
-            boxes.push((member.bounds(), own));
-        } else {
-            everywhere = everywhere.saturating_add(own);
+        own.push(b);
+    }
+    let boxes: Vec<_> = bounded.iter().map(Instance::bounds).collect();
+    let mut densest = 0u64;
+    let mut visits = 0u64;
+    'members: for (i, query) in boxes.iter().enumerate() {
+        let mut sum = everywhere.saturating_add(own[i]);
+        bvh.overlapping(query, |j| {
+            visits += 1;
+            let b = &boxes[j];
+            if j != i && query.min.cmple(b.max).all() && b.min.cmple(query.max).all() {
+                sum = sum.saturating_add(own[j]);
+            }
+            sum <= cap && visits <= MAX_VISITS
+        });
+        densest = densest.max(sum);
+        if sum > cap || visits > MAX_VISITS {
+            break 'members;
         }
     }
-    let result = everywhere.saturating_add(densest(&mut boxes, cap));
+    let result = densest.max(everywhere);
     memo.insert(key, result);
     result
-}
-
-/// The largest own bound plus the bounds of the boxes meeting it, found by a
-/// sweep along the axis over which the boxes' centres spread most.
-fn densest(boxes: &mut [(Aabb, u64)], cap: u64) -> u64 {
-    if boxes.is_empty() {
-        return 0;
-    }
-    let centres = boxes.iter().fold(Aabb::EMPTY, |b, (x, _)| {
-        b.union(&Aabb::new(x.centroid(), x.centroid()))
-    });
-    let spread = centres.max - centres.min;
-    let axis = if spread.x >= spread.y && spread.x >= spread.z {
-        0
-    } else if spread.y >= spread.z {
-        1
-    } else {
-        2
-    };
-    boxes.sort_by(|a, b| a.0.min[axis].total_cmp(&b.0.min[axis]));
-    // Each box's own bound plus what meets it, gathered from both sides.
-    let mut sums: Vec<u64> = boxes.iter().map(|(_, own)| *own).collect();
-    let mut comparisons = 0u64;
-    'sweep: for i in 0..boxes.len() {
-        let (a, own_a) = boxes[i];
-        for j in i + 1..boxes.len() {
-            let (b, own_b) = boxes[j];
-            if b.min[axis] > a.max[axis] {
-                break;
-            }
-            comparisons += 1;
-            if comparisons > MAX_COMPARISONS {
-                break 'sweep;
-            }
-            if a.min.cmple(b.max).all() && b.min.cmple(a.max).all() {
-                sums[i] = sums[i].saturating_add(own_b);
-                sums[j] = sums[j].saturating_add(own_a);
-                if sums[i] > cap || sums[j] > cap {
-                    return sums[i].max(sums[j]);
-                }
-            }
-        }
-    }
-    sums.into_iter().max().unwrap_or(0)
 }
 
 #[cfg(test)]
