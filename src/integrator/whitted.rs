@@ -204,13 +204,7 @@ impl<'s> Whitted<'s> {
             let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
             let share = m.reflective * fresnel.unwrap_or(1.0);
             if sample.spend(weight * share) {
-                let seen = self.trace(
-                    &reflected,
-                    depth + 1,
-                    weight * share,
-                    medium,
-                    sample,
-                );
+                let seen = self.trace(&reflected, depth + 1, weight * share, medium, sample);
                 color += share * seen;
             }
         }
@@ -221,13 +215,7 @@ impl<'s> Whitted<'s> {
                 && sample.spend(weight * share)
             {
                 let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
-                let seen = self.trace(
-                    &refracted,
-                    depth + 1,
-                    weight * share,
-                    &beyond,
-                    sample,
-                );
+                let seen = self.trace(&refracted, depth + 1, weight * share, &beyond, sample);
                 color += share * seen;
             }
         }
