@@ -9,7 +9,7 @@ pub const MAX_CLIPPED: usize = 256;
 /// Triangles (as indices into `polygon`) covering a simple planar polygon, by
 /// ear clipping in the plane that the polygon's largest projection spans. The
 /// triangles keep the polygon's winding. A polygon that cannot be clipped
-/// (self-intersecting, or with no area) or has more than [`MAX_CLIPPED`]
+/// (self-intersecting, or with no area) or has more than `MAX_CLIPPED` (256)
 /// corners falls back to a fan.
 #[must_use]
 pub fn triangulate(polygon: &[DVec3]) -> Vec<[u32; 3]> {
