@@ -6,7 +6,7 @@
 
 use std::fs::{File, Metadata};
 use std::io::Read;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 /// Why an input file cannot be used. The message never says more about a
 /// refused reference than the reference itself.
@@ -173,35 +173,6 @@ pub fn write_target(path: &Path) -> PathBuf {
     current
 }
 
-/// `path` with `.` and `..` taken out by its spelling alone (no symlink is
-/// followed), or `None` where a `..` would climb above its start.
-#[must_use]
-pub fn normalize_lexically(path: &Path) -> Option<PathBuf> {
-    let mut out = PathBuf::new();
-    let mut depth = 0usize;
-    for part in path.components() {
-        match part {
-            Component::CurDir => {}
-            Component::ParentDir => {
-                if depth == 0 {
-                    return None;
-                }
-                out.pop();
-                depth -= 1;
-            }
-            Component::Normal(p) => {
-                out.push(p);
-                depth += 1;
-            }
-            Component::RootDir | Component::Prefix(_) => {
-                out.push(part.as_os_str());
-                depth = 0;
-            }
-        }
-    }
-    Some(out)
-}
-
 /// The folders a model file may read from: its own folder tree and the ones
 /// the user allows (`--allow-path`).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -240,35 +211,52 @@ impl AllowedPaths {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
         };
-        let named = Path::new(reference);
-        let joined = folder.join(named);
-        let lexical_inside = !named.is_absolute() && normalize_lexically(named).is_some();
+        let joined = folder.join(reference);
         let canonical_folder = std::fs::canonicalize(folder).ok();
-        match std::fs::canonicalize(&joined) {
-            Ok(target) => {
-                let inside = |root: &Path| target.starts_with(root);
-                if canonical_folder.as_deref().is_some_and(inside)
-                    || self.extra.iter().any(|r| inside(r))
-                {
-                    Ok(target)
-                } else {
-                    Err(refused())
-                }
-            }
-            // A missing file inside the model's own tree may be said to be
-            // missing; outside it, nothing is said of it.
-            Err(_) if lexical_inside => Ok(joined),
-            Err(_) => {
-                let allowed_absolute = named.is_absolute()
-                    && normalize_lexically(named)
-                        .is_some_and(|n| self.extra.iter().any(|r| n.starts_with(r)));
-                if allowed_absolute {
-                    Ok(joined)
-                } else {
-                    Err(refused())
-                }
-            }
+        // Where the reference leads, symlinks followed; for a file that does
+        // not exist, where it would be created, so that its missing name can
+        // be said only when it lies inside.
+        let target = std::fs::canonicalize(&joined)
+            .ok()
+            .or_else(|| where_missing_would_be(&joined))
+            .ok_or_else(refused)?;
+        let inside = |root: &Path| target.starts_with(root);
+        if canonical_folder.as_deref().is_some_and(inside) || self.extra.iter().any(|r| inside(r)) {
+            Ok(target)
+        } else {
+            Err(refused())
         }
+    }
+}
+
+/// For a path that does not exist: the canonical path of its deepest existing
+/// folder joined with the names below it, or `None` where that cannot be known
+/// without following something (a `..` below a missing folder, a dangling
+/// symlink, a folder that cannot be read).
+fn where_missing_would_be(path: &Path) -> Option<PathBuf> {
+    let mut missing = Vec::new();
+    let mut head = path;
+    loop {
+        if let Ok(canonical) = std::fs::canonicalize(head) {
+            // The first missing name must not be a link (a dangling one).
+            let first = missing.last()?;
+            if std::fs::symlink_metadata(canonical.join(first)).is_ok() {
+                return None;
+            }
+            let mut out = canonical;
+            out.extend(missing.iter().rev());
+            return Some(out);
+        }
+        match std::fs::symlink_metadata(head) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            // There but not to be resolved: a dangling link, no permission.
+            _ => return None,
+        }
+        missing.push(head.file_name()?.to_os_string());
+        head = match head.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
     }
 }
 
@@ -340,15 +328,15 @@ mod tests {
         {
             std::os::unix::fs::symlink(dir.path().join("secret"), models.join("link")).unwrap();
             assert!(allowed.resolve(&model, "link").is_err());
+            // Through a link to outside, a missing file is refused as an
+            // existing one is: nothing tells them apart.
+            std::os::unix::fs::symlink(dir.path(), models.join("out")).unwrap();
+            let there = allowed.resolve(&model, "out/secret").unwrap_err();
+            let missing = allowed.resolve(&model, "out/missing").unwrap_err();
+            assert_eq!(there.0.replace("secret", "missing"), missing.0);
+            std::os::unix::fs::symlink(dir.path().join("gone"), models.join("dangling")).unwrap();
+            assert!(allowed.resolve(&model, "dangling").is_err());
+            assert!(allowed.resolve(&model, "dangling/x").is_err());
         }
-    }
-
-    #[test]
-    fn lexical_normalizing_stops_at_the_start() {
-        assert_eq!(
-            normalize_lexically(Path::new("a/./b/../c")),
-            Some(PathBuf::from("a/c"))
-        );
-        assert_eq!(normalize_lexically(Path::new("a/../../c")), None);
     }
 }

@@ -128,6 +128,43 @@ fn a_sparse_accessor_without_data_cannot_stand_for_gigabytes() {
 }
 
 #[test]
+fn buffers_that_share_their_bytes_count_once_for_a_sparse_accessor() {
+    // 5000 buffers naming one 16-byte file are 16 bytes, not 80 000.
+    let mut bytes = 0u32.to_le_bytes().to_vec();
+    bytes.extend(triangle_bytes()[..12].iter());
+    let buffers: Vec<_> = (0..5000)
+        .map(|_| json!({ "byteLength": 16, "uri": "same.bin" }))
+        .collect();
+    let gltf = json!({
+        "asset": { "version": "2.0" },
+        "buffers": buffers,
+        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 4 },
+                        { "buffer": 0, "byteOffset": 4, "byteLength": 12 }],
+        "accessors": [{ "componentType": 5126, "count": 5000, "type": "VEC3",
+                        "min": [0, 0, 0], "max": [1, 1, 1],
+                        "sparse": { "count": 1,
+                                    "indices": { "bufferView": 0, "componentType": 5125 },
+                                    "values": { "bufferView": 1 } } }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "nodes": [{ "mesh": 0 }],
+        "scenes": [{ "nodes": [0] }],
+        "scene": 0
+    });
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "same.bin", &bytes);
+    let path = write(
+        dir.path(),
+        "shared.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let e = gltf_error(&path);
+    assert!(
+        e.contains("more than the file's buffers hold (16 bytes)"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_glb_header_cannot_claim_more_bytes_than_the_file_has() {
     let dir = tempfile::tempdir().unwrap();
     let mut header = b"glTF".to_vec();
@@ -219,7 +256,53 @@ fn triangle_and_indices(indices: &[u16]) -> Vec<u8> {
 }
 
 #[test]
-fn one_accessor_used_by_thousands_of_primitives_is_decoded_once() {
+fn a_large_accessor_shared_by_primitives_of_their_own_indices_is_decoded_once() {
+    // 100 000 vertices (1.2 MB) under 2000 primitives, each with an index
+    // accessor of its own: decoded for each, the vertices would be 200
+    // million, far over what the file pays for; decoded once, they load.
+    let vertices = 100_000u32;
+    let mut bin: Vec<u8> = (0..vertices)
+        .flat_map(|i| [i as f32, (i % 7 * (i % 7) % 7) as f32, 0.0])
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let positions_len = bin.len();
+    bin.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
+    bin.resize(bin.len().next_multiple_of(4), 0);
+    let mut accessors = vec![
+        json!({ "bufferView": 0, "componentType": 5126, "count": vertices,
+        "type": "VEC3", "min": [0, 0, 0], "max": [f64::from(vertices - 1), 6, 0] }),
+    ];
+    accessors.extend(
+        (0..2000).map(
+            |_| json!({ "bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR" }),
+        ),
+    );
+    let primitives: Vec<_> = (1..=2000)
+        .map(|i| json!({ "attributes": { "POSITION": 0 }, "indices": i }))
+        .collect();
+    let gltf = json!({
+        "asset": { "version": "2.0" },
+        "buffers": [{ "byteLength": bin.len(), "uri": "shared.bin" }],
+        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": positions_len },
+                        { "buffer": 0, "byteOffset": positions_len, "byteLength": 6 }],
+        "accessors": accessors,
+        "meshes": [{ "primitives": primitives }],
+        "nodes": [{ "mesh": 0 }],
+        "scenes": [{ "nodes": [0] }],
+        "scene": 0
+    });
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "shared.bin", bin);
+    let path = write(dir.path(), "large.gltf", serde_json::to_vec(&gltf).unwrap());
+    let scene = load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut found = Vec::new();
+    meshes(&scene.root, &mut found);
+    assert_eq!(found.len(), 2000);
+    assert!(found.iter().all(|m| m.triangle_count() == 1));
+}
+
+#[test]
+fn one_accessor_used_by_thousands_of_primitives_makes_one_mesh() {
     let bytes = triangle_and_indices(&[0, 1, 2]);
     let primitives: Vec<_> = (0..5000)
         .map(|_| json!({ "attributes": { "POSITION": 0 }, "indices": 1 }))

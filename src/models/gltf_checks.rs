@@ -230,7 +230,12 @@ pub(super) fn check_accessor(
         // ones): no more of them than its buffers could hold, so that a
         // few bytes cannot stand for gigabytes.
         None => {
-            let held: usize = buffers.iter().map(|b| b.len()).sum();
+            // Buffers that share their bytes (the GLB chunk, one file named
+            // twice) count once.
+            let mut distinct: Vec<&Buffer> = buffers.iter().collect();
+            distinct.sort_by_key(|b| std::sync::Arc::as_ptr(b).addr());
+            distinct.dedup_by(|a, b| std::sync::Arc::ptr_eq(a, b));
+            let held: usize = distinct.iter().map(|b| b.len()).sum();
             if accessor
                 .count()
                 .checked_mul(element)

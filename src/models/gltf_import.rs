@@ -377,6 +377,8 @@ impl Decoded<'_> {
         if let Some(values) = self.vec3.get(&accessor.index()) {
             return Ok(values.clone());
         }
+        // Charged before decoding: the cache keeps what it decodes.
+        self.spend(accessor.count())?;
         let values = read_vec3(accessor, self.buffers)?.map(Arc::new);
         self.vec3.insert(accessor.index(), values.clone());
         Ok(values)
@@ -387,6 +389,7 @@ impl Decoded<'_> {
         if let Some(values) = self.indices.get(&accessor.index()) {
             return Ok(values.clone());
         }
+        self.spend(accessor.count())?;
         let get = |b: gltf::Buffer| self.buffers.get(b.index()).map(|d| d.as_slice());
         let mut values = Vec::new();
         values
@@ -678,7 +681,9 @@ fn load_buffers(
                 if let Some(data) = by_uri.get(&decoded) {
                     data.clone()
                 } else {
-                    let file = super::read_reference(path, &decoded, options).map_err(fail)?;
+                    let file =
+                        super::read_reference(path, &decoded, options, |id| by_id.contains_key(id))
+                            .map_err(fail)?;
                     let known = file.id.as_ref().and_then(|id| by_id.get(id)).cloned();
                     let data = match known {
                         Some(data) => data,

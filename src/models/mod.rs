@@ -214,15 +214,26 @@ pub(crate) struct Reference {
 
 /// Reads `reference`, a file named inside the model file at `model`: only
 /// inside the model's folder tree or a folder `options` allows, a regular
-/// file of at most `options.max_file_bytes`. The message of a refusal names
+/// file of at most `options.max_file_bytes`; one whose identity `known`
+/// already holds is not read (its bytes are empty). The message of a refusal names
 /// the reference and says nothing of the file it would be.
 pub(crate) fn read_reference(
     model: &Path,
     reference: &str,
     options: &ModelOptions,
+    known: impl Fn(&FileId) -> bool,
 ) -> Result<Reference, String> {
     let target = options.allowed.resolve(model, reference).map_err(|e| e.0)?;
     let shown = model.parent().unwrap_or(Path::new("")).join(reference);
+    // A file already read under another spelling is not read again.
+    let id = FileId::of(&target).ok();
+    if id.as_ref().is_some_and(&known) {
+        return Ok(Reference {
+            shown,
+            id,
+            bytes: Vec::new(),
+        });
+    }
     let bytes =
         crate::input::read_bounded(&target, options.max_file_bytes, SIZE_FLAG).map_err(|e| {
             format!(
@@ -232,11 +243,7 @@ pub(crate) fn read_reference(
                 e.0
             )
         })?;
-    Ok(Reference {
-        shown,
-        id: FileId::of(&target).ok(),
-        bytes,
-    })
+    Ok(Reference { shown, id, bytes })
 }
 
 /// Builds a mesh from flat arrays, choosing its normals by `smoothing`.

@@ -146,16 +146,20 @@ impl Libraries<'_> {
         }
         // Each library costs a look at the disk: an OBJ of a million
         // `mtllib` lines would take minutes.
-        if self.asked.len() == MAX_LIBRARIES {
-            self.failures.push(format!(
-                "only the first {MAX_LIBRARIES} material libraries are read"
-            ));
-        }
         if self.asked.len() >= MAX_LIBRARIES {
+            // Said once: the name taken in makes the set larger than the cap.
+            if self.asked.len() == MAX_LIBRARIES {
+                self.failures.push(format!(
+                    "only the first {MAX_LIBRARIES} material libraries are read"
+                ));
+                self.asked.insert(reference);
+            }
             return nothing_more();
         }
         self.asked.insert(reference.clone());
-        let library = match read_reference(self.model, &reference, self.options) {
+        let library = match read_reference(self.model, &reference, self.options, |id| {
+            self.seen.contains(id)
+        }) {
             Ok(library) => library,
             Err(why) => {
                 self.failures.push(why);
