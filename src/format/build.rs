@@ -16,7 +16,7 @@ use crate::material::{Material, MaterialId};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::models::{
     GltfScene, MeshPart, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with,
-    report_note,
+    report_note, values,
 };
 use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
 use std::collections::BTreeMap;
@@ -616,31 +616,21 @@ fn vec3(v: &Numbers<3>) -> DVec3 {
     DVec3::from_array(v.0)
 }
 
+// The value checks are the ones every format's values pass
+// (`models::values`), placed at the key they were read from.
+
 fn positive(n: Number, path: &Path, what: &str) -> Result<f64> {
-    if n.0 > 0.0 {
-        Ok(n.0)
-    } else {
-        fail(path, format!("{what} must be positive, found {}", n.0))
-    }
+    values::positive(n.0, what).or_else(|m| fail(path, m))
 }
 
 fn unit_interval(n: Option<Number>, default: f64, path: &Path) -> Result<f64> {
-    match n {
-        None => Ok(default),
-        Some(Number(v)) if (0.0..=1.0).contains(&v) => Ok(v),
-        Some(Number(v)) => fail(path, format!("expected a number from 0 to 1, found {v}")),
-    }
+    n.map_or(Ok(default), |Number(v)| {
+        values::fraction(v).or_else(|m| fail(path, m))
+    })
 }
 
 fn color(c: &ColorDef, path: &Path) -> Result<Rgb> {
-    let rgb = Rgb::from_array(c.0);
-    if rgb.min_element() < 0.0 {
-        return fail(
-            path,
-            format!("colour components must not be negative, found {:?}", c.0),
-        );
-    }
-    Ok(rgb)
+    values::colour(c.0).or_else(|m| fail(path, m))
 }
 
 fn optional_color(c: &Option<ColorDef>, default: Rgb, path: &Path) -> Result<Rgb> {
@@ -831,19 +821,15 @@ fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
     let d = Material::default();
     let shininess = match def.shininess {
         None => d.shininess,
-        Some(Number(s)) if s >= 0.0 => s,
         Some(Number(s)) => {
-            return fail(
-                &path.key("shininess"),
-                format!("shininess must not be negative, found {s}"),
-            );
+            values::non_negative(s, "shininess").or_else(|m| fail(&path.key("shininess"), m))?
         }
     };
     let ior = match def.ior {
         None => d.ior,
         Some(n) => positive(n, &path.key("ior"), "the index of refraction")?,
     };
-    let m = Material {
+    Ok(Material {
         color: optional_color(&def.color, d.color, &path.key("color"))?,
         ambient: optional_color(&def.ambient, d.ambient, &path.key("ambient"))?,
         diffuse: optional_color(&def.diffuse, d.diffuse, &path.key("diffuse"))?,
@@ -853,12 +839,7 @@ fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
         transparency: unit_interval(def.transparency, d.transparency, &path.key("transparency"))?,
         ior,
         fresnel: def.fresnel.unwrap_or(d.fresnel),
-    };
-    // The check every format's materials pass; the ones above say the same
-    // for each key as it is read.
-    crate::models::check_material(&m)
-        .map_err(|f| BuildError::invalid(&path.key(f.field), f.message))?;
-    Ok(m)
+    })
 }
 
 fn transform(ops: &[ast::TransformDef], path: &Path) -> Result<Transform> {

@@ -1,8 +1,9 @@
 //! The checks every material and light passes, whatever file it comes from:
 //! the scene format, an OBJ's MTL library, glTF or NFF. Each format applies
 //! the check for a kind of value to its own values (so that a message can
-//! name the file's keyword and place), and every material it builds passes
-//! [`check_material`] at the end; the scene format's messages are these.
+//! name the file's keyword and place); the model formats, whose values are
+//! mapped before they are Phong's, pass what they build through
+//! [`check_material`] too. The scene format's messages are these.
 
 use crate::light::Light;
 use crate::material::Material;
