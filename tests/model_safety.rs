@@ -93,17 +93,16 @@ const CAMERA: &str = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
 
 // --- Part 4: sizes a file states are checked against what it holds ---
 
-#[test]
-fn a_sparse_accessor_without_data_cannot_stand_for_gigabytes() {
-    // 300 million positions, all zeros but one: 7 GB from a 700-byte file.
-    let mut bytes = 0u32.to_le_bytes().to_vec();
-    bytes.extend(triangle_bytes()[..12].iter());
-    let gltf = json!({
+/// A glTF whose one primitive's positions are a sparse accessor of `count`
+/// elements without a buffer view: zeros but for the first, whose index and
+/// value the first buffer holds.
+fn sparse_positions(buffers: serde_json::Value, count: u64) -> serde_json::Value {
+    json!({
         "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": 16, "uri": data_uri(&bytes) }],
+        "buffers": buffers,
         "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 4 },
                         { "buffer": 0, "byteOffset": 4, "byteLength": 12 }],
-        "accessors": [{ "componentType": 5126, "count": 300_000_000, "type": "VEC3",
+        "accessors": [{ "componentType": 5126, "count": count, "type": "VEC3",
                         "min": [0, 0, 0], "max": [1, 1, 1],
                         "sparse": { "count": 1,
                                     "indices": { "bufferView": 0, "componentType": 5125 },
@@ -112,7 +111,16 @@ fn a_sparse_accessor_without_data_cannot_stand_for_gigabytes() {
         "nodes": [{ "mesh": 0 }],
         "scenes": [{ "nodes": [0] }],
         "scene": 0
-    });
+    })
+}
+
+#[test]
+fn a_sparse_accessor_without_data_cannot_stand_for_gigabytes() {
+    // 300 million positions, all zeros but one: 7 GB from a 700-byte file.
+    let mut bytes = 0u32.to_le_bytes().to_vec();
+    bytes.extend(triangle_bytes()[..12].iter());
+    let buffers = json!([{ "byteLength": 16, "uri": data_uri(&bytes) }]);
+    let gltf = sparse_positions(buffers, 300_000_000);
     let dir = tempfile::tempdir().unwrap();
     let text = serde_json::to_vec(&gltf).unwrap();
     assert!(text.len() < 1000, "{} bytes", text.len());
@@ -135,21 +143,7 @@ fn buffers_that_share_their_bytes_count_once_for_a_sparse_accessor() {
     let buffers: Vec<_> = (0..5000)
         .map(|_| json!({ "byteLength": 16, "uri": "same.bin" }))
         .collect();
-    let gltf = json!({
-        "asset": { "version": "2.0" },
-        "buffers": buffers,
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 4 },
-                        { "buffer": 0, "byteOffset": 4, "byteLength": 12 }],
-        "accessors": [{ "componentType": 5126, "count": 5000, "type": "VEC3",
-                        "min": [0, 0, 0], "max": [1, 1, 1],
-                        "sparse": { "count": 1,
-                                    "indices": { "bufferView": 0, "componentType": 5125 },
-                                    "values": { "bufferView": 1 } } }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
-        "nodes": [{ "mesh": 0 }],
-        "scenes": [{ "nodes": [0] }],
-        "scene": 0
-    });
+    let gltf = sparse_positions(json!(buffers), 5000);
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "same.bin", &bytes);
     let path = write(
