@@ -232,16 +232,8 @@ impl Checkpoint {
             depth: bits & 2 != 0,
             albedo: bits & 4 != 0,
         };
-        if count > height || width == 0 || width > crate::limits::MAX_IMAGE_SIDE {
-            return Err(damaged("implausible size"));
-        }
-        // Check the length before allocating anything it claims.
-        let floats_per_row =
-            3 * width as usize * (1 + usize::from(aovs.normal) + usize::from(aovs.albedo))
-                + width as usize * usize::from(aovs.depth);
-        if bytes.len() != r.at + count as usize * (4 + 4 * floats_per_row) {
-            return Err(damaged("cut short or too long"));
-        }
+        // The size these claim was checked against the file's length before
+        // it was read (`expected_length`).
         let w = width as usize;
         let mut rows = Vec::with_capacity(count as usize);
         let mut seen = vec![false; height as usize];

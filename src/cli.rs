@@ -370,8 +370,10 @@ fn check_paths(roles: &[Role]) -> Result<(), String> {
                 (Some(x), Some(y)) => x == y,
                 _ => false,
             };
-            let resumed_in_place = matches!((a.what, b.what), ("--resume", "--checkpoint"))
-                || matches!((a.what, b.what), ("--checkpoint", "--resume"));
+            let resumed_in_place = matches!(
+                (a.what, b.what),
+                ("--resume", "--checkpoint") | ("--checkpoint", "--resume")
+            );
             if same && (a.written || b.written) && !resumed_in_place {
                 return Err(format!(
                     "error: {} {} and {} {} name the same file, which the render would \

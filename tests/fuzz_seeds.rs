@@ -27,8 +27,8 @@ fn render_seeds_load_and_render() {
         let Ok(mut graph) = strahl::format::load_str(&text, "seed.yaml") else {
             continue;
         };
-        let s = &mut graph.settings;
-        (s.width, s.height, s.samples, s.max_depth) = (6, 6, 1, 4);
+        // As the render fuzz target does.
+        graph.settings.cap_work(6, 2, 4);
         let limits = strahl::Limits {
             max_shapes: 10_000,
             ..strahl::Limits::default()

@@ -40,19 +40,35 @@ fn triangle_bytes() -> Vec<u8> {
         .collect()
 }
 
-/// A glTF file of one triangle whose buffer is `uri`.
-fn triangle_gltf(uri: &str) -> serde_json::Value {
+/// A glTF file of one mesh of `primitives`, in one node of one scene, over
+/// the `accessors`, buffer `views` and `buffers` given.
+fn one_mesh(
+    buffers: serde_json::Value,
+    views: serde_json::Value,
+    accessors: serde_json::Value,
+    primitives: serde_json::Value,
+) -> serde_json::Value {
     json!({
         "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": 36, "uri": uri }],
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 36 }],
-        "accessors": [{ "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                        "min": [0, 0, 0], "max": [1, 1, 0] }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "buffers": buffers,
+        "bufferViews": views,
+        "accessors": accessors,
+        "meshes": [{ "primitives": primitives }],
         "nodes": [{ "mesh": 0 }],
         "scenes": [{ "nodes": [0] }],
         "scene": 0
     })
+}
+
+/// A glTF file of one triangle whose buffer is `uri`.
+fn triangle_gltf(uri: &str) -> serde_json::Value {
+    one_mesh(
+        json!([{ "byteLength": 36, "uri": uri }]),
+        json!([{ "buffer": 0, "byteOffset": 0, "byteLength": 36 }]),
+        json!([{ "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 0] }]),
+        json!([{ "attributes": { "POSITION": 0 } }]),
+    )
 }
 
 fn gltf_error(path: &Path) -> String {
@@ -97,21 +113,17 @@ const CAMERA: &str = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
 /// elements without a buffer view: zeros but for the first, whose index and
 /// value the first buffer holds.
 fn sparse_positions(buffers: serde_json::Value, count: u64) -> serde_json::Value {
-    json!({
-        "asset": { "version": "2.0" },
-        "buffers": buffers,
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 4 },
-                        { "buffer": 0, "byteOffset": 4, "byteLength": 12 }],
-        "accessors": [{ "componentType": 5126, "count": count, "type": "VEC3",
-                        "min": [0, 0, 0], "max": [1, 1, 1],
-                        "sparse": { "count": 1,
-                                    "indices": { "bufferView": 0, "componentType": 5125 },
-                                    "values": { "bufferView": 1 } } }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
-        "nodes": [{ "mesh": 0 }],
-        "scenes": [{ "nodes": [0] }],
-        "scene": 0
-    })
+    one_mesh(
+        buffers,
+        json!([{ "buffer": 0, "byteOffset": 0, "byteLength": 4 },
+               { "buffer": 0, "byteOffset": 4, "byteLength": 12 }]),
+        json!([{ "componentType": 5126, "count": count, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 1],
+                 "sparse": { "count": 1,
+                             "indices": { "bufferView": 0, "componentType": 5125 },
+                             "values": { "bufferView": 1 } } }]),
+        json!([{ "attributes": { "POSITION": 0 } }]),
+    )
 }
 
 #[test]
@@ -274,17 +286,13 @@ fn a_large_accessor_shared_by_primitives_of_their_own_indices_is_decoded_once() 
     let primitives: Vec<_> = (1..=2000)
         .map(|i| json!({ "attributes": { "POSITION": 0 }, "indices": i }))
         .collect();
-    let gltf = json!({
-        "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": bin.len(), "uri": "shared.bin" }],
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": positions_len },
-                        { "buffer": 0, "byteOffset": positions_len, "byteLength": 6 }],
-        "accessors": accessors,
-        "meshes": [{ "primitives": primitives }],
-        "nodes": [{ "mesh": 0 }],
-        "scenes": [{ "nodes": [0] }],
-        "scene": 0
-    });
+    let gltf = one_mesh(
+        json!([{ "byteLength": bin.len(), "uri": "shared.bin" }]),
+        json!([{ "buffer": 0, "byteOffset": 0, "byteLength": positions_len },
+               { "buffer": 0, "byteOffset": positions_len, "byteLength": 6 }]),
+        json!(accessors),
+        json!(primitives),
+    );
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "shared.bin", bin);
     let path = write(dir.path(), "large.gltf", serde_json::to_vec(&gltf).unwrap());
@@ -301,20 +309,16 @@ fn one_accessor_used_by_thousands_of_primitives_makes_one_mesh() {
     let primitives: Vec<_> = (0..5000)
         .map(|_| json!({ "attributes": { "POSITION": 0 }, "indices": 1 }))
         .collect();
-    let gltf = json!({
-        "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": bytes.len(), "uri": data_uri(&bytes) }],
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 36 },
-                        { "buffer": 0, "byteOffset": 36, "byteLength": 6 }],
-        "accessors": [
+    let gltf = one_mesh(
+        json!([{ "byteLength": bytes.len(), "uri": data_uri(&bytes) }]),
+        json!([{ "buffer": 0, "byteOffset": 0, "byteLength": 36 },
+               { "buffer": 0, "byteOffset": 36, "byteLength": 6 }]),
+        json!([
             { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
               "min": [0, 0, 0], "max": [1, 1, 0] },
-            { "bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR" }],
-        "meshes": [{ "primitives": primitives }],
-        "nodes": [{ "mesh": 0 }],
-        "scenes": [{ "nodes": [0] }],
-        "scene": 0
-    });
+            { "bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR" }]),
+        json!(primitives),
+    );
     let dir = tempfile::tempdir().unwrap();
     let path = write(
         dir.path(),
@@ -347,17 +351,13 @@ fn accessors_combined_differently_by_many_primitives_are_bounded() {
     let primitives: Vec<_> = (0..2000)
         .map(|i| json!({ "attributes": { "POSITION": i }, "indices": 2000 }))
         .collect();
-    let gltf = json!({
-        "asset": { "version": "2.0" },
-        "buffers": [{ "byteLength": bytes.len(), "uri": data_uri(&bytes) }],
-        "bufferViews": [{ "buffer": 0, "byteOffset": 0, "byteLength": 36 },
-                        { "buffer": 0, "byteOffset": 36, "byteLength": 60_000 }],
-        "accessors": accessors,
-        "meshes": [{ "primitives": primitives }],
-        "nodes": [{ "mesh": 0 }],
-        "scenes": [{ "nodes": [0] }],
-        "scene": 0
-    });
+    let gltf = one_mesh(
+        json!([{ "byteLength": bytes.len(), "uri": data_uri(&bytes) }]),
+        json!([{ "buffer": 0, "byteOffset": 0, "byteLength": 36 },
+               { "buffer": 0, "byteOffset": 36, "byteLength": 60_000 }]),
+        json!(accessors),
+        json!(primitives),
+    );
     let dir = tempfile::tempdir().unwrap();
     let path = write(
         dir.path(),

@@ -13,11 +13,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     // Keep every run short: a few pixels, few samples, shallow recursion.
-    let s = &mut graph.settings;
-    s.width = s.width.min(6);
-    s.height = s.height.min(6);
-    s.samples = s.samples.min(2);
-    s.max_depth = s.max_depth.min(4);
+    graph.settings.cap_work(6, 2, 4);
     // Few shapes too: copies that all overlap make every ray meet every one.
     let limits = strahl::Limits {
         max_shapes: 10_000,

@@ -31,6 +31,15 @@ pub struct RenderSettings {
 impl RenderSettings {
     /// The default `adc_bailout`, POV-Ray's: one step of an 8-bit channel.
     pub const ADC_BAILOUT: f64 = 1.0 / 255.0;
+
+    /// Caps the picture's size, samples and depth, for harnesses that render
+    /// many scenes (the render fuzz target and its seeds' test).
+    pub fn cap_work(&mut self, max_side: u32, max_samples: u32, max_depth: u32) {
+        self.width = self.width.min(max_side);
+        self.height = self.height.min(max_side);
+        self.samples = self.samples.min(max_samples);
+        self.max_depth = self.max_depth.min(max_depth);
+    }
 }
 
 impl Default for RenderSettings {
