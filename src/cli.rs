@@ -327,7 +327,7 @@ fn load(scene: &Path, options: &LoadOptions, quiet: bool) -> Result<SceneGraph, 
 fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {
     let compiled = Scene::new(graph).map_err(|e| format!("error: {}: {e}", scene.display()))?;
     limits
-        .check_scene(compiled.summary())
+        .check_scene(compiled.summary().drawn(), compiled.summary().overlap)
         .map_err(|e| format!("error: {}: {e}", scene.display()))?;
     Ok(compiled)
 }
@@ -429,7 +429,9 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     s.samples = args.samples.unwrap_or(s.samples);
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
     s.max_rays_per_sample = limits.max_rays_per_sample;
-    limits.check(s).map_err(|e| format!("error: {e}"))?;
+    limits
+        .check_image(s.width, s.height, s.samples)
+        .map_err(|e| format!("error: {e}"))?;
     limits
         .check_frame_memory(s.width, s.height, channels(aovs))
         .map_err(|e| format!("error: {e}"))?;

@@ -2,8 +2,6 @@
 //! exhaust memory or time. Each is generous for real work and can be raised from
 //! the command line by a user who means it; an error names the limit and its flag.
 
-use crate::scene::{RenderSettings, SceneSummary};
-
 /// The limits in force while loading and rendering.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Limits {
@@ -56,20 +54,26 @@ pub const MAX_IMAGE_SIDE: u32 = 65_536;
 /// The deepest recursion a ray may take, whatever the limits.
 pub const MAX_DEPTH: u32 = 1_000;
 
+/// The deepest nesting of groups and instances accepted, in scene files and
+/// model files alike; traversal recurses once per level of instancing.
+pub const MAX_NESTING: usize = 256;
+
+/// How far the overlap bound of a compiled scene is counted: beyond it a
+/// scene is known only to overlap more.
+pub const OVERLAP_COUNTED: u64 = 1 << 24;
+
 impl Limits {
     /// Checks image settings against the limits; the message names the flag
     /// that raises the limit.
-    pub fn check(&self, s: &RenderSettings) -> Result<(), String> {
-        self.check_pixels(s.width, s.height)?;
-        self.check_samples(s.samples)
+    pub fn check_image(&self, width: u32, height: u32, samples: u32) -> Result<(), String> {
+        self.check_pixels(width, height)?;
+        self.check_samples(samples)
     }
 
-    /// Checks how many shapes a compiled scene draws.
-    pub fn check_scene(&self, summary: &SceneSummary) -> Result<(), String> {
-        let drawn = summary
-            .shapes
-            .values()
-            .fold(0u64, |a, n| a.saturating_add(*n));
+    /// Checks how many shapes a compiled scene draws (`drawn`, instances
+    /// expanded, saturating) and how many overlap in one place (`overlap`,
+    /// counted up to [`OVERLAP_COUNTED`]).
+    pub fn check_scene(&self, drawn: u64, overlap: u64) -> Result<(), String> {
         if drawn > self.max_shapes {
             return Err(format!(
                 "the scene draws {} shapes once its instances are expanded, more than the limit \
@@ -82,21 +86,21 @@ impl Limits {
                 self.max_shapes
             ));
         }
-        self.check_overlap(summary)
+        self.check_overlap(overlap)
     }
 
     /// Checks how many shapes overlap at one point of a compiled scene.
-    pub fn check_overlap(&self, summary: &SceneSummary) -> Result<(), String> {
+    pub fn check_overlap(&self, overlap: u64) -> Result<(), String> {
         // Beyond what is counted, a limit as high is taken at its word.
-        let counted = crate::scene::Scene::OVERLAP_COUNTED;
-        if summary.overlap > self.max_overlap && self.max_overlap < counted {
+        let counted = OVERLAP_COUNTED;
+        if overlap > self.max_overlap && self.max_overlap < counted {
             return Err(format!(
                 "{} shapes overlap in one place once instances are expanded, more than the \
                  limit of {}: every ray there would meet them all (raise it with --max-overlap)",
-                if summary.overlap > counted {
+                if overlap > counted {
                     format!("more than {counted}")
                 } else {
-                    format!("up to {}", summary.overlap)
+                    format!("up to {}", overlap)
                 },
                 self.max_overlap
             ));

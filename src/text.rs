@@ -59,9 +59,36 @@ pub fn for_terminal(s: &str, max_chars: usize) -> String {
     escape(s, max_chars, false)
 }
 
+/// The candidate closest to a misspelt `name`, if one is close enough to be a
+/// plausible intent (at most a third of the letters, and at least 2, differ).
+#[must_use]
+pub fn closest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+    // A name far longer than any keyword is no misspelling of one (and the
+    // edit distance's table grows with the product of the lengths).
+    if name.len() > 64 {
+        return None;
+    }
+    let limit = (name.chars().count() / 3).max(2);
+    candidates
+        .into_iter()
+        .map(|c| (strsim::damerau_levenshtein(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn suggestions_find_near_misses_only() {
+        let keys = ["center", "radius"];
+        assert_eq!(closest("radious", keys), Some("radius"));
+        assert_eq!(closest("centre", keys), Some("center"));
+        assert_eq!(closest("colour", ["color", "ambient"]), Some("color"));
+        assert_eq!(closest("banana", keys), None);
+    }
 
     #[test]
     fn control_and_bidi_characters_are_escaped() {

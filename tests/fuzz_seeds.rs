@@ -34,7 +34,9 @@ fn render_seeds_load_and_render() {
             ..strahl::Limits::default()
         };
         if let Ok(scene) = strahl::Scene::new(graph)
-            && limits.check_scene(scene.summary()).is_ok()
+            && limits
+                .check_scene(scene.summary().drawn(), scene.summary().overlap)
+                .is_ok()
         {
             let options = RenderOptions {
                 threads: Some(1),

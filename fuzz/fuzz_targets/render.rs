@@ -20,7 +20,9 @@ fuzz_target!(|data: &[u8]| {
         ..strahl::Limits::default()
     };
     if let Ok(scene) = strahl::Scene::new(graph)
-        && limits.check_scene(scene.summary()).is_ok()
+        && limits
+                .check_scene(scene.summary().drawn(), scene.summary().overlap)
+                .is_ok()
     {
         let options = RenderOptions {
             threads: Some(1),

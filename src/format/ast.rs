@@ -386,7 +386,7 @@ fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
             .collect::<Option<_>>()?,
         _ => return None,
     };
-    Some([0, 1, 2].map(|i| crate::image::srgb_to_linear(f64::from(digits[i]) / 255.0)))
+    Some([0, 1, 2].map(|i| crate::math::srgb_to_linear(f64::from(digits[i]) / 255.0)))
 }
 
 /// Exactly `N` numbers in a list, such as a vector `[x, y, z]`.

@@ -5,7 +5,7 @@
 use super::ast::{self, ColorDef, Count, Number, Numbers};
 use super::de::decode;
 use super::error::NodeError;
-use super::path::{Path, Segment, closest, format_segments};
+use super::path::{Path, Segment, format_segments};
 use super::tree::{NodeRef, Value};
 use crate::camera::{Camera, Projection};
 use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
@@ -18,7 +18,8 @@ use crate::models::{
     GltfScene, MeshPart, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with,
     report_note, values,
 };
-use crate::scene::{DefineId, Node, NodeContent, RenderSettings, Scene, SceneGraph};
+use crate::scene::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
+use crate::text::closest;
 use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -333,12 +334,12 @@ fn model_error(path: &Path, file: &str, e: &ModelError) -> BuildError {
 
 impl Builder {
     fn node(&mut self, def: &ast::NodeDef, path: &Path, depth: usize) -> Result<Node> {
-        if depth > Scene::MAX_NESTING {
+        if depth > crate::limits::MAX_NESTING {
             return fail(
                 path,
                 format!(
                     "groups and instances nest more than {} levels deep",
-                    Scene::MAX_NESTING
+                    crate::limits::MAX_NESTING
                 ),
             );
         }

@@ -195,7 +195,7 @@ impl serde::de::Error for NodeError {
             crate::text::for_terminal(variant, crate::text::NAME_CHARS),
             one_of(expected)
         ))
-        .with_suggestion(super::path::closest(variant, expected.iter().copied()))
+        .with_suggestion(crate::text::closest(variant, expected.iter().copied()))
     }
 
     fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
@@ -204,7 +204,7 @@ impl serde::de::Error for NodeError {
             crate::text::for_terminal(field, crate::text::NAME_CHARS),
             one_of(expected)
         ))
-        .with_suggestion(super::path::closest(field, expected.iter().copied()))
+        .with_suggestion(crate::text::closest(field, expected.iter().copied()))
     }
 
     fn missing_field(field: &'static str) -> Self {

@@ -15,7 +15,6 @@ mod path;
 mod tree;
 
 pub use error::LoadError;
-pub use path::closest;
 pub use tree::{Location, TreeLimits};
 
 use crate::input::AllowedPaths;
@@ -139,7 +138,11 @@ fn load_nff(
     })?;
     graph.notes.extend(notes);
     limits
-        .check(&graph.settings)
+        .check_image(
+            graph.settings.width,
+            graph.settings.height,
+            graph.settings.samples,
+        )
         .map_err(|m| LoadError::file(shown, m))?;
     Ok(graph)
 }

@@ -6,12 +6,14 @@
 //! `f64` as in the seed paper (§3.1).
 
 mod aabb;
+mod color;
 mod offset;
 mod optics;
 mod ray;
 mod transform;
 
 pub use aabb::Aabb;
+pub use color::{linear_to_srgb, srgb_to_linear};
 pub use glam::{DMat3, DMat4, DVec3};
 pub use offset::{RELATIVE_HIT_ERROR, hit_error, spawn_origin, spawn_ray, spawn_ray_to};
 pub use optics::{fresnel_dielectric, reflect, refract};

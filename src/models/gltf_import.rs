@@ -499,7 +499,7 @@ impl Import<'_> {
                  and no cycles)",
             ));
         }
-        if depth > crate::scene::Scene::MAX_NESTING {
+        if depth > crate::limits::MAX_NESTING {
             return Err(ModelError::new(
                 self.path,
                 place(),

@@ -319,7 +319,7 @@ fn unknown_material_note(
     let shown = |n: &str| for_terminal(n, NAME_CHARS);
     let known = if materials.is_empty() {
         "the file has no materials".to_owned()
-    } else if let Some(near) = crate::format::closest(name, names.clone()) {
+    } else if let Some(near) = crate::text::closest(name, names.clone()) {
         format!("did you mean `{}`?", shown(near))
     } else {
         let list: Vec<String> = names.take(5).map(|n| format!("`{}`", shown(n))).collect();

@@ -34,7 +34,7 @@ pub enum SceneError {
     #[error("material {0} does not exist")]
     UnknownMaterial(u32),
     /// Groups and instances nest deeper than the renderer allows.
-    #[error("the scene graph nests more than {max} levels deep", max = Scene::MAX_NESTING)]
+    #[error("the scene graph nests more than {max} levels deep", max = crate::limits::MAX_NESTING)]
     TooDeep,
     /// Transforms composed down nested groups and instances, or the bounds
     /// they give, overflow the range of numbers.
@@ -62,9 +62,17 @@ pub struct SceneSummary {
     /// How many unbounded shapes (planes) there are.
     pub unbounded: u64,
     /// A bound on how many shapes overlap in one place, instanced copies
-    /// counted (see `overlap.rs`); counted up to [`Scene::OVERLAP_COUNTED`],
+    /// counted (see `overlap.rs`); counted up to [`crate::limits::OVERLAP_COUNTED`],
     /// above which it is only known to be larger.
     pub overlap: u64,
+}
+
+impl SceneSummary {
+    /// All shapes drawn, instanced copies counted (saturating).
+    #[must_use]
+    pub fn drawn(&self) -> u64 {
+        self.shapes.values().fold(0u64, |a, n| a.saturating_add(*n))
+    }
 }
 
 /// A scene ready to render.
@@ -87,16 +95,9 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The deepest nesting of groups and instances accepted; traversal recurses
-    /// once per level of instancing.
-    pub const MAX_NESTING: usize = 256;
-
     /// Defines of at most this many shapes are copied into each instance
     /// instead of being shared (see [`Aggregate::small_shapes`]).
     pub const COPY_DEFINES_UP_TO: usize = 16;
-
-    /// How far [`SceneSummary::overlap`] is counted.
-    pub const OVERLAP_COUNTED: u64 = 1 << 24;
 
     /// Compiles a scene graph.
     pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
@@ -116,7 +117,7 @@ impl Scene {
         let mut summary = summarise(&graph);
         let root = Aggregate::new(instances);
         summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
-        summary.overlap = overlap::overlap_bound(&root, Scene::OVERLAP_COUNTED);
+        summary.overlap = overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED);
         let SceneGraph {
             settings,
             camera,
@@ -281,7 +282,7 @@ impl Compiler<'_> {
         depth: usize,
         out: &mut Vec<Instance>,
     ) -> Result<(), SceneError> {
-        if depth > Scene::MAX_NESTING {
+        if depth > crate::limits::MAX_NESTING {
             return Err(SceneError::TooDeep);
         }
         let here = node.transform().then(parent);
