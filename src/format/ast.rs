@@ -147,108 +147,11 @@ impl<'de> Deserialize<'de> for MaterialRef {
     }
 }
 
-/// One node of the scene graph: exactly one of the shape keys, `group` or
-/// `instance` (checked by `build`), and the optional common keys.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NodeDef {
-    // A shape key with nothing after it (`sphere:`) is the shape with all
-    // its defaults, not an absent key.
-    #[serde(default, deserialize_with = "present")]
-    pub sphere: Option<SphereDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub plane: Option<PlaneDef>,
-    #[serde(rename = "box", default, deserialize_with = "present")]
-    pub cuboid: Option<BoxDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub ellipsoid: Option<EllipsoidDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub polyhedron: Option<PolyhedronDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub cylinder: Option<CylinderDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub cone: Option<ConeDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub mesh: Option<MeshDef>,
-    #[serde(default, deserialize_with = "present")]
-    pub import: Option<FileDef>,
-    pub group: Option<Vec<NodeDef>>,
-    pub instance: Option<String>,
-    pub material: Option<MaterialRef>,
-    pub transform: Option<Vec<TransformDef>>,
-    pub name: Option<String>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SphereDef {
-    pub center: Option<Numbers<3>>,
-    pub radius: Option<Number>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlaneDef {
-    pub normal: Option<Numbers<3>>,
-    pub point: Option<Numbers<3>>,
-    pub equation: Option<Numbers<4>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoxDef {
-    pub min: Option<Numbers<3>>,
-    pub max: Option<Numbers<3>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EllipsoidDef {
-    pub center: Option<Numbers<3>>,
-    pub radii: Option<Numbers<3>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CylinderDef {
-    pub base: Option<Numbers<3>>,
-    pub apex: Option<Numbers<3>>,
-    pub radius: Option<Number>,
-    pub open: Option<bool>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConeDef {
-    pub base: Option<Numbers<3>>,
-    pub base_radius: Option<Number>,
-    pub apex: Option<Numbers<3>>,
-    pub apex_radius: Option<Number>,
-    pub open: Option<bool>,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshDef {
     pub file: String,
     pub smooth: Option<bool>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PolyhedronDef {
-    pub planes: Option<Vec<Numbers<4>>>,
-    pub regular: Option<RegularDef>,
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RegularDef {
-    Tetrahedron,
-    Cube,
-    Octahedron,
-    Dodecahedron,
-    Icosahedron,
 }
 
 #[derive(Debug, Deserialize)]
@@ -366,7 +269,9 @@ impl<'de> Deserialize<'de> for ColorDef {
 
 /// A key that is there, whatever its value: an empty value is read as the
 /// type's empty mapping (all defaults) rather than as no key at all.
-fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+pub(super) fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+) -> Result<Option<T>, D::Error> {
     T::deserialize(d).map(Some)
 }
 

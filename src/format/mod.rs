@@ -9,9 +9,14 @@
 
 mod ast;
 mod build;
+mod checks;
 mod de;
 mod error;
+mod model_files;
+mod names;
+mod parts;
 mod path;
+mod shapes;
 mod tree;
 
 pub use error::LoadError;

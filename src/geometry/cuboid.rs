@@ -1,5 +1,5 @@
 use super::{Shape, ShapeHit, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
 
 /// A box, axis-aligned in its own space (seed §3.3.4), intersected by the slab test.
 ///
@@ -58,6 +58,19 @@ impl Cuboid {
 }
 
 impl Shape for Cuboid {
+    /// A box stays a box under an axis-aligned scale and a translation.
+    fn transformed(&self, t: &Transform) -> Option<Cuboid> {
+        let linear = DMat3::from_mat4(*t.matrix());
+        let diagonal = [linear.x_axis, linear.y_axis, linear.z_axis]
+            .iter()
+            .enumerate()
+            .all(|(col, c)| (0..3).all(|row| row == col || c[row] == 0.0));
+        diagonal.then(|| {
+            let (p, q) = (t.apply_point(self.min), t.apply_point(self.max));
+            Cuboid::new(p.min(q), p.max(q))
+        })
+    }
+
     #[inline]
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
         let (t_enter, enter_face, t_exit, exit_face) = self.slabs(ray)?;

@@ -430,6 +430,14 @@ impl Mesh {
         self.normals.is_some()
     }
 
+    /// [`Shape::occludes`] for a ray that leaves triangle `face`: the same
+    /// answer, found by climbing the hierarchy from that triangle's leaf
+    /// ([`Bvh::any_from`]).
+    #[must_use]
+    pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
+        self.occluded(ray, t_max, Some(face))
+    }
+
     fn corners(&self, face: u32) -> [DVec3; 3] {
         self.triangles[face as usize].map(|i| self.vertices[i as usize])
     }
@@ -444,16 +452,11 @@ impl Shape for Mesh {
         self.occluded(ray, t_max, None)
     }
 
-    /// Searched from the triangle's leaf, climbing ([`Bvh::any_from`]).
-    fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
-        self.occluded(ray, t_max, Some(face))
-    }
-
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
         let [a, b, c] = self.corners(hit.face);
         let geometric = (b - a).cross(c - a);
         // The weights the intersection found.
-        let weights = hit.weights;
+        let weights = hit.params;
         let point = weights[0] * a + weights[1] * b + weights[2] * c;
         let Some(normals) = &self.normals else {
             return SurfacePoint::flat(point, geometric);
@@ -508,7 +511,7 @@ fn keep_nearer(best: &mut Option<ShapeHit>, t_best: &mut f64, face: usize, test:
         *best = Some(ShapeHit {
             t: test.t,
             face: face as u32,
-            weights: test.weights(),
+            params: test.weights(),
         });
     }
 }
@@ -714,7 +717,7 @@ mod tests {
                     assert_eq!(best.map(|h| h.face as usize), expected, "{case}");
                     assert_eq!(t, expected.map_or(t_max, hit_t), "{case}");
                     if let Some(hit) = best {
-                        let w = hit.weights;
+                        let w = hit.params;
                         assert!((w[0] - 0.5).abs() < 1e-12, "{case}: {w:?}");
                         assert!((w[1] - 0.25).abs() < 1e-12 && (w[2] - 0.25).abs() < 1e-12);
                     }

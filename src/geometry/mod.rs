@@ -21,7 +21,7 @@ pub use plane::Plane;
 pub use polyhedron::{Polyhedron, PolyhedronError, RegularSolid};
 pub use sphere::Sphere;
 
-use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
+use crate::math::{Aabb, DVec3, Ray, Transform};
 
 /// The result of the cheap first phase of an intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,10 +30,11 @@ pub struct ShapeHit {
     pub t: f64,
     /// Which face was hit (shape specific: a plane index, a box side).
     pub face: u32,
-    /// Where on the face, for shapes whose first phase finds it anyway: a
-    /// mesh triangle's barycentric weights of its three corners, which its
-    /// second phase would otherwise have to find again. Zero for the others.
-    pub weights: [f64; 3],
+    /// The shape's own parameters of the hit, which only its
+    /// [`Shape::surface`] reads: what the first phase found anyway and the
+    /// second would otherwise find again (a mesh triangle's barycentric
+    /// weights of its corners). Zero for shapes that need none.
+    pub params: [f64; 3],
 }
 
 impl ShapeHit {
@@ -44,7 +45,7 @@ impl ShapeHit {
         ShapeHit {
             t,
             face,
-            weights: [0.0; 3],
+            params: [0.0; 3],
         }
     }
 }
@@ -97,106 +98,100 @@ pub trait Shape {
         self.intersect(ray, t_max).is_some()
     }
 
-    /// [`Shape::occludes`] for a ray that leaves the shape's part `face` (a
-    /// mesh's triangle, as [`ShapeHit::face`] names it): the same answer,
-    /// which a shape may find faster by searching from there. Any `face`
-    /// gives the right answer.
-    fn occludes_from(&self, ray: &Ray, t_max: f64, _face: u32) -> bool {
-        self.occludes(ray, t_max)
-    }
-
     /// An object-space box around the shape; `None` if it is unbounded.
     fn bounds(&self) -> Option<Aabb>;
+
+    /// The same shape moved by `t`, if a shape of this kind can express it
+    /// exactly (a sphere under a similarity, say); `None` leaves the move to
+    /// the instance's transform.
+    fn transformed(&self, _t: &Transform) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
 }
 
-/// Any of the shapes, dispatched by `match` (no virtual calls on the hot path).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Primitive {
+/// The shape kinds, one line each: the variant, the type that implements
+/// [`Shape`] and the kind's name as the scene format and `strahl check` spell
+/// it. Everything that lists or dispatches over kinds comes from this table.
+macro_rules! shape_kinds {
+    ($($(#[$doc:meta])* $variant:ident($shape:ty) = $name:literal,)+) => {
+        /// Any of the shapes, dispatched by `match` (no virtual calls on the hot path).
+        #[derive(Clone, Debug, PartialEq)]
+        pub enum Primitive {
+            $($(#[$doc])* $variant($shape),)+
+        }
+
+        impl Primitive {
+            /// The names of the kinds, as the scene format spells them, in the
+            /// order of [`Primitive::kind_index`].
+            pub const KIND_NAMES: [&'static str; [$($name),+].len()] = [$($name),+];
+
+            /// The position of this shape's kind in [`Primitive::KIND_NAMES`].
+            #[must_use]
+            pub fn kind_index(&self) -> usize {
+                let mut index = 0;
+                $(
+                    if let Primitive::$variant(_) = self {
+                        return index;
+                    }
+                    index += 1;
+                )+
+                unreachable!("every kind is listed, {index} of them")
+            }
+
+            /// The same shape moved by `t`, if it can be written exactly as a
+            /// shape of the same kind in the parent space
+            /// ([`Shape::transformed`]). The scene compiler uses this to spare
+            /// such shapes the two matrix products per ray of a transformed
+            /// instance.
+            #[must_use]
+            pub fn transformed(&self, t: &Transform) -> Option<Primitive> {
+                match self {
+                    $(Primitive::$variant(s) => s.transformed(t).map(|moved| Primitive::$variant(moved.into())),)+
+                }
+            }
+        }
+
+        macro_rules! dispatch {
+            ($self_:ident, $s:ident => $e:expr) => {
+                match $self_ {
+                    $(Primitive::$variant($s) => $e,)+
+                }
+            };
+        }
+    };
+}
+
+shape_kinds! {
     /// A sphere (also an ellipsoid, through a scaling transform).
-    Sphere(Sphere),
+    Sphere(Sphere) = "sphere",
     /// An infinite plane.
-    Plane(Plane),
+    Plane(Plane) = "plane",
     /// An axis-aligned box.
-    Cuboid(Cuboid),
+    Cuboid(Cuboid) = "box",
     /// A convex polyhedron: an intersection of half-spaces.
-    Polyhedron(Polyhedron),
+    Polyhedron(Polyhedron) = "polyhedron",
     /// A triangle mesh, shared by every copy.
-    Mesh(std::sync::Arc<Mesh>),
+    Mesh(std::sync::Arc<Mesh>) = "mesh",
     /// A cone or cylinder.
-    Cone(Cone),
+    Cone(Cone) = "cone",
 }
 
 impl Primitive {
-    /// The names of the kinds, as the scene format spells them, in the order of
-    /// [`Primitive::kind_index`].
-    pub const KIND_NAMES: [&'static str; 6] =
-        ["sphere", "plane", "box", "polyhedron", "mesh", "cone"];
-
-    /// The same shape moved by `t`, if it can be written exactly as a shape of
-    /// the same kind in the parent space: a sphere under a similarity (rotation,
-    /// uniform scale, translation), a box under an axis-aligned scale and a
-    /// translation, a plane under any transform. The scene compiler uses this to
-    /// spare such shapes the two matrix products per ray of a transformed instance.
+    /// [`Shape::occludes`] for a ray that leaves the shape's part `face` (as
+    /// [`ShapeHit::face`] names it): the same answer, which a mesh finds faster
+    /// by climbing its hierarchy from that triangle. Any `face` gives the
+    /// right answer.
+    #[inline]
     #[must_use]
-    pub fn transformed(&self, t: &Transform) -> Option<Primitive> {
-        let linear = DMat3::from_mat4(*t.matrix());
+    pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
         match self {
-            Primitive::Sphere(s) => {
-                let gram = linear.transpose() * linear;
-                let scale2 = gram.x_axis.x;
-                let similar =
-                    gram.abs_diff_eq(DMat3::from_diagonal(DVec3::splat(scale2)), 1e-12 * scale2);
-                similar.then(|| {
-                    Primitive::Sphere(Sphere::new(
-                        t.apply_point(s.center),
-                        s.radius * scale2.sqrt(),
-                    ))
-                })
-            }
-            Primitive::Cuboid(b) => {
-                let diagonal = [linear.x_axis, linear.y_axis, linear.z_axis]
-                    .iter()
-                    .enumerate()
-                    .all(|(col, c)| (0..3).all(|row| row == col || c[row] == 0.0));
-                diagonal.then(|| {
-                    let (p, q) = (t.apply_point(b.min), t.apply_point(b.max));
-                    Primitive::Cuboid(Cuboid::new(p.min(q), p.max(q)))
-                })
-            }
-            Primitive::Plane(p) => {
-                let normal = t.apply_normal(p.normal);
-                let point = t.apply_point(-p.offset * p.normal);
-                Some(Primitive::Plane(Plane::through(point, normal)))
-            }
-            Primitive::Polyhedron(_) | Primitive::Mesh(_) | Primitive::Cone(_) => None,
+            Primitive::Mesh(mesh) => mesh.occludes_from(ray, t_max, face),
+            other => other.occludes(ray, t_max),
         }
     }
-
-    /// The position of this shape's kind in [`Primitive::KIND_NAMES`].
-    #[must_use]
-    pub fn kind_index(&self) -> usize {
-        match self {
-            Primitive::Sphere(_) => 0,
-            Primitive::Plane(_) => 1,
-            Primitive::Cuboid(_) => 2,
-            Primitive::Polyhedron(_) => 3,
-            Primitive::Mesh(_) => 4,
-            Primitive::Cone(_) => 5,
-        }
-    }
-}
-
-macro_rules! dispatch {
-    ($self:ident, $s:ident => $e:expr) => {
-        match $self {
-            Primitive::Sphere($s) => $e,
-            Primitive::Plane($s) => $e,
-            Primitive::Cuboid($s) => $e,
-            Primitive::Polyhedron($s) => $e,
-            Primitive::Mesh($s) => $e,
-            Primitive::Cone($s) => $e,
-        }
-    };
 }
 
 impl Shape for Primitive {
@@ -213,11 +208,6 @@ impl Shape for Primitive {
     #[inline]
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         dispatch!(self, s => s.occludes(ray, t_max))
-    }
-
-    #[inline]
-    fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
-        dispatch!(self, s => s.occludes_from(ray, t_max, face))
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -1,5 +1,5 @@
 use super::{Shape, ShapeHit, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DVec3, Ray, Transform};
 
 /// The plane `n·p + d = 0` (seed §3.3.1; the seed's `Ax + By + Cz + D = 0`).
 /// Its normal `n` points to the outside; the half-space `n·p + d <= 0` is inside.
@@ -55,6 +55,13 @@ fn within_range(v: DVec3) -> DVec3 {
 }
 
 impl Shape for Plane {
+    /// A plane stays a plane under any transform.
+    fn transformed(&self, t: &Transform) -> Option<Plane> {
+        let normal = t.apply_normal(self.normal);
+        let point = t.apply_point(-self.offset * self.normal);
+        Some(Plane::through(point, normal))
+    }
+
     #[inline]
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.direction);

@@ -1,5 +1,5 @@
 use super::{Shape, ShapeHit, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
 
 /// A sphere `|p - center| = radius` (seed §3.3.3).
 ///
@@ -51,6 +51,16 @@ impl Sphere {
 }
 
 impl Shape for Sphere {
+    /// A sphere stays a sphere under a similarity (rotation, uniform scale,
+    /// translation).
+    fn transformed(&self, t: &Transform) -> Option<Sphere> {
+        let linear = DMat3::from_mat4(*t.matrix());
+        let gram = linear.transpose() * linear;
+        let scale2 = gram.x_axis.x;
+        let similar = gram.abs_diff_eq(DMat3::from_diagonal(DVec3::splat(scale2)), 1e-12 * scale2);
+        similar.then(|| Sphere::new(t.apply_point(self.center), self.radius * scale2.sqrt()))
+    }
+
     #[inline]
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
         let (t0, t1) = self.roots(ray)?;

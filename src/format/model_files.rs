@@ -1,0 +1,175 @@
+//! The model files a scene reads (meshes, glTF scenes), each read once
+//! however it is spelled, and placed in the graph with its materials once.
+
+use super::ast;
+use super::checks::{BuildError, Result, fail};
+use super::path::Path;
+use crate::geometry::Primitive;
+use crate::input::FileId;
+use crate::models::{
+    GltfScene, MeshPart, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with,
+    report_note,
+};
+use crate::scene::{Node, SceneGraph};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Model files read while building, each once, relative to the scene's folder.
+pub(super) struct Models {
+    base: std::path::PathBuf,
+    /// How model files are read: the size bound, the folders allowed.
+    options: ModelOptions,
+    gltf: HashMap<FileId, Arc<GltfScene>>,
+    /// What the glTF files read so far had to leave out, once per file,
+    /// whatever the scene takes from them (objects, lights or a camera).
+    pub(super) notes: Vec<String>,
+    /// Every model file read, once, in order (see [`SceneGraph::sources`]).
+    pub(super) sources: Vec<std::path::PathBuf>,
+    /// The identities of the files in `sources`.
+    source_ids: std::collections::HashSet<FileId>,
+    /// Meshes of each file (and smoothing) with the ids of their materials in
+    /// the graph's table, so a file used twice, however spelled, is read and
+    /// stored once.
+    placed_meshes: HashMap<(FileId, Smoothing), Vec<MeshPart>>,
+    /// The root node of each imported glTF file, its materials in the table.
+    placed_imports: HashMap<FileId, Node>,
+}
+
+impl Models {
+    pub(super) fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+        Models {
+            base: base.to_path_buf(),
+            options,
+            gltf: HashMap::new(),
+            notes: Vec::new(),
+            sources: Vec::new(),
+            source_ids: std::collections::HashSet::new(),
+            placed_meshes: HashMap::new(),
+            placed_imports: HashMap::new(),
+        }
+    }
+
+    /// The path of a model file the scene names (any path: the scene's
+    /// author chose it), and its identity if it exists.
+    fn resolve(&self, file: &str) -> (std::path::PathBuf, Option<FileId>) {
+        let resolved = self.base.join(file);
+        let id = FileId::of(&resolved).ok();
+        (resolved, id)
+    }
+
+    /// Records files a picture is made from, each once however spelled (a
+    /// mesh file can be read with two smoothings, two OBJs can share a
+    /// material library).
+    fn add_sources<'p>(&mut self, files: impl IntoIterator<Item = &'p std::path::PathBuf>) {
+        for file in files {
+            let new = match FileId::of(file) {
+                Ok(id) => self.source_ids.insert(id),
+                Err(_) => !self.sources.contains(file),
+            };
+            if new {
+                self.sources.push(file.clone());
+            }
+        }
+    }
+
+    pub(super) fn gltf(&mut self, file: &str, path: &Path) -> Result<Arc<GltfScene>> {
+        let (resolved, id) = self.resolve(file);
+        if let Some(scene) = id.as_ref().and_then(|id| self.gltf.get(id)) {
+            return Ok(scene.clone());
+        }
+        let ext = resolved
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
+            return fail(
+                path,
+                format!("`{}` is not a glTF file (.gltf or .glb)", shown(file)),
+            );
+        }
+        let scene = Arc::new(
+            load_gltf_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?,
+        );
+        self.notes.extend(scene.notes.iter().cloned());
+        self.add_sources(std::iter::once(&resolved).chain(&scene.also_read));
+        if let Some(id) = id {
+            self.gltf.insert(id, scene.clone());
+        }
+        Ok(scene)
+    }
+
+    /// The nodes of a mesh file: one per mesh in it, with the file's materials
+    /// unless the scene's node sets its own.
+    pub(super) fn mesh_nodes(
+        &mut self,
+        graph: &mut SceneGraph,
+        def: &ast::MeshDef,
+        own_material: bool,
+        path: &Path,
+    ) -> Result<Vec<Node>> {
+        let smoothing = match def.smooth {
+            None => Smoothing::AsInFile,
+            Some(true) => Smoothing::Smooth,
+            Some(false) => Smoothing::Flat,
+        };
+        let (resolved, id) = self.resolve(&def.file);
+        let key = id.map(|id| (id, smoothing));
+        let placed = match key.as_ref().and_then(|k| self.placed_meshes.get(k)) {
+            Some(placed) => placed.clone(),
+            None => {
+                let file = load_meshes_with(&resolved, smoothing, &self.options)
+                    .map_err(|e| model_error(path, &def.file, &e))?;
+                graph.notes.extend(file.notes);
+                self.add_sources(std::iter::once(&resolved).chain(&file.also_read));
+                let shown = resolved.display().to_string();
+                let mut placed = Vec::with_capacity(file.meshes.len());
+                for mesh in file.meshes {
+                    graph.notes.extend(report_note(&shown, &mesh));
+                    let material = mesh.material.map(|m| graph.add_material(m));
+                    placed.push((mesh.mesh, material));
+                }
+                if let Some(key) = key {
+                    self.placed_meshes.insert(key, placed.clone());
+                }
+                placed
+            }
+        };
+        Ok(placed
+            .iter()
+            .map(|(mesh, material)| {
+                let mut node = Node::shape(Primitive::Mesh(mesh.clone()));
+                node.material = if own_material { None } else { *material };
+                node
+            })
+            .collect())
+    }
+
+    /// The root of an imported glTF scene, its materials added to the table once.
+    pub(super) fn import_root(
+        &mut self,
+        graph: &mut SceneGraph,
+        file: &str,
+        path: &Path,
+    ) -> Result<Node> {
+        let (_, id) = self.resolve(file);
+        if let Some(root) = id.as_ref().and_then(|id| self.placed_imports.get(id)) {
+            return Ok(root.clone());
+        }
+        let scene = self.gltf(file, path)?;
+        let root = scene.place_in(graph);
+        if let Some(id) = id {
+            self.placed_imports.insert(id, root.clone());
+        }
+        Ok(root)
+    }
+}
+
+/// A file name from the scene, safe to print.
+fn shown(file: &str) -> String {
+    crate::text::for_terminal(file, 1024)
+}
+
+/// A model file's error, placed at the scene's key that names the file.
+fn model_error(path: &Path, file: &str, e: &ModelError) -> BuildError {
+    BuildError::invalid(path, format!("cannot use `{}`: {e}", shown(file)))
+}
