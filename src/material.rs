@@ -1,6 +1,12 @@
-//! The Phong material of the scene format (seed §3.4).
+//! The Phong material of the scene format (seed §3.4), and its inputs
+//! evaluated at a point of a surface.
+//!
+//! The renderer reads a material only through [`Material::at`], which turns
+//! every input (a colour, a weight) into its value at the hit: a pattern or
+//! texture can stand wherever a constant stands by changing how `at` finds
+//! that input, with nothing that shades knowing.
 
-use crate::math::Rgb;
+use crate::math::{DVec3, Rgb};
 
 /// How a surface reflects light. The defaults are those of the scene format.
 ///
@@ -48,16 +54,75 @@ impl Default for Material {
 }
 
 impl Material {
-    /// Whether shadow rays pass this material (filtered by `transparency * color`).
+    /// Whether shadow rays pass this material anywhere (filtered by
+    /// `transparency * color`).
     #[must_use]
     #[inline]
     pub fn is_transparent(&self) -> bool {
         self.transparency > 0.0
     }
 
+    /// The share of a light that passes through one object of this material,
+    /// where a shadow ray knows no point of it.
+    #[must_use]
+    #[inline]
+    pub fn shadow_filter(&self) -> Rgb {
+        self.transparency * self.color
+    }
+
+    /// Every input of the material, evaluated at a point of a surface (its
+    /// inputs are constants so far, the same at every point).
+    #[must_use]
+    #[inline]
+    pub fn at(&self, _at: &ShadingPoint) -> Shading {
+        Shading {
+            color: self.color,
+            ambient: self.ambient,
+            diffuse: self.diffuse,
+            specular: self.specular,
+            shininess: self.shininess,
+            reflective: self.reflective,
+            transparency: self.transparency,
+            ior: self.ior,
+            fresnel: self.fresnel,
+        }
+    }
+}
+
+/// Where a material is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadingPoint {
+    /// The hit point, in world space.
+    pub point: DVec3,
+}
+
+/// A material's inputs at one point of a surface: what shading reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shading {
+    /// The base colour; it tints the ambient and diffuse terms.
+    pub color: Rgb,
+    /// `I_ambient`, per channel.
+    pub ambient: Rgb,
+    /// `I_diffuse`, per channel.
+    pub diffuse: Rgb,
+    /// `I_specular`, per channel (not tinted by `color`).
+    pub specular: Rgb,
+    /// `I_specular_power`.
+    pub shininess: f64,
+    /// Weight of the mirror reflection, 0..1.
+    pub reflective: f64,
+    /// Weight of the refracted ray, 0..1.
+    pub transparency: f64,
+    /// Index of refraction of the material's inside.
+    pub ior: f64,
+    /// Whether the reflected and refracted terms are weighted by the Fresnel reflectance.
+    pub fresnel: bool,
+}
+
+impl Shading {
     /// `x^shininess` for the specular term: by repeated squaring when the
-    /// exponent is a whole number (the usual case, and several times faster
-    /// than the general power), by the general power otherwise.
+    /// exponent is a whole number (the usual case, and cheaper than the
+    /// general power), by the general power otherwise.
     #[must_use]
     #[inline]
     pub fn specular_power(&self, x: f64) -> f64 {
@@ -67,13 +132,6 @@ impl Material {
         } else {
             x.powf(n)
         }
-    }
-
-    /// The share of a light that passes through one object of this material.
-    #[must_use]
-    #[inline]
-    pub fn shadow_filter(&self) -> Rgb {
-        self.transparency * self.color
     }
 }
 

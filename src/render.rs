@@ -9,7 +9,7 @@ use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
 use crate::image::{AovSet, Frame};
 use crate::integrator::{RayCounts, Whitted};
 use crate::math::DVec3;
-use crate::sampling::pixel_offset;
+use crate::sampling::PixelSample;
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -347,8 +347,14 @@ fn render_row(scene: &Scene, aovs: AovSet, y: u32, counts: &mut RayCounts) -> Re
         ..RenderedRow::default()
     };
     let weight = 1.0 / f64::from(s.samples);
+    let pixel_sample = |x: u32, index: u32| PixelSample {
+        x,
+        y,
+        index,
+        count: s.samples,
+    };
     let camera_ray = |x: u32, i: u32| {
-        let (u, v) = pixel_offset(x, y, i, s.samples);
+        let (u, v) = pixel_sample(x, i).pixel_offset();
         scene
             .camera
             .ray(f64::from(x) + u, f64::from(y) + v, s.width, s.height)
@@ -373,7 +379,7 @@ fn render_row(scene: &Scene, aovs: AovSet, y: u32, counts: &mut RayCounts) -> Re
             if next_x < s.width {
                 next_ray = camera_ray(next_x, next_i);
             }
-            let (c, first) = integrator.trace_camera_ray(&ray, counts);
+            let (c, first) = integrator.trace_camera_ray(&ray, &pixel_sample(x, i), counts);
             color += c;
             match first {
                 Some(hit) => {

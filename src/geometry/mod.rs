@@ -12,7 +12,9 @@ mod cuboid;
 mod mesh;
 mod plane;
 mod polyhedron;
+mod smooth;
 mod sphere;
+mod triangle;
 
 pub use cone::Cone;
 pub use cuboid::Cuboid;

@@ -2,8 +2,9 @@
 //! scene format: local shading from every light the point sees, shadows filtered
 //! by transparent objects, mirror reflection and Snell refraction.
 
-use crate::material::Material;
+use crate::material::{Shading, ShadingPoint};
 use crate::math::{DVec3, Ray, Rgb, fresnel_dielectric, reflect, refract, spawn_ray, spawn_ray_to};
+use crate::sampling::PixelSample;
 use crate::scene::{Intersection, Scene};
 
 /// How many rays of each kind were traced.
@@ -70,6 +71,7 @@ impl Medium<'_> {
 /// the pixel below which a ray is not traced, the reflected and refracted
 /// rays it has left) and the rays it has traced.
 struct Sample<'c> {
+    pixel: PixelSample,
     bailout: f64,
     rays_left: u32,
     exhausted: bool,
@@ -105,26 +107,33 @@ impl<'s> Whitted<'s> {
         Self { scene }
     }
 
-    /// The colour seen along a camera ray (unit direction), and what it met first.
-    pub fn trace_camera_ray(&self, ray: &Ray, counts: &mut RayCounts) -> (Rgb, Option<FirstHit>) {
+    /// The colour seen along the camera ray (unit direction) of camera sample
+    /// `pixel`, and what it met first.
+    pub fn trace_camera_ray(
+        &self,
+        ray: &Ray,
+        pixel: &PixelSample,
+        counts: &mut RayCounts,
+    ) -> (Rgb, Option<FirstHit>) {
         counts.primary += 1;
         let Some(hit) = self.scene.intersect(ray, f64::INFINITY) else {
             return (self.scene.background, None);
         };
-        let material = self.scene.material(hit.material);
+        let surface = self.shading(&hit);
         let first = FirstHit {
             normal: shading_normal(&hit, ray.direction),
             depth: hit.t,
-            albedo: material.color,
+            albedo: surface.color,
         };
         let s = self.scene.settings;
         let mut sample = Sample {
+            pixel: *pixel,
             bailout: s.adc_bailout,
             rays_left: s.max_rays_per_sample,
             exhausted: false,
             counts,
         };
-        let color = self.shade(ray, &hit, 0, 1.0, &Medium::AIR, &mut sample);
+        let color = self.shade(ray, &hit, &surface, 0, 1.0, &Medium::AIR, &mut sample);
         sample.counts.over_budget += u64::from(sample.exhausted);
         (color, Some(first))
     }
@@ -141,26 +150,38 @@ impl<'s> Whitted<'s> {
     ) -> Rgb {
         sample.counts.secondary += 1;
         match self.scene.intersect(ray, f64::INFINITY) {
-            Some(hit) => self.shade(ray, &hit, depth, weight, medium, sample),
+            Some(hit) => {
+                let surface = self.shading(&hit);
+                self.shade(ray, &hit, &surface, depth, weight, medium, sample)
+            }
             None => self.scene.background,
         }
     }
 
-    /// The colour leaving the hit towards the ray's origin; `weight` is the
-    /// ray's share of the pixel.
+    /// The material's inputs at the hit.
+    #[inline]
+    fn shading(&self, hit: &Intersection) -> Shading {
+        self.scene
+            .material(hit.material)
+            .at(&ShadingPoint { point: hit.point })
+    }
+
+    /// The colour leaving the hit, whose material's inputs there are `m`,
+    /// towards the ray's origin; `weight` is the ray's share of the pixel.
+    #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         ray: &Ray,
         hit: &Intersection,
+        m: &Shading,
         depth: u32,
         weight: f64,
         medium: &Medium,
         sample: &mut Sample,
     ) -> Rgb {
-        let m = self.scene.material(hit.material);
         let n = shading_normal(hit, ray.direction);
         let view = -ray.direction;
-        let mut color = self.local(hit, n, view, m, sample.counts);
+        let mut color = self.local(hit, n, view, m, sample);
         if depth >= self.scene.settings.max_depth {
             return color;
         }
@@ -223,46 +244,47 @@ impl<'s> Whitted<'s> {
     }
 
     /// The Phong terms at the hit: ambient, and diffuse plus specular from every
-    /// light the point sees (`n` faces the viewer, `view` points to the viewer).
+    /// sample of every light the point sees (`n` faces the viewer, `view`
+    /// points to the viewer).
     fn local(
         &self,
         hit: &Intersection,
         n: DVec3,
         view: DVec3,
-        m: &Material,
-        counts: &mut RayCounts,
+        m: &Shading,
+        sample: &mut Sample,
     ) -> Rgb {
         let scene = self.scene;
         let mut color = m.color * m.ambient * scene.ambient;
+        let counts = &mut *sample.counts;
         for light in &scene.lights {
-            let Some(sample) = light.sample(hit.point) else {
-                continue;
-            };
-            let l = sample.to_light;
-            let n_dot_l = n.dot(l);
-            if n_dot_l <= 0.0 {
-                continue;
-            }
-            counts.shadow += 1;
-            // From the point lifted to the smooth surface (the hit point
-            // itself on flat surfaces), so that smooth meshes do not show
-            // their facets where the shadow terminator crosses them.
-            let from = hit.shadow_origin;
-            let (shadow_ray, t_max) = match sample.position {
-                Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
-                None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
-            };
-            let passed = scene.transmittance(&shadow_ray, t_max, hit.face);
-            if passed == Rgb::ZERO {
-                continue;
-            }
-            color += m.color * m.diffuse * light.diffuse * passed * n_dot_l;
-            // r(n, v) = 2 (n·v) n - v, the view direction mirrored about n.
-            let r = 2.0 * n.dot(view) * n - view;
-            let r_dot_l = r.dot(l);
-            if r_dot_l > 0.0 {
-                color += m.specular * light.specular * passed * m.specular_power(r_dot_l);
-            }
+            light.for_each_sample(hit.point, &sample.pixel, |light| {
+                let l = light.to_light;
+                let n_dot_l = n.dot(l);
+                if n_dot_l <= 0.0 {
+                    return;
+                }
+                counts.shadow += 1;
+                // From the point lifted to the smooth surface (the hit point
+                // itself on flat surfaces), so that smooth meshes do not show
+                // their facets where the shadow terminator crosses them.
+                let from = hit.shadow_origin;
+                let (shadow_ray, t_max) = match light.position {
+                    Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
+                    None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
+                };
+                let passed = scene.transmittance(&shadow_ray, t_max, hit.face);
+                if passed == Rgb::ZERO {
+                    return;
+                }
+                color += m.color * m.diffuse * light.diffuse * passed * n_dot_l;
+                // r(n, v) = 2 (n·v) n - v, the view direction mirrored about n.
+                let r = 2.0 * n.dot(view) * n - view;
+                let r_dot_l = r.dot(l);
+                if r_dot_l > 0.0 {
+                    color += m.specular * light.specular * passed * m.specular_power(r_dot_l);
+                }
+            });
         }
         color
     }

@@ -50,7 +50,7 @@ pub struct Intersection {
     pub material: Option<MaterialId>,
     /// The part of the shape hit (a mesh's triangle, a box's side): shadow
     /// rays leaving it may search the shape from there
-    /// ([`Shape::occludes_from`]; a mesh climbs its BVH from the triangle's
+    /// ([`Primitive::occludes_from`]; a mesh climbs its BVH from the triangle's
     /// leaf, [`Bvh::any_from`]). `None` only for hits made by hand.
     pub face: Option<HitFace>,
 }
@@ -62,7 +62,7 @@ pub struct Intersection {
 /// A tag that matches the wrong instance (two instances whose addresses lie
 /// a multiple of 32 GiB apart, or the copies of a shared `define`, which
 /// are one instance placed several times) costs time, not correctness:
-/// [`Shape::occludes_from`] gives the same answer from any face.
+/// [`Primitive::occludes_from`] gives the same answer from any face.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HitFace {
     instance: NonZeroU32,
