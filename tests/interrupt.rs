@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use strahl::checkpoint::Checkpoint;
 
 fn strahl() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_strahl"));
@@ -67,6 +68,37 @@ fn wait_for(path: &Path, child: &mut Child) {
     }
 }
 
+/// How many rows the checkpoint at `path` holds.
+fn rows_in(path: &Path) -> usize {
+    Checkpoint::load(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .rows
+        .len()
+}
+
+/// Waits until a later save has replaced the checkpoint at `path` (which
+/// exists), and returns how many rows that save holds.
+fn wait_for_a_later_save(path: &Path, child: &mut Child) -> usize {
+    let first = rows_in(path);
+    let start = Instant::now();
+    loop {
+        // Each save follows a finished row, so a later one holds more rows.
+        let now = rows_in(path);
+        if now > first {
+            return now;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the render ended before its second checkpoint"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no second checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 fn finish(child: Child) -> Output {
     child.wait_with_output().unwrap()
 }
@@ -97,18 +129,22 @@ fn render_uninterrupted(out: &Path) {
     assert!(result.status.success(), "{}", text(&result.stderr));
 }
 
-fn resume(p: &Paths) {
+/// Resumes the slow render from `p.checkpoint` and checks that it finishes
+/// bit-identical to `p.full`; returns how many rows it resumed.
+fn resume(p: &Paths) -> usize {
     let result = strahl()
         .args(slow_args(&p.resumed))
         .args(["--resume", p.checkpoint.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(result.status.success(), "{}", text(&result.stderr));
-    assert!(
-        text(&result.stderr).contains("rows resumed"),
-        "{}",
-        text(&result.stderr)
-    );
+    let stderr = text(&result.stderr);
+    assert!(result.status.success(), "{stderr}");
+    // The closing line ends "..., N rows resumed -> OUT".
+    let resumed = stderr
+        .split_once(" rows resumed")
+        .and_then(|(before, _)| before.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count of rows resumed in: {stderr}"));
     assert_eq!(
         std::fs::read(&p.full).unwrap(),
         std::fs::read(&p.resumed).unwrap(),
@@ -118,6 +154,7 @@ fn resume(p: &Paths) {
         !p.checkpoint.exists(),
         "a finished render removes its checkpoint"
     );
+    resumed
 }
 
 #[test]
@@ -137,10 +174,15 @@ fn ctrl_c_stops_cleanly_and_the_render_resumes_exactly() {
     let result = finish(child);
     assert_eq!(result.status.code(), Some(130), "{}", text(&result.stderr));
     let stderr = text(&result.stderr);
-    assert!(stderr.contains("interrupted after"), "{stderr}");
+    // The checkpoint saved on stopping holds every row the message counts.
+    let saved = rows_in(&p.checkpoint);
+    assert!(
+        stderr.contains(&format!("interrupted after {saved} of 120 rows")),
+        "{saved} rows saved: {stderr}"
+    );
     assert!(stderr.contains("nothing written"), "{stderr}");
     assert!(!p.resumed.exists(), "no picture without --partial");
-    resume(&p);
+    assert_eq!(resume(&p), saved);
 }
 
 #[test]
@@ -149,10 +191,13 @@ fn kill_9_loses_at_most_the_rows_since_the_last_checkpoint() {
     render_uninterrupted(&p.full);
     let mut child = spawn_checkpointed(&p.resumed, &p.checkpoint, Stdio::null(), false);
     wait_for(&p.checkpoint, &mut child);
-    std::thread::sleep(Duration::from_millis(100));
+    // Killed once a save has replaced another: the render is well under way.
+    let saved = wait_for_a_later_save(&p.checkpoint, &mut child);
     child.kill().unwrap(); // SIGKILL: no chance to clean up
     child.wait().unwrap();
-    resume(&p);
+    let kept = rows_in(&p.checkpoint);
+    assert!(kept >= saved, "{kept} rows kept of the {saved} saved");
+    assert_eq!(resume(&p), kept);
 }
 
 #[test]

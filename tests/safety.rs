@@ -3,9 +3,17 @@
 //! frames too large for memory, overflow through nesting, messages that are
 //! unsafe to print, and outputs that must keep what they were.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+#[cfg(unix)]
+use {
+    std::io::{BufRead, BufReader},
+    std::process::Child,
+    std::time::Instant,
+};
 
 fn strahl_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_strahl"))
@@ -57,13 +65,18 @@ fn unchanged(dir: &Path) {
     );
 }
 
-fn no_temporary_files(dir: &Path) {
-    let left: Vec<_> = std::fs::read_dir(dir)
+/// The names of the temporary files of writes in progress in `dir`.
+fn temporary_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
         .unwrap()
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".partial"))
-        .collect();
+        .collect()
+}
+
+fn no_temporary_files(dir: &Path) {
+    let left = temporary_files(dir);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
@@ -171,18 +184,26 @@ fn within(dir: &Path, args: &[&str], limit: Duration) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
         .args(args)
         .current_dir(dir)
-        .stderr(std::process::Stdio::piped())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            panic!("{args:?} ran for more than {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    // The child's stderr closes when it exits; read meanwhile, it never fills.
+    let mut pipe = child.stderr.take().unwrap();
+    let (sender, ended) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut stderr = Vec::new();
+        let _ = pipe.read_to_end(&mut stderr);
+        let _ = sender.send(stderr);
+    });
+    let Ok(stderr) = ended.recv_timeout(limit) else {
+        child.kill().unwrap();
+        panic!("{args:?} ran for more than {limit:?}");
+    };
+    Output {
+        status: child.wait().unwrap(),
+        stdout: Vec::new(),
+        stderr,
     }
-    child.wait_with_output().unwrap()
 }
 
 #[test]
@@ -376,33 +397,213 @@ fn outputs_are_written_through_links_and_keep_their_mode() {
     no_temporary_files(&dir.join("pictures"));
 }
 
+/// A running `strahl` whose stderr lines arrive as it prints them.
+#[cfg(unix)]
+struct Watched {
+    child: Child,
+    lines: mpsc::Receiver<String>,
+    said: Vec<String>,
+    start: Instant,
+}
+
+#[cfg(unix)]
+impl Watched {
+    /// The longest any wait on the child may take before the test fails.
+    const PATIENCE: Duration = Duration::from_secs(60);
+
+    fn spawn(dir: &Path, args: &[&str]) -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
+            .args(args)
+            .current_dir(dir)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let pipe = BufReader::new(child.stderr.take().unwrap());
+        let (sender, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in pipe.lines().map_while(Result::ok) {
+                if sender.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Watched {
+            child,
+            lines,
+            said: Vec::new(),
+            start: Instant::now(),
+        }
+    }
+
+    fn time_left(&self) -> Duration {
+        let left = Self::PATIENCE.saturating_sub(self.start.elapsed());
+        assert!(
+            !left.is_zero(),
+            "still waiting after {:?}: {:?}",
+            Self::PATIENCE,
+            self.said
+        );
+        left
+    }
+
+    /// Polls until `found` holds, and says whether it did with the child still running.
+    fn wait_until(&mut self, found: impl Fn() -> bool) -> bool {
+        loop {
+            if found() {
+                return true;
+            }
+            // Ended (and reaped: its id may be reused): not to be signalled.
+            if self.child.try_wait().unwrap().is_some() {
+                return false;
+            }
+            self.time_left();
+            // Often enough to see a temporary file that lives a few milliseconds.
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Waits for a line of stderr containing `needle`; false if the child
+    /// closed stderr (ended) without printing one.
+    fn wait_for_line(&mut self, needle: &str) -> bool {
+        loop {
+            match self.lines.recv_timeout(self.time_left()) {
+                Ok(line) => {
+                    let found = line.contains(needle);
+                    self.said.push(line);
+                    if found {
+                        return true;
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => return false,
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            }
+        }
+    }
+
+    fn signal(&self, signal: &str) {
+        let sent = Command::new("kill")
+            .args([signal, &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success(), "kill {signal} failed");
+    }
+
+    /// Waits for the child to end, and returns its exit status code and
+    /// everything it printed on stderr.
+    fn finish(mut self) -> (Option<i32>, String) {
+        let status = self.child.wait().unwrap();
+        let rest: Vec<String> = self.lines.iter().collect();
+        self.said.extend(rest);
+        (status.code(), self.said.join("\n"))
+    }
+}
+
+#[cfg(unix)]
+impl Drop for Watched {
+    fn drop(&mut self) {
+        // A test that fails midway leaves no render running (a no-op once reaped).
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// When in a render the first signal of a test below is sent.
+#[cfg(unix)]
+#[derive(Clone, Copy, Debug)]
+enum Moment {
+    /// Once the first checkpoint is saved: the rows are being rendered.
+    Rendering,
+    /// While a checkpoint is being written.
+    SavingCheckpoint,
+    /// While the picture is being written, the render done.
+    WritingPicture,
+}
+
 #[cfg(unix)]
 #[test]
 fn signals_at_any_moment_leave_no_temporary_file() {
     let (_keep, dir) = folder();
-    // A picture large enough that some signals land while it is written.
-    // From 20 ms on: a signal before the program has started at all ends it
-    // as it would any program, before it has written anything.
-    for delay_ms in [20u64, 40, 60, 90, 120, 150, 200, 300] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
-            .args([
-                "render", "s.yaml", "-o", "big.exr", "--width", "1500", "--height", "1500",
-                "--quiet",
-            ])
-            .args(["--checkpoint", "big.ckpt", "--checkpoint-interval", "0"])
-            .current_dir(&dir)
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
-        for signal in ["-TERM", "-INT"] {
-            let _ = Command::new("kill")
-                .args([signal, &child.id().to_string()])
-                .status();
-            std::thread::sleep(Duration::from_millis(5));
+    let (checkpoint, picture) = (dir.join("sub/big.ckpt"), dir.join("big.exr"));
+    // The checkpoint is kept in sub/: a temporary file in the folder itself
+    // is then the picture's, one in sub/ the checkpoint's.
+    let render = [
+        "render",
+        "s.yaml",
+        "-o",
+        "big.exr",
+        "--width",
+        "1500",
+        "--height",
+        "1500",
+        "--quiet",
+        "--checkpoint",
+        "sub/big.ckpt",
+        "--checkpoint-interval",
+        "0",
+    ];
+    // SIGTERM asks the render to stop; SIGINT, once the program has said it
+    // is stopping, ends it at once, either during its last checkpoint
+    // (`true`) or as soon as it can be sent (`false`).
+    let cases = [
+        (Moment::Rendering, false),
+        (Moment::Rendering, true),
+        (Moment::SavingCheckpoint, false),
+        (Moment::WritingPicture, false),
+    ];
+    for (moment, during_last_checkpoint) in cases {
+        // A moment only reached by polling may pass unseen; tried again then.
+        let mut landed = false;
+        for _ in 0..5 {
+            let _ = std::fs::remove_file(&checkpoint);
+            let _ = std::fs::remove_file(&picture);
+            let mut child = Watched::spawn(&dir, &render);
+            let reached = match moment {
+                Moment::Rendering => child.wait_until(|| checkpoint.exists()),
+                Moment::SavingCheckpoint => {
+                    child.wait_until(|| !temporary_files(&dir.join("sub")).is_empty())
+                }
+                Moment::WritingPicture => child.wait_until(|| !temporary_files(&dir).is_empty()),
+            };
+            if reached {
+                child.signal("-TERM");
+            }
+            // The program says so once its handler has the first signal.
+            let stopping = reached && child.wait_for_line("stopping after the rows in progress");
+            if stopping
+                && (!during_last_checkpoint
+                    || child.wait_until(|| !temporary_files(&dir.join("sub")).is_empty()))
+            {
+                child.signal("-INT");
+                landed = true;
+            }
+            let picture_done = matches!(moment, Moment::WritingPicture);
+            let (code, stderr) = child.finish();
+            // Mid-render, the first signal is always in time to be handled.
+            assert!(
+                stopping || !reached || picture_done,
+                "{moment:?}: signalled, never said it was stopping: {stderr}"
+            );
+            // Stopped, or finished: unsignalled, or signalled as the picture was done.
+            let expected: &[i32] = match (reached, picture_done) {
+                (false, _) => &[0],
+                (true, false) => &[130],
+                (true, true) => &[0, 130],
+            };
+            assert!(
+                code.is_some_and(|c| expected.contains(&c)),
+                "{moment:?}: status {code:?} (ended by a signal if None): {stderr}"
+            );
+            no_temporary_files(&dir);
+            no_temporary_files(&dir.join("sub"));
+            unchanged(&dir);
+            if landed {
+                break;
+            }
         }
-        let status = child.wait().unwrap();
-        assert!(status.code().is_some(), "ended by a signal: {status:?}");
-        no_temporary_files(&dir);
-        unchanged(&dir);
+        assert!(
+            landed,
+            "{moment:?} (second signal in the last checkpoint: {during_last_checkpoint}): \
+             not signalled at that moment in five renders"
+        );
     }
 }
