@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use strahl::format::{self, LoadOptions};
 use strahl::geometry::{Mesh, Primitive};
 use strahl::input::AllowedPaths;
-use strahl::models::{ModelOptions, Smoothing, load_gltf, load_gltf_with, load_meshes};
+use strahl::models::{GltfNode, ModelOptions, Smoothing, load_gltf, load_gltf_with, load_meshes};
 use strahl::scene::NodeContent;
 
 fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
@@ -102,6 +102,14 @@ fn meshes(node: &strahl::Node, out: &mut Vec<Arc<Mesh>>) {
         NodeContent::Shape(Primitive::Mesh(m)) => out.push(m.clone()),
         NodeContent::Group(children) => children.iter().for_each(|c| meshes(c, out)),
         _ => {}
+    }
+}
+
+/// Every mesh of the glTF nodes `nodes` and their descendants, in order.
+fn gltf_meshes(nodes: &[GltfNode], out: &mut Vec<Arc<Mesh>>) {
+    for node in nodes {
+        out.extend(node.meshes.iter().map(|part| part.mesh.clone()));
+        gltf_meshes(&node.children, out);
     }
 }
 
@@ -298,7 +306,7 @@ fn a_large_accessor_shared_by_primitives_of_their_own_indices_is_decoded_once() 
     let path = write(dir.path(), "large.gltf", serde_json::to_vec(&gltf).unwrap());
     let scene = load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut found = Vec::new();
-    meshes(&scene.root, &mut found);
+    gltf_meshes(&scene.nodes, &mut found);
     assert_eq!(found.len(), 2000);
     assert!(found.iter().all(|m| m.triangle_count() == 1));
 }
@@ -327,7 +335,7 @@ fn one_accessor_used_by_thousands_of_primitives_makes_one_mesh() {
     );
     let scene = load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut found = Vec::new();
-    meshes(&scene.root, &mut found);
+    gltf_meshes(&scene.nodes, &mut found);
     assert_eq!(found.len(), 5000);
     assert!(found.iter().all(|m| Arc::ptr_eq(m, &found[0])));
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use strahl::geometry::{Mesh, Primitive, Shape};
 use strahl::math::{DVec3, Rgb};
-use strahl::models::{Smoothing, load_gltf, load_meshes};
+use strahl::models::{GltfNode, Smoothing, load_gltf, load_meshes};
 use strahl::scene::NodeContent;
 use strahl::{LightKind, Projection, format};
 
@@ -87,18 +87,13 @@ fn gltf_nodes_materials_cameras_and_lights() {
     for file in ["cubes.gltf", "cubes.glb"] {
         let scene = load_gltf(&data(file)).unwrap_or_else(|e| panic!("{e}"));
         // The scene's three root nodes; the first holds the two cubes.
-        let NodeContent::Group(roots) = &scene.root.content else {
-            panic!()
-        };
-        assert_eq!(roots.len(), 3);
-        let NodeContent::Group(cubes) = &roots[0].content else {
-            panic!()
-        };
+        assert_eq!(scene.nodes.len(), 3);
+        let cubes = &scene.nodes[0].children;
         let (left, right) = (mesh_of(&cubes[0]), mesh_of(&cubes[1]));
         assert!(Arc::ptr_eq(&left, &right), "{file}: nodes share their mesh");
         assert_unit_cube(&left);
         assert!(
-            (cubes[0].transform().apply_point(DVec3::ZERO) - DVec3::new(-1.5, 0.0, 0.0)).length()
+            (cubes[0].transform.apply_point(DVec3::ZERO) - DVec3::new(-1.5, 0.0, 0.0)).length()
                 < 1e-6
         );
         // The gold material: metallic 0.5, roughness 0.4.
@@ -275,24 +270,12 @@ fn malformed_gltf_files_are_errors_naming_the_element() {
 fn first_cube(dir: &Path, name: &str, gltf: &serde_json::Value) -> Result<Arc<Mesh>, String> {
     let file = write_in(dir, name, serde_json::to_vec(gltf).unwrap());
     let scene = load_gltf(&file).map_err(|e| e.to_string())?;
-    let NodeContent::Group(roots) = &scene.root.content else {
-        panic!()
-    };
-    let NodeContent::Group(cubes) = &roots[0].content else {
-        panic!()
-    };
-    Ok(mesh_of(&cubes[0]))
+    Ok(mesh_of(&scene.nodes[0].children[0]))
 }
 
-/// The mesh of a glTF node: the first primitive of the group it becomes.
-fn mesh_of(node: &strahl::Node) -> Arc<Mesh> {
-    match &node.content {
-        NodeContent::Group(parts) => match &parts[0].content {
-            NodeContent::Shape(Primitive::Mesh(m)) => m.clone(),
-            _ => panic!("a mesh"),
-        },
-        _ => panic!("a group"),
-    }
+/// The mesh of a glTF node: its first primitive's.
+fn mesh_of(node: &GltfNode) -> Arc<Mesh> {
+    node.meshes[0].mesh.clone()
 }
 
 #[test]

@@ -7,7 +7,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok((graph, _notes)) = strahl::models::load_nff(std::path::Path::new("fuzz.nff"), text) {
-        let _ = strahl::Scene::new(graph);
+    if let Ok(nff) = strahl::models::load_nff(std::path::Path::new("fuzz.nff"), text) {
+        let _ = strahl::Scene::new(strahl::format::nff_graph(nff));
     }
 });

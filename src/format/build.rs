@@ -499,7 +499,7 @@ impl Builder {
             return Ok(root.clone());
         }
         let scene = self.models.gltf(file, path)?;
-        let root = scene.place_in(&mut self.graph);
+        let root = super::place::gltf_root(&scene, &mut self.graph);
         if let Some(id) = id {
             self.placed_imports.insert(id, root.clone());
         }

@@ -12,13 +12,16 @@ mod build;
 mod de;
 mod error;
 mod path;
+mod place;
 mod tree;
 
 pub use error::LoadError;
+pub use place::nff_graph;
 pub use tree::{Location, TreeLimits};
 
 use crate::input::AllowedPaths;
 use crate::limits::Limits;
+use crate::models::Place;
 use crate::scene::SceneGraph;
 use std::path::Path as FsPath;
 
@@ -118,13 +121,13 @@ fn load_nff(
     shown: &str,
     limits: &Limits,
 ) -> Result<SceneGraph, Box<LoadError>> {
-    let (mut graph, notes) = crate::models::load_nff(path, text).map_err(|e| {
+    let nff = crate::models::load_nff(path, text).map_err(|e| {
         let mut err = LoadError::file(shown, e.message);
-        let line = e
-            .place
-            .as_deref()
-            .and_then(|p| p.strip_prefix("line "))
-            .and_then(|l| l.parse().ok());
+        // A line too large for a location is still said, as the place.
+        let line = match &e.place {
+            Some(Place::Line(line)) => u32::try_from(*line).ok(),
+            _ => None,
+        };
         if let Some(line) = line {
             err.location = Some(Location { line, column: 1 });
             err.source_line = text
@@ -132,11 +135,11 @@ fn load_nff(
                 .nth(line as usize - 1)
                 .map(|l| l.trim_end().to_owned());
         } else if let Some(place) = e.place {
-            err.path = Some(place);
+            err.path = Some(place.to_string());
         }
         err
     })?;
-    graph.notes.extend(notes);
+    let graph = place::nff_graph(nff);
     limits
         .check_image(
             graph.settings.width,

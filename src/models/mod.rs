@@ -6,6 +6,7 @@
 
 mod gltf_checks;
 mod gltf_import;
+mod gltf_meshes;
 mod mtl;
 mod nff;
 mod obj;
@@ -14,8 +15,8 @@ mod stl;
 mod triangulate;
 pub mod values;
 
-pub use gltf_import::{GltfCamera, GltfScene, load_gltf, load_gltf_with};
-pub use nff::load_nff;
+pub use gltf_import::{GltfCamera, GltfMesh, GltfNode, GltfScene, load_gltf, load_gltf_with};
+pub use nff::{NffObject, NffScene, load_nff};
 pub use triangulate::triangulate;
 pub use values::{ValueFault, check_light, check_material};
 
@@ -33,10 +34,61 @@ use std::sync::Arc;
 pub struct ModelError {
     /// The file, as it was found (or the path that was tried).
     pub file: String,
-    /// Where in the file: a line, or an element such as "face 12".
-    pub place: Option<String>,
+    /// Where in the file, if the error has a place there.
+    pub place: Option<Place>,
     /// What is wrong.
     pub message: String,
+}
+
+/// Where in a model file an error applies, as the formats' readers know it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Place {
+    /// A line of a text file, counted from 1: `line 12`.
+    Line(usize),
+    /// One element of a kind, counted from 0: a PLY `vertex 3` or `face 12`,
+    /// a glTF `node 4`.
+    Element {
+        /// What the element is.
+        kind: &'static str,
+        /// Its index among those of its kind.
+        index: usize,
+    },
+    /// All the elements of one kind a PLY header declares, by their name
+    /// (safe to print): `element vertex`.
+    Elements(String),
+    /// A primitive of a glTF mesh: `mesh 2 primitive 0`.
+    Primitive {
+        /// The mesh's index.
+        mesh: usize,
+        /// The primitive's index in the mesh.
+        primitive: usize,
+    },
+    /// A value of a glTF file by its path in the JSON (safe to print):
+    /// `materials[2].pbrMetallicRoughness.baseColorFactor`.
+    Key(String),
+}
+
+impl Place {
+    /// The same place with its text made safe to print and bounded.
+    fn escaped(self) -> Self {
+        match self {
+            Place::Elements(name) => Place::Elements(escape(&name, MESSAGE_CHARS, false)),
+            Place::Key(key) => Place::Key(escape(&key, MESSAGE_CHARS, false)),
+            other => other,
+        }
+    }
+}
+
+impl fmt::Display for Place {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Place::Line(line) => write!(f, "line {line}"),
+            Place::Element { kind, index } => write!(f, "{kind} {index}"),
+            Place::Elements(name) => write!(f, "element {name}"),
+            Place::Primitive { mesh, primitive } => write!(f, "mesh {mesh} primitive {primitive}"),
+            Place::Key(key) => f.write_str(key),
+        }
+    }
 }
 
 /// The most characters of a path or message in a model error: what a file
@@ -45,10 +97,10 @@ const PATH_CHARS: usize = 1024;
 const MESSAGE_CHARS: usize = 4096;
 
 impl ModelError {
-    pub(crate) fn new(file: &Path, place: Option<String>, message: impl Into<String>) -> Self {
+    pub(crate) fn new(file: &Path, place: Option<Place>, message: impl Into<String>) -> Self {
         ModelError {
             file: escape(&file.display().to_string(), PATH_CHARS, false),
-            place: place.map(|p| escape(&p, MESSAGE_CHARS, false)),
+            place: place.map(Place::escaped),
             message: escape(&message.into(), MESSAGE_CHARS, false),
         }
     }

@@ -16,14 +16,16 @@
 //!
 //! NFF's coordinates are taken as right-handed, as NFF.TXT describes its
 //! vertex order; triangles are double-sided in strahl anyway.
+//!
+//! The file is read into an [`NffScene`]; making a scene of it is the scene
+//! format's job.
 
-use super::{ModelError, Smoothing, build_mesh, triangulate, values};
+use super::{ModelError, Place, Smoothing, build_mesh, triangulate, values};
 use crate::camera::{Camera, CameraError, Projection};
 use crate::geometry::{Cone, Primitive, Sphere};
 use crate::light::{Light, LightKind};
-use crate::material::{Material, MaterialId};
-use crate::math::{DVec3, Rgb};
-use crate::scene::{Node, SceneGraph};
+use crate::material::Material;
+use crate::math::{DVec3, Rgb, Transform};
 use crate::text::{NAME_CHARS, for_terminal};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -66,7 +68,7 @@ impl<'a> Tokens<'a> {
     }
 
     fn error_at(&self, line: usize, message: impl Into<String>) -> ModelError {
-        ModelError::new(self.path, Some(format!("line {line}")), message)
+        ModelError::new(self.path, Some(Place::Line(line)), message)
     }
 
     /// How many words are left: what a count may be trusted to hold.
@@ -140,15 +142,47 @@ struct MeshParts {
     triangles: Vec<[u32; 3]>,
 }
 
-/// Reads an NFF file into a scene.
-pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), ModelError> {
+/// What an NFF file describes, in strahl's terms.
+#[derive(Clone, Debug)]
+pub struct NffScene {
+    /// The view (`v`).
+    pub camera: Camera,
+    /// The picture's width and height in pixels (`resolution`).
+    pub resolution: (u32, u32),
+    /// The background colour (`b`), black if the file gives none.
+    pub background: Rgb,
+    /// The ambient light.
+    pub ambient: Rgb,
+    /// The point lights (`l`).
+    pub lights: Vec<Light>,
+    /// The fill materials (`f`), in the file's order.
+    pub materials: Vec<Material>,
+    /// The shapes: spheres and cones in the file's order, then the polygons'
+    /// meshes.
+    pub objects: Vec<NffObject>,
+    /// What was skipped or changed.
+    pub notes: Vec<String>,
+}
+
+/// A shape of an NFF file.
+#[derive(Clone, Debug)]
+pub struct NffObject {
+    /// The shape in its own space.
+    pub shape: Primitive,
+    /// Where its space sits in the scene's.
+    pub transform: Transform,
+    /// The index of its material in [`NffScene::materials`], if it has one.
+    pub material: Option<usize>,
+}
+
+/// Reads an NFF file.
+pub fn load_nff(path: &Path, text: &str) -> Result<NffScene, ModelError> {
     let mut t = Tokens::new(text, path);
     let mut view: Option<View> = None;
     let mut background = Rgb::ZERO;
     let mut lights: Vec<(DVec3, Option<Rgb>)> = Vec::new();
     let mut materials: Vec<Material> = Vec::new();
-    // Shapes with the index of their fill material, mapped to ids at the end.
-    let mut objects: Vec<(Node, Option<usize>)> = Vec::new();
+    let mut objects: Vec<NffObject> = Vec::new();
     let mut meshes: BTreeMap<(usize, bool), MeshParts> = BTreeMap::new();
     // Entities that cannot be drawn, by kind, for the user to hear of.
     let mut skipped: BTreeMap<&str, usize> = BTreeMap::new();
@@ -259,10 +293,11 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                     )));
                 }
                 if radius > 0.0 {
-                    objects.push((
-                        Node::shape(Primitive::Sphere(Sphere::new(center, radius))),
-                        current(&materials),
-                    ));
+                    objects.push(NffObject {
+                        shape: Primitive::Sphere(Sphere::new(center, radius)),
+                        transform: Transform::IDENTITY,
+                        material: current(&materials),
+                    });
                 } else {
                     *skipped.entry("spheres of radius 0").or_default() += 1;
                 }
@@ -275,10 +310,11 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
                 if let Some(placement) = Cone::between(base, apex)
                     && (base_radius > 0.0 || apex_radius > 0.0)
                 {
-                    let cone =
-                        Node::shape(Primitive::Cone(Cone::new(base_radius, apex_radius, false)))
-                            .with_transform(placement);
-                    objects.push((cone, current(&materials)));
+                    objects.push(NffObject {
+                        shape: Primitive::Cone(Cone::new(base_radius, apex_radius, false)),
+                        transform: placement,
+                        material: current(&materials),
+                    });
                 } else {
                     *skipped
                         .entry("cones of radius 0 or with both ends at one point")
@@ -288,8 +324,9 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
             "p" | "pp" => {
                 let smooth = word == "pp";
                 let n = t.count("the number of vertices")?;
-                // No more room than the words left can fill.
-                let room = n.min(t.remaining() / 3);
+                // No more room than the words left can fill (3 per corner, 6
+                // with its normal): a count alone is no reason to allocate.
+                let room = n.min(t.remaining() / if smooth { 6 } else { 3 });
                 let mut corners = Vec::with_capacity(room);
                 let mut normals = Vec::with_capacity(if smooth { room } else { 0 });
                 for _ in 0..n {
@@ -349,24 +386,18 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         };
         t.error_at(line, format!("the view: {e}"))
     })?;
-    let mut graph = SceneGraph::new(camera);
-    graph.settings.width = w;
-    graph.settings.height = h;
-    graph.background = background;
     let n = lights.len().max(1) as f64;
     let intensity = n.sqrt() / (2.0 * n);
-    graph.ambient = Rgb::splat(intensity);
-    for (position, color) in lights {
-        let c = color.unwrap_or(Rgb::splat(intensity));
-        graph.lights.push(Light {
-            kind: LightKind::Point { position },
-            diffuse: c,
-            specular: c,
-        });
-    }
-    let ids: Vec<MaterialId> = materials
+    let lights = lights
         .into_iter()
-        .map(|m| graph.add_material(m))
+        .map(|(position, color)| {
+            let c = color.unwrap_or(Rgb::splat(intensity));
+            Light {
+                kind: LightKind::Point { position },
+                diffuse: c,
+                specular: c,
+            }
+        })
         .collect();
     let mut notes: Vec<String> = skipped
         .into_iter()
@@ -377,10 +408,6 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
             "{}: line {line}: an index of refraction of 0 is read as 1 (no refraction)",
             path.display()
         ));
-    }
-    for (mut node, material) in objects {
-        node.material = material.and_then(|m| ids.get(m).copied());
-        graph.objects.push(node);
     }
     for ((material, smooth), parts) in meshes {
         let normals = smooth.then_some(parts.normals);
@@ -404,11 +431,23 @@ pub fn load_nff(path: &Path, text: &str) -> Result<(SceneGraph, Vec<String>), Mo
         if let Some(note) = super::report_note(&path.display().to_string(), &loaded) {
             notes.push(note);
         }
-        let mut node = Node::shape(Primitive::Mesh(loaded.mesh));
-        node.material = ids.get(material).copied();
-        graph.objects.push(node);
+        objects.push(NffObject {
+            shape: Primitive::Mesh(loaded.mesh),
+            transform: Transform::IDENTITY,
+            // Polygons before any `f` were gathered under `usize::MAX`.
+            material: (material < materials.len()).then_some(material),
+        });
     }
-    Ok((graph, notes))
+    Ok(NffScene {
+        camera,
+        resolution: (w, h),
+        background,
+        ambient: Rgb::splat(intensity),
+        lights,
+        materials,
+        objects,
+        notes,
+    })
 }
 
 #[cfg(test)]
@@ -421,16 +460,16 @@ mod tests {
 
     #[test]
     fn reads_every_entity() {
-        let (g, notes) = load_nff(Path::new("sample.nff"), SAMPLE).unwrap();
-        assert!(notes.is_empty());
-        assert_eq!((g.settings.width, g.settings.height), (32, 24));
+        let g = load_nff(Path::new("sample.nff"), SAMPLE).unwrap();
+        assert!(g.notes.is_empty());
+        assert_eq!(g.resolution, (32, 24));
         assert_eq!(g.background, Rgb::new(0.1, 0.2, 0.3));
         assert_eq!(g.lights.len(), 2);
         let default = 2f64.sqrt() / 4.0;
         assert_eq!(g.lights[0].diffuse, Rgb::splat(default));
         assert_eq!(g.lights[1].diffuse, Rgb::splat(0.5));
         assert_eq!(g.objects.len(), 4, "sphere, cone, a flat and a smooth mesh");
-        let m = &g.materials[1];
+        let m = &g.materials[0];
         assert_eq!(
             (
                 m.color,
@@ -441,20 +480,20 @@ mod tests {
             ),
             (Rgb::X, 0.7, 0.3, 10.0, 0.3)
         );
-        assert!(g.objects.iter().all(|o| o.material == Some(MaterialId(1))));
+        assert!(g.objects.iter().all(|o| o.material == Some(0)));
     }
 
     #[test]
     fn errors_name_the_line() {
         let broken = SAMPLE.replace("s 0 0 0 1", "s 0 0 zero 1");
         let e = load_nff(Path::new("x.nff"), &broken).unwrap_err();
-        assert_eq!(e.place.as_deref(), Some("line 12"));
+        assert_eq!(e.place, Some(Place::Line(12)));
         assert!(e.message.contains("found `zero`"), "{e}");
         // What cannot be drawn is said, not an error.
         let empty = SAMPLE.replace("s 0 0 0 1", "s 0 0 0 0\np 2\n0 0 0\n1 1 1");
-        let (_, notes) = load_nff(Path::new("x.nff"), &empty).unwrap();
+        let read = load_nff(Path::new("x.nff"), &empty).unwrap();
         assert_eq!(
-            notes,
+            read.notes,
             [
                 "x.nff: polygons of fewer than three vertices skipped: 1",
                 "x.nff: spheres of radius 0 skipped: 1"
@@ -462,11 +501,11 @@ mod tests {
         );
         // Counts that are not counts: the line of the count, not the next.
         for (from, to, line) in [
-            ("p 4\n", "p 4.5\n", "line 14"),
-            ("resolution 32 24", "resolution 0 24", "line 8"),
+            ("p 4\n", "p 4.5\n", 14),
+            ("resolution 32 24", "resolution 0 24", 8),
         ] {
             let e = load_nff(Path::new("x.nff"), &SAMPLE.replace(from, to)).unwrap_err();
-            assert_eq!(e.place.as_deref(), Some(line), "{to}: {e}");
+            assert_eq!(e.place, Some(Place::Line(line)), "{to}: {e}");
         }
         let unknown = SAMPLE.replace("s 0 0 0 1", "t 0 0 0 1");
         assert!(
@@ -488,5 +527,28 @@ mod tests {
                 .message
                 .contains("no view block")
         );
+    }
+
+    #[test]
+    fn a_vertex_count_the_text_cannot_hold_is_refused_where_it_ends() {
+        // Ten million corners claimed in a few bytes: room is reserved only
+        // for what the words left can fill, so this fails fast and small.
+        for entity in ["p", "pp"] {
+            let text = format!(
+                "{}{entity} 10000000\n0 0 0\n",
+                &SAMPLE[..SAMPLE.find("l 1").unwrap()]
+            );
+            let e = load_nff(Path::new("x.nff"), &text).unwrap_err();
+            assert_eq!(e.place, Some(Place::Line(10)), "{e}");
+            let missing = if entity == "p" {
+                "a vertex coordinate"
+            } else {
+                "a normal component"
+            };
+            assert_eq!(
+                e.message,
+                format!("the file ends where {missing} should be")
+            );
+        }
     }
 }

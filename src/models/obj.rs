@@ -9,7 +9,9 @@
 //! by `mtl.rs`, each once, and only from the OBJ's own folder tree or a
 //! folder the user allows; one that cannot be read is a warning.
 
-use super::{MeshFile, ModelError, ModelOptions, Smoothing, build_mesh, mtl, read_reference};
+use super::{
+    MeshFile, ModelError, ModelOptions, Place, Smoothing, build_mesh, mtl, read_reference,
+};
 use crate::input::FileId;
 use crate::material::Material;
 use crate::math::DVec3;
@@ -32,12 +34,11 @@ pub(super) fn load(
             .filter(|&&b| b == b'\n')
             .count()
             + 1;
-        ModelError::new(path, Some(format!("line {line}")), "is not UTF-8 text")
+        ModelError::new(path, Some(Place::Line(line)), "is not UTF-8 text")
     })?;
     // tobj does arithmetic on face indices as written; out of range, it
     // overflows or reads the wrong vertex, so they are checked first.
-    check_faces(text)
-        .map_err(|(line, m)| ModelError::new(path, Some(format!("line {line}")), m))?;
+    check_faces(text).map_err(|(line, m)| ModelError::new(path, Some(Place::Line(line)), m))?;
     let tobj_options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -189,7 +190,7 @@ impl Libraries<'_> {
                 Err(tobj::LoadError::MaterialParseError)
             }
             Err(mtl::Fault::Value(line, m)) => {
-                let place = Some(format!("line {line}"));
+                let place = Some(Place::Line(line));
                 self.fatal = Some(ModelError::new(&library.shown, place, m));
                 Err(tobj::LoadError::MaterialParseError)
             }
@@ -392,7 +393,7 @@ fn locate(path: &Path, text: &str, e: tobj::LoadError) -> ModelError {
         }
         e => e.to_string(),
     };
-    ModelError::new(path, line.map(|l| format!("line {}", l + 1)), message)
+    ModelError::new(path, line.map(|l| Place::Line(l + 1)), message)
 }
 
 /// How many positions, texture coordinates and normals the file defines.

@@ -2,7 +2,7 @@
 //! `nx ny nz` if present) and the `face` element's `vertex_indices` (or
 //! `vertex_index`) lists, polygons cut into triangles. PLY has no materials.
 
-use super::{LoadedMesh, ModelError, Smoothing, build_mesh, triangulate};
+use super::{LoadedMesh, ModelError, Place, Smoothing, build_mesh, triangulate};
 use crate::math::DVec3;
 use crate::text::{NAME_CHARS, for_terminal};
 use ply_rs::parser::Parser;
@@ -65,7 +65,7 @@ fn header_error(path: &Path, e: &std::io::Error) -> ModelError {
         .split_once(": ")
         .and_then(|(place, rest)| Some((place.strip_prefix("Line ")?.parse::<usize>().ok()?, rest)))
     {
-        Some((line, rest)) => ModelError::new(path, Some(format!("line {line}")), rest.to_owned()),
+        Some((line, rest)) => ModelError::new(path, Some(Place::Line(line)), rest.to_owned()),
         None => ModelError::new(path, None, format!("not a valid PLY file: {first}")),
     }
 }
@@ -75,7 +75,7 @@ fn ends_early(path: &Path, element: &ElementDef, read: Option<usize>) -> ModelEr
     let read = read.map_or_else(String::new, |n| format!("after {n} of them, "));
     ModelError::new(
         path,
-        Some(format!("element {}", name(element))),
+        Some(Place::Elements(name(element))),
         format!(
             "not a valid PLY file: it ends {read}before the {} `{}` elements its header announces",
             element.count,
@@ -129,7 +129,7 @@ fn read_element<E: PropertyAccess>(
                         let first = text.lines().next().unwrap_or(&text).trim();
                         ModelError::new(
                             path,
-                            Some(format!("element {}", name(element))),
+                            Some(Place::Elements(name(element))),
                             format!("not a valid PLY file: {first}"),
                         )
                     }
@@ -150,7 +150,7 @@ fn read_element<E: PropertyAccess>(
             Err(e) => {
                 return Err(ModelError::new(
                     path,
-                    Some(format!("line {next_line}")),
+                    Some(Place::Line(*next_line)),
                     format!("cannot be read: {e}"),
                 ));
             }
@@ -162,7 +162,7 @@ fn read_element<E: PropertyAccess>(
         let Some(read) = read else {
             return Err(ModelError::new(
                 path,
-                Some(format!("line {next_line}")),
+                Some(Place::Line(*next_line)),
                 format!(
                     "cannot read `{}` {i} there: expected {} as the header declares",
                     name(element),
@@ -248,7 +248,7 @@ fn scan_header(path: &Path, bytes: &[u8]) -> Result<usize, ModelError> {
             let cut = if digits.len() > 24 { "..." } else { "" };
             return Err(ModelError::new(
                 path,
-                Some(format!("line {count}")),
+                Some(Place::Line(count)),
                 format!("the number {shown}{cut} is too large"),
             ));
         }
@@ -284,7 +284,7 @@ fn smallest_record(element: &ElementDef, encoding: Encoding) -> u64 {
 fn check_counts(path: &Path, header: &Header, data: u64) -> Result<(), ModelError> {
     let mut needed = 0u64;
     for element in header.elements.values() {
-        let place = Some(format!("element {}", name(element)));
+        let place = Some(Place::Elements(name(element)));
         let record = smallest_record(element, header.encoding);
         if element.count > 0 && record == 0 {
             return Err(ModelError::new(path, place, "has no properties"));
@@ -354,7 +354,10 @@ pub(super) fn load(
                     let [Some(x), Some(y), Some(z)] = v.position else {
                         return Err(ModelError::new(
                             path,
-                            Some(format!("vertex {i}")),
+                            Some(Place::Element {
+                                kind: "vertex",
+                                index: i,
+                            }),
                             "a vertex needs numbers x, y and z",
                         ));
                     };
@@ -374,7 +377,10 @@ pub(super) fn load(
                     let Some(indices) = f.indices else {
                         return Err(ModelError::new(
                             path,
-                            Some(format!("face {i}")),
+                            Some(Place::Element {
+                                kind: "face",
+                                index: i,
+                            }),
                             "a face needs a list `vertex_indices`",
                         ));
                     };
@@ -407,7 +413,7 @@ pub(super) fn load(
     if vertices.is_empty() {
         return Err(ModelError::new(
             path,
-            Some("element vertex".into()),
+            Some(Place::Elements("vertex".into())),
             "the file has no vertices",
         ));
     }

@@ -3,7 +3,7 @@
 //! normals are ignored: facets are shaded flat, or smooth with normals computed
 //! from the shared vertices when asked.
 
-use super::{LoadedMesh, ModelError, Smoothing, build_mesh};
+use super::{LoadedMesh, ModelError, Place, Smoothing, build_mesh};
 use crate::math::DVec3;
 use std::collections::HashMap;
 use std::path::Path;
@@ -45,7 +45,7 @@ pub(super) fn load(
         stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| match text_fault {
             Some((line, expected)) => ModelError::new(
                 path,
-                Some(format!("line {line}")),
+                Some(Place::Line(line)),
                 format!("expected {expected}"),
             ),
             None if e.kind() == std::io::ErrorKind::UnexpectedEof => ModelError::new(

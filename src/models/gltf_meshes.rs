@@ -1,0 +1,458 @@
+//! The meshes of a glTF file: its buffers read, its accessors checked and
+//! decoded (each once, within a budget), its primitives made triangle meshes
+//! (primitives of the same accessors sharing one).
+
+use super::gltf_checks::{self, Buffer, Use};
+use super::gltf_import::GltfMesh;
+use super::{ModelError, ModelOptions, Place, Smoothing, build_mesh, report_note};
+use crate::geometry::Mesh;
+use crate::input::FileId;
+use crate::math::DVec3;
+use base64::Engine as _;
+use gltf::accessor::{DataType, Iter};
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The meshes of every mesh of `gltf` by the mesh's index, each primitive
+/// with the index of its material; `file_bytes` is the size of the model
+/// file, which with its buffers' bounds what may be decoded.
+pub(super) fn read_meshes(
+    path: &Path,
+    gltf: &gltf::Gltf,
+    buffers: &Buffers,
+    file_bytes: usize,
+    notes: &mut Vec<String>,
+) -> Result<HashMap<usize, Vec<GltfMesh>>, ModelError> {
+    let shown = path.display().to_string();
+    // Every mesh once; nodes that use it share its primitives, and
+    // primitives made of the same accessors share one mesh.
+    let held = file_bytes.saturating_add(buffers.files_bytes);
+    let allowed = DECODED_PER_BYTE
+        .saturating_mul(held)
+        .max(MIN_DECODED_BUDGET);
+    let mut decoded = Decoded {
+        buffers: &buffers.data,
+        quantized: gltf_checks::quantized(gltf),
+        checked: HashSet::new(),
+        vec3: HashMap::new(),
+        indices: HashMap::new(),
+        meshes: HashMap::new(),
+        budget: allowed,
+        allowed,
+        held,
+    };
+    let mut meshes = HashMap::new();
+    for mesh in gltf.meshes() {
+        let mut parts = Vec::new();
+        for (p, primitive) in mesh.primitives().enumerate() {
+            let place = Place::Primitive {
+                mesh: mesh.index(),
+                primitive: p,
+            };
+            let name = mesh.name().map_or_else(
+                || place.to_string(),
+                // Made safe where it is printed (`report_note`).
+                |n| format!("{n} (primitive {p})"),
+            );
+            let built = decoded
+                .primitive(&primitive, &place, name, &shown, notes)
+                .map_err(|m| ModelError::new(path, Some(place), m))?;
+            let Some(mesh) = built else {
+                continue;
+            };
+            let material = primitive.material().index();
+            parts.push(GltfMesh { mesh, material });
+        }
+        meshes.insert(mesh.index(), parts);
+    }
+    Ok(meshes)
+}
+
+/// How many vertices and triangle corners a file's meshes may decode to for
+/// each byte the file and its buffers hold. A file whose primitives share
+/// nothing comes to at most one (an index takes a byte or more, a vertex
+/// three); primitives that combine shared accessors differently decode them
+/// again, and past this many times a small file would take gigabytes.
+const DECODED_PER_BYTE: usize = 4;
+
+/// What any file may decode to, however small.
+const MIN_DECODED_BUDGET: usize = 1 << 20;
+
+/// A primitive's accessors and mode: primitives alike share a mesh.
+type PrimitiveKey = (usize, Option<usize>, Option<usize>, u32);
+
+/// The accessors decoded so far, each once, and the meshes built of them.
+struct Decoded<'a> {
+    buffers: &'a [Buffer],
+    quantized: bool,
+    /// The accessors checked, with what they were checked for.
+    checked: HashSet<(usize, u8)>,
+    vec3: HashMap<usize, Option<Arc<Vec<DVec3>>>>,
+    indices: HashMap<usize, Arc<Vec<u32>>>,
+    meshes: HashMap<PrimitiveKey, Arc<Mesh>>,
+    /// How many more vertices and corners the meshes may take.
+    budget: usize,
+    /// The budget at the start, and the bytes it was made from.
+    allowed: usize,
+    held: usize,
+}
+
+impl Decoded<'_> {
+    /// The mesh of a primitive (shared with the primitives of the same
+    /// accessors), or `None` with a note if it has nothing to draw.
+    fn primitive(
+        &mut self,
+        primitive: &gltf::Primitive,
+        place: &Place,
+        name: String,
+        shown: &str,
+        notes: &mut Vec<String>,
+    ) -> Result<Option<Arc<Mesh>>, String> {
+        let Some(position_accessor) = primitive.get(&gltf::Semantic::Positions) else {
+            notes.push(format!("{shown}: {place}: has no positions, skipped"));
+            return Ok(None);
+        };
+        let normal_accessor = primitive.get(&gltf::Semantic::Normals);
+        let index_accessor = primitive.indices();
+        let mode = primitive.mode();
+        let key = (
+            position_accessor.index(),
+            normal_accessor.as_ref().map(gltf::Accessor::index),
+            index_accessor.as_ref().map(gltf::Accessor::index),
+            mode.as_gl_enum(),
+        );
+        if let Some(mesh) = self.meshes.get(&key) {
+            return Ok(Some(mesh.clone()));
+        }
+        // What the readers below would trust, checked first.
+        let accessors = [
+            Some((&position_accessor, Use::Positions)),
+            normal_accessor.as_ref().map(|a| (a, Use::Normals)),
+            index_accessor.as_ref().map(|a| (a, Use::Indices)),
+        ];
+        for (accessor, what) in accessors.into_iter().flatten() {
+            if self.checked.insert((accessor.index(), what as u8)) {
+                gltf_checks::check_accessor(accessor, what, self.buffers, self.quantized)?;
+            }
+        }
+        if !matches!(
+            mode,
+            gltf::mesh::Mode::Triangles
+                | gltf::mesh::Mode::TriangleStrip
+                | gltf::mesh::Mode::TriangleFan
+        ) {
+            notes.push(format!(
+                "{shown}: {place}: {mode:?} primitives are not drawn"
+            ));
+            return Ok(None);
+        }
+        let Some(positions) = self.vec3(&position_accessor)? else {
+            return Err("its positions cannot be read".into());
+        };
+        let normals = match &normal_accessor {
+            Some(a) => self.vec3(a)?,
+            None => None,
+        };
+        let indices = match &index_accessor {
+            Some(a) => Some(self.indices(a)?),
+            None => None,
+        };
+        let corner = |i: usize| -> u32 {
+            match &indices {
+                Some(indices) => indices[i],
+                // Checked below to fit.
+                None => i as u32,
+            }
+        };
+        let corners = indices.as_ref().map_or(positions.len(), |i| i.len());
+        if u32::try_from(corners).is_err() {
+            return Err(format!(
+                "it has {corners} vertices, more than a mesh can number"
+            ));
+        }
+        let count = match mode {
+            gltf::mesh::Mode::Triangles => corners / 3,
+            _ => corners.saturating_sub(2),
+        };
+        self.spend(3 * count)?;
+        let mut triangles = Vec::new();
+        triangles
+            .try_reserve_exact(count)
+            .map_err(|_| "not enough memory for its triangles".to_owned())?;
+        match mode {
+            gltf::mesh::Mode::Triangles => {
+                triangles.extend(
+                    (0..count).map(|t| [corner(3 * t), corner(3 * t + 1), corner(3 * t + 2)]),
+                );
+            }
+            gltf::mesh::Mode::TriangleStrip => {
+                triangles.extend((2..corners).map(|i| {
+                    if i % 2 == 0 {
+                        [corner(i - 2), corner(i - 1), corner(i)]
+                    } else {
+                        [corner(i - 1), corner(i - 2), corner(i)]
+                    }
+                }));
+            }
+            _ => triangles.extend((2..corners).map(|i| [corner(0), corner(i - 1), corner(i)])),
+        }
+        let (vertices, normals, triangles) = gather(
+            &positions,
+            normals.as_ref().map(|n| n.as_slice()),
+            triangles,
+        )?;
+        self.spend(vertices.len())?;
+        let loaded = build_mesh(
+            name,
+            vertices,
+            normals,
+            triangles,
+            Smoothing::AsInFile,
+            None,
+        );
+        notes.extend(report_note(shown, &loaded));
+        self.meshes.insert(key, loaded.mesh.clone());
+        Ok(Some(loaded.mesh))
+    }
+
+    /// Takes `n` from the budget of decoded vertices and corners.
+    fn spend(&mut self, n: usize) -> Result<(), String> {
+        match self.budget.checked_sub(n) {
+            Some(left) => {
+                self.budget = left;
+                Ok(())
+            }
+            None => Err(format!(
+                "the file's primitives come to more than {} vertices and triangle corners, \
+                 {DECODED_PER_BYTE} for each of the {} bytes the file and its buffers hold: \
+                 its accessors are combined by too many primitives",
+                self.allowed, self.held
+            )),
+        }
+    }
+
+    /// The values of a checked position or normal accessor, decoded once.
+    fn vec3(&mut self, accessor: &gltf::Accessor) -> Result<Option<Arc<Vec<DVec3>>>, String> {
+        if let Some(values) = self.vec3.get(&accessor.index()) {
+            return Ok(values.clone());
+        }
+        // Charged before decoding: the cache keeps what it decodes.
+        self.spend(accessor.count())?;
+        let values = read_vec3(accessor, self.buffers)?.map(Arc::new);
+        self.vec3.insert(accessor.index(), values.clone());
+        Ok(values)
+    }
+
+    /// The values of a checked index accessor, decoded once.
+    fn indices(&mut self, accessor: &gltf::Accessor) -> Result<Arc<Vec<u32>>, String> {
+        if let Some(values) = self.indices.get(&accessor.index()) {
+            return Ok(values.clone());
+        }
+        self.spend(accessor.count())?;
+        let get = |b: gltf::Buffer| self.buffers.get(b.index()).map(|d| d.as_slice());
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(accessor.count())
+            .map_err(|_| "not enough memory for its indices".to_owned())?;
+        match accessor.data_type() {
+            DataType::U8 => values.extend(
+                Iter::<u8>::new(accessor.clone(), get)
+                    .into_iter()
+                    .flatten()
+                    .map(u32::from),
+            ),
+            DataType::U16 => values.extend(
+                Iter::<u16>::new(accessor.clone(), get)
+                    .into_iter()
+                    .flatten()
+                    .map(u32::from),
+            ),
+            _ => values.extend(
+                Iter::<u32>::new(accessor.clone(), get)
+                    .into_iter()
+                    .flatten(),
+            ),
+        }
+        let values = Arc::new(values);
+        self.indices.insert(accessor.index(), values.clone());
+        Ok(values)
+    }
+}
+
+/// The vertices that `triangles` use and the triangles renumbered to them,
+/// when they use few of an accessor's vertices (which may be shared by many
+/// primitives: copying them all for each would multiply); else all of them.
+/// The mesh renumbers its vertices by first use anyway, so it is the same
+/// either way.
+type Gathered = (Vec<DVec3>, Option<Vec<DVec3>>, Vec<[u32; 3]>);
+
+fn gather(
+    positions: &[DVec3],
+    normals: Option<&[DVec3]>,
+    mut triangles: Vec<[u32; 3]>,
+) -> Result<Gathered, String> {
+    let memory = |_| "not enough memory for its vertices".to_owned();
+    let copy = |values: &[DVec3]| -> Result<Vec<DVec3>, String> {
+        let mut out = Vec::new();
+        out.try_reserve_exact(values.len()).map_err(memory)?;
+        out.extend_from_slice(values);
+        Ok(out)
+    };
+    if triangles.len().saturating_mul(3) >= positions.len() / 4 {
+        let normals = match normals {
+            Some(n) => Some(copy(n)?),
+            None => None,
+        };
+        return Ok((copy(positions)?, normals, triangles));
+    }
+    // Normals that do not match the positions one for one are not used.
+    let normals = normals.filter(|n| n.len() == positions.len());
+    let mut renumbered: HashMap<u32, u32> = HashMap::new();
+    let (mut vertices, mut kept) = (Vec::new(), Vec::new());
+    for index in triangles.iter_mut().flatten() {
+        let i = *index as usize;
+        // An index out of range stays so: the mesh counts its triangle.
+        if i >= positions.len() {
+            *index = u32::MAX;
+            continue;
+        }
+        *index = *renumbered.entry(*index).or_insert_with(|| {
+            vertices.push(positions[i]);
+            if let Some(n) = normals {
+                kept.push(n[i]);
+            }
+            (vertices.len() - 1) as u32
+        });
+    }
+    Ok((vertices, normals.map(|_| kept), triangles))
+}
+
+/// A file's buffers and where they came from.
+pub(super) struct Buffers {
+    /// The bytes of each buffer, by index.
+    pub data: Vec<Buffer>,
+    /// The files beside the model read for them, each once.
+    pub files: Vec<PathBuf>,
+    /// The bytes of those files together.
+    pub files_bytes: usize,
+}
+
+/// The file's buffers: the binary chunk of a `.glb`, embedded `data:` URIs,
+/// or files in the model's folder tree (each read once, however many
+/// buffers name it).
+pub(super) fn load_buffers(
+    path: &Path,
+    gltf: &mut gltf::Gltf,
+    options: &ModelOptions,
+) -> Result<Buffers, ModelError> {
+    let blob = gltf.blob.take().map(Arc::new);
+    let mut out = Buffers {
+        data: Vec::new(),
+        files: Vec::new(),
+        files_bytes: 0,
+    };
+    // Buffers that name a file already read share its bytes.
+    let mut by_uri: HashMap<String, Buffer> = HashMap::new();
+    let mut by_id: HashMap<FileId, Buffer> = HashMap::new();
+    for buffer in gltf.buffers() {
+        let place = Some(Place::Key(format!("buffers[{}]", buffer.index())));
+        let fail = |m: String| ModelError::new(path, place.clone(), m);
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob
+                .clone()
+                .ok_or_else(|| fail("refers to a binary chunk the file does not have".into()))?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let encoded = uri
+                    .split_once(";base64,")
+                    .map(|(_, d)| d)
+                    .ok_or_else(|| fail("a data URI must be base64".into()))?;
+                let data = base64::engine::general_purpose::STANDARD
+                    .decode(encoded)
+                    .map_err(|e| fail(format!("bad base64 data: {e}")))?;
+                Arc::new(data)
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                // A URI, so `%20` stands for a space, `%2F` for a slash and
+                // so on: decoded before it is looked for.
+                let decoded = percent_encoding::percent_decode_str(uri)
+                    .decode_utf8_lossy()
+                    .into_owned();
+                if let Some(data) = by_uri.get(&decoded) {
+                    data.clone()
+                } else {
+                    let file =
+                        super::read_reference(path, &decoded, options, |id| by_id.contains_key(id))
+                            .map_err(fail)?;
+                    let known = file.id.as_ref().and_then(|id| by_id.get(id)).cloned();
+                    let data = match known {
+                        Some(data) => data,
+                        None => {
+                            out.files_bytes = out.files_bytes.saturating_add(file.bytes.len());
+                            out.files.push(file.shown);
+                            let data = Arc::new(file.bytes);
+                            if let Some(id) = file.id {
+                                by_id.insert(id, data.clone());
+                            }
+                            data
+                        }
+                    };
+                    by_uri.insert(decoded, data.clone());
+                    data
+                }
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(fail(format!(
+                "holds {} bytes, the file says {}",
+                data.len(),
+                buffer.length()
+            )));
+        }
+        out.data.push(data);
+    }
+    Ok(out)
+}
+
+/// The three-component values of a checked position or normal accessor, as
+/// `f64`: floats as they are, integers (`KHR_mesh_quantization`) as they are
+/// or, for a normalized accessor, mapped to 0..1 (unsigned) or -1..1 (signed)
+/// as the glTF specification says.
+fn read_vec3(accessor: &gltf::Accessor, buffers: &[Buffer]) -> Result<Option<Vec<DVec3>>, String> {
+    use gltf::accessor::Item;
+    fn read<T: Item + Copy>(
+        accessor: &gltf::Accessor,
+        buffers: &[Buffer],
+        value: impl Fn(T) -> f64,
+    ) -> Result<Option<Vec<DVec3>>, String> {
+        let Some(items) = Iter::<[T; 3]>::new(accessor.clone(), |b| {
+            buffers.get(b.index()).map(|d| d.as_slice())
+        }) else {
+            return Ok(None);
+        };
+        let mut out = Vec::new();
+        out.try_reserve_exact(accessor.count())
+            .map_err(|_| format!("not enough memory for accessor {}", accessor.index()))?;
+        out.extend(items.map(|v| DVec3::from_array(v.map(&value))));
+        Ok(Some(out))
+    }
+    let normalized = accessor.normalized();
+    // The largest value of each integer type, by which a normalized one is
+    // divided.
+    let scaled = |x: f64, largest: f64| {
+        if normalized {
+            (x / largest).max(-1.0)
+        } else {
+            x
+        }
+    };
+    match accessor.data_type() {
+        DataType::F32 => read(accessor, buffers, |x: f32| f64::from(x)),
+        DataType::I8 => read(accessor, buffers, |x: i8| scaled(f64::from(x), 127.0)),
+        DataType::U8 => read(accessor, buffers, |x: u8| scaled(f64::from(x), 255.0)),
+        DataType::I16 => read(accessor, buffers, |x: i16| scaled(f64::from(x), 32767.0)),
+        DataType::U16 => read(accessor, buffers, |x: u16| scaled(f64::from(x), 65535.0)),
+        // Not allowed for positions or normals (`Use::allows`).
+        DataType::U32 => Ok(None),
+    }
+}
