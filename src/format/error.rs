@@ -1,7 +1,7 @@
 //! Errors of the scene loader: where (file, line, column, scene path), what was
 //! expected, and the closest valid name for a misspelling.
 
-use super::tree::Location;
+use super::path::Location;
 use std::fmt;
 
 /// A scene that cannot be loaded, with everything needed to find and fix the problem.

@@ -7,12 +7,17 @@ use super::path::Path;
 use crate::geometry::Primitive;
 use crate::input::FileId;
 use crate::models::{
-    GltfScene, MeshPart, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with,
-    report_note,
+    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with, report_note,
 };
 use crate::scene::{Node, SceneGraph};
 use std::collections::HashMap;
 use std::sync::Arc;
+
+/// A mesh with the material it is drawn in (an id in the graph's table), if any.
+type MeshPart = (
+    Arc<crate::geometry::Mesh>,
+    Option<crate::material::MaterialId>,
+);
 
 /// Model files read while building, each once, relative to the scene's folder.
 pub(super) struct Models {
@@ -156,7 +161,7 @@ impl Models {
             return Ok(root.clone());
         }
         let scene = self.gltf(file, path)?;
-        let root = scene.place_in(graph);
+        let root = super::place::gltf_root(&scene, graph);
         if let Some(id) = id {
             self.placed_imports.insert(id, root.clone());
         }

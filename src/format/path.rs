@@ -1,6 +1,16 @@
-//! Scene paths such as `objects[3].sphere.radius`, naming where a value sits.
+//! Places in the scene file: paths such as `objects[3].sphere.radius`, naming
+//! where a value sits, and lines and columns.
 
 use std::fmt;
+
+/// A 1-based line and column in the scene file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Location {
+    /// 1-based line.
+    pub line: u32,
+    /// 1-based column, counted in characters.
+    pub column: u32,
+}
 
 /// One step of a path, owned.
 #[derive(Clone, Debug, PartialEq, Eq)]

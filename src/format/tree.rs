@@ -9,26 +9,16 @@
 //! build step looks positions up here by the scene path of a value it rejects.
 
 use super::error::NodeError;
-use super::path::{Segment, format_segments};
+use super::path::{Location, Segment, format_segments};
 use saphyr_parser::{Event, Parser, ScalarStyle, Span};
 use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
-/// A 1-based line and column in the scene file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Location {
-    /// 1-based line.
-    pub line: u32,
-    /// 1-based column, counted in characters.
-    pub column: u32,
-}
-
-impl Location {
-    fn of(span: &Span) -> Location {
-        Location {
-            line: u32::try_from(span.start.line()).unwrap_or(u32::MAX),
-            column: u32::try_from(span.start.col() + 1).unwrap_or(u32::MAX),
-        }
+/// Where a span starts in the file.
+fn location_of(span: &Span) -> Location {
+    Location {
+        line: u32::try_from(span.start.line()).unwrap_or(u32::MAX),
+        column: u32::try_from(span.start.col() + 1).unwrap_or(u32::MAX),
     }
 }
 
@@ -314,7 +304,7 @@ impl<'a> Builder<'a> {
 
     /// Takes one event; returns `true` at the end of the stream.
     fn event(&mut self, event: Event<'a>, span: &Span) -> Result<bool, NodeError> {
-        let here = Location::of(span);
+        let here = location_of(span);
         let container = match event {
             Event::MappingStart(..) => ContainerKind::Map,
             _ => ContainerKind::Seq,
