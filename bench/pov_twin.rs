@@ -311,6 +311,15 @@ impl<'g> Twin<'g> {
                     pov_matrix(world)
                 );
             }
+            // A kind added since has no twin until one is written here.
+            #[allow(unreachable_patterns)]
+            other => {
+                eprintln!(
+                    "error: no POV-Ray twin for a {}",
+                    Primitive::KIND_NAMES[other.kind_index()]
+                );
+                std::process::exit(1);
+            }
         }
     }
 }

@@ -22,7 +22,18 @@ fn seeds(target: &str) -> Vec<PathBuf> {
 
 #[test]
 fn render_seeds_load_and_render() {
-    for seed in seeds("render") {
+    // The render target's corpus starts from its seeds and the example
+    // scenes (fuzz/make-corpus.sh); the scenes make sure something renders.
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut inputs = seeds("render");
+    inputs.extend(
+        std::fs::read_dir(&scenes)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "yaml")),
+    );
+    let mut rendered = 0;
+    for seed in inputs {
         let text = std::fs::read_to_string(&seed).unwrap();
         let Ok(mut graph) = strahl::format::load_str(&text, "seed.yaml") else {
             continue;
@@ -43,7 +54,21 @@ fn render_seeds_load_and_render() {
                 ..RenderOptions::default()
             };
             render(&scene, &options).unwrap();
+            rendered += 1;
         }
+    }
+    assert!(rendered >= 3, "only {rendered} inputs rendered");
+}
+
+#[test]
+fn the_scene_dictionary_knows_every_node_kind() {
+    let dict = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/scene.dict");
+    let dict = std::fs::read_to_string(dict).unwrap();
+    for kind in strahl::format::NODE_KINDS {
+        assert!(
+            dict.lines().any(|l| l.trim() == format!("\"{kind}\"")),
+            "fuzz/scene.dict lacks the node kind `{kind}`"
+        );
     }
 }
 

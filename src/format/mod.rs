@@ -23,6 +23,7 @@ mod tree;
 pub use error::LoadError;
 pub use path::Location;
 pub use place::nff_graph;
+pub use shapes::NODE_KINDS;
 pub use tree::TreeLimits;
 
 use crate::input::AllowedPaths;

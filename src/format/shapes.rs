@@ -61,8 +61,8 @@ macro_rules! node_kinds {
             pub name: Option<String>,
         }
 
-        /// The keys of a node that say what it is.
-        pub(super) const NODE_KINDS: [&str; [$($key),+].len() + 4] =
+        /// The keys of a node that say what it is, in the order errors list them.
+        pub const NODE_KINDS: [&str; [$($key),+].len() + 4] =
             [$($key,)+ "mesh", "import", "group", "instance"];
 
         impl NodeDef {
