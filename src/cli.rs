@@ -8,6 +8,7 @@ use crate::checkpoint::{Checkpoint, Fingerprint};
 use crate::format::{self, LoadError, LoadOptions};
 use crate::image::{self, AovSet, OutputFormat};
 use crate::input::{AllowedPaths, FileId};
+use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
 use crate::render::{CheckpointOptions, RenderOptions, render};
 use crate::{Limits, Scene, SceneGraph};
@@ -155,9 +156,6 @@ fn parse_aovs(list: &str) -> Result<AovSet, String> {
     AovSet::parse(list)
 }
 
-/// The longest `--checkpoint-interval`: a year.
-const MAX_INTERVAL_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
-
 fn parse_interval(text: &str) -> Result<Duration, String> {
     let seconds: f64 = text.trim().parse().map_err(|_| {
         format!(
@@ -165,9 +163,9 @@ fn parse_interval(text: &str) -> Result<Duration, String> {
             crate::text::for_terminal(text, 40)
         )
     })?;
-    if !(0.0..=MAX_INTERVAL_SECONDS).contains(&seconds) {
+    if !(0.0..=MAX_CHECKPOINT_INTERVAL_SECONDS).contains(&seconds) {
         return Err(format!(
-            "must be a number of seconds from 0 to {MAX_INTERVAL_SECONDS} (a year)"
+            "must be a number of seconds from 0 to {MAX_CHECKPOINT_INTERVAL_SECONDS} (a year)"
         ));
     }
     Duration::try_from_secs_f64(seconds).map_err(|e| e.to_string())

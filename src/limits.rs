@@ -154,3 +154,26 @@ impl Limits {
 pub fn frame_bytes(width: u32, height: u32, channels: u32) -> u64 {
     u64::from(width) * u64::from(height) * u64::from(channels) * 4 * 3
 }
+
+/// The most material libraries one OBJ file may name; later ones are noted
+/// and skipped.
+pub const MAX_MTL_LIBRARIES: usize = 1000;
+
+/// How many vertices and triangle corners a glTF file's meshes may decode to
+/// for each byte the file and its buffers hold. A file whose primitives share
+/// nothing comes to at most one (an index takes a byte or more, a vertex
+/// three); primitives that combine shared accessors differently decode them
+/// again, and past this many times a small file would take gigabytes.
+pub const GLTF_DECODED_PER_BYTE: usize = 4;
+
+/// What any glTF file may decode to, however small.
+pub const GLTF_MIN_DECODED: usize = 1 << 20;
+
+/// The longest `--checkpoint-interval`: a year.
+pub const MAX_CHECKPOINT_INTERVAL_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
+
+/// Neighbours the overlap bound visits per collection at most. Only
+/// collections of very many members that nearly all meet (a starburst of long
+/// thin shapes) come near it; beyond it the bound is the largest found so
+/// far, which is less.
+pub const OVERLAP_VISITS: u64 = 1 << 26;

@@ -1,4 +1,5 @@
-//! Rendering a scene into a frame: the only place that knows about threads.
+//! Rendering a scene into a frame, rows in parallel on a thread pool of its
+//! own (`--threads`).
 //!
 //! Rows are rendered in parallel with rayon. Each pixel is a pure function of
 //! the scene, its coordinates and the sample indices, so the picture is

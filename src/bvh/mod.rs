@@ -32,7 +32,7 @@ const STACK_SIZE: usize = (WIDTH - 1) * MAX_DEPTH;
 
 /// Shorter stacks for the trees whose pending children fit in them: scenes of
 /// a few objects, and all but the deepest trees. The stack is zeroed for
-/// every ray, which for small scenes costs as much as the traversal itself.
+/// every ray, so a small tree should not pay for a deep stack.
 const TINY_STACK_SIZE: usize = 16;
 const SHORT_STACK_SIZE: usize = 40;
 
@@ -421,8 +421,7 @@ use with_fitting_stack;
 /// processor predicts the jump and can fetch the next node before the
 /// current node's test is done, which a next-node index computed from the
 /// mask would prevent; and one guess per node costs fewer mispredictions
-/// than a branch per lane (9% faster any-hit traversal on the 1M-triangle
-/// terrain than four branches).
+/// than a branch per lane.
 macro_rules! for_each_mask {
     ($mask:expr, $visit:ident, $($arg:expr),*) => {
         match $mask {

@@ -69,8 +69,8 @@ impl RayBoxTest {
         let mut inv = Vec4::ONE / d32.extend(1.0);
         let mut scale = 1.0;
         // The test reads the direction, not the reciprocals, so that it need
-        // not wait for the division (which made scenes of many small
-        // hierarchies, whose rays are prepared often, 10% slower).
+        // not wait for the division: rays are prepared once per hierarchy
+        // entered.
         if !ORDINARY_LENGTHS.contains(&d32.abs().max_element()) {
             // The power of two at or below the largest component (its
             // exponent bits alone); 1 for a direction of zeros or subnormals.
@@ -112,10 +112,9 @@ impl RayBoxTest {
     /// `t_max` (a distance along the ray) in this test's units, rounded up.
     #[inline(always)]
     pub(super) fn limit(&self, t_max: f64) -> f32 {
-        // One to two units above, as the origin's step: the exact rounding
-        // of the build (`wide::round_up`, with its branches) made the
-        // sphereflake, which prepares a ray per instance level, 2 to 5%
-        // slower here.
+        // One to two units above, as the origin's step: cheaper than the
+        // build's exact, branching rounding (`wide::round_up`), and paid
+        // once per instance level.
         let limit = (t_max * self.scale) as f32;
         limit + (limit * f32::EPSILON + f32::MIN_POSITIVE)
     }

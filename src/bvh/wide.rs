@@ -95,9 +95,8 @@ pub(super) fn depth(nodes: &[WideNode]) -> usize {
 pub(super) fn collapse(root: &BuildNode) -> Vec<WideNode> {
     // Room for as many wide nodes as there are binary interior nodes (an
     // upper bound, about three times too many): growing the vector instead
-    // would copy it, and for a million triangles the copy and the original
-    // together raised the peak memory by 80 MB. Pages never written are
-    // never taken from the system.
+    // would copy it, holding the copy and the original at once. Pages never
+    // written are never taken from the system.
     let mut nodes = Vec::with_capacity(interior_count(root).max(1));
     match root {
         // A lone leaf still needs a node to hang from.

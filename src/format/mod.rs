@@ -1,7 +1,8 @@
-//! The scene file format: the only place that knows file syntax.
+//! The scene file format: the only place that knows the scene file's syntax
+//! (model files are read by `models/`).
 //!
 //! Loading runs in three steps: YAML text to a tree of positioned nodes
-//! (`tree`, by serde-saphyr), the tree to plain serde types that mirror the file
+//! (`tree`, from saphyr-parser's events), the tree to plain serde types that mirror the file
 //! (`ast`, decoded by `de`), and those to a validated [`SceneGraph`] (`build`).
 //! Every error carries the file, line, column and scene path. JSON files are
 //! read by the same YAML reader (JSON is a subset of YAML 1.2), so they get the

@@ -152,8 +152,7 @@ impl Mesh {
     ) -> [TriangleTest; 2] {
         let corners = [self.corners(face as u32), self.corners(face as u32 + 1)];
         // Loops over the lanes, not the two calls written out: the compiler
-        // turns loops into vector instructions more completely (the
-        // 1M-triangle terrain rendered 2% faster so).
+        // turns loops into vector instructions more completely.
         let mut seen = [Projected::OUTSIDE; 2];
         for lane in 0..2 {
             seen[lane] = sheared.project::<KZ>(corners[lane]);

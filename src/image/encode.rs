@@ -104,8 +104,8 @@ pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
 
 fn write_png(frame: &Frame, out: &mut impl Write, shown: &str) -> Result<(), ImageError> {
     use image::ImageEncoder;
-    // Fast compression: a few percent larger files, several times less time
-    // on the one step of a render that runs on one core.
+    // Fast compression: slightly larger files for much less time in the one
+    // step of a render that runs on one core.
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive)
         .write_image(

@@ -82,9 +82,8 @@ impl Frame {
 
     /// The colour as 8-bit sRGB, row by row, three bytes a pixel.
     ///
-    /// Converted on all cores, a band of pixels at a time: done on one core
-    /// after the render, it cost the seed scene 4% of its whole run (0.152
-    /// against 0.145 s end to end).
+    /// Converted on all cores, a band of pixels at a time, so that no serial
+    /// step follows the render.
     #[must_use]
     pub fn to_srgb8(&self) -> Vec<u8> {
         use rayon::prelude::*;

@@ -6,6 +6,7 @@ use super::gltf_checks::{self, Buffer, Use};
 use super::{ModelError, ModelOptions, Place, Smoothing, build_mesh, report_note};
 use crate::geometry::Mesh;
 use crate::input::FileId;
+use crate::limits::{GLTF_DECODED_PER_BYTE, GLTF_MIN_DECODED};
 use crate::math::DVec3;
 use base64::Engine as _;
 use gltf::accessor::{DataType, Iter};
@@ -36,9 +37,9 @@ pub(super) fn read_meshes(
     // Every mesh once; nodes that use it share its primitives, and
     // primitives made of the same accessors share one mesh.
     let held = file_bytes.saturating_add(buffers.files_bytes);
-    let allowed = DECODED_PER_BYTE
+    let allowed = GLTF_DECODED_PER_BYTE
         .saturating_mul(held)
-        .max(MIN_DECODED_BUDGET);
+        .max(GLTF_MIN_DECODED);
     let mut decoded = Decoded {
         buffers: &buffers.data,
         quantized: gltf_checks::quantized(gltf),
@@ -76,16 +77,6 @@ pub(super) fn read_meshes(
     }
     Ok(meshes)
 }
-
-/// How many vertices and triangle corners a file's meshes may decode to for
-/// each byte the file and its buffers hold. A file whose primitives share
-/// nothing comes to at most one (an index takes a byte or more, a vertex
-/// three); primitives that combine shared accessors differently decode them
-/// again, and past this many times a small file would take gigabytes.
-const DECODED_PER_BYTE: usize = 4;
-
-/// What any file may decode to, however small.
-const MIN_DECODED_BUDGET: usize = 1 << 20;
 
 /// A primitive's accessors and mode: primitives alike share a mesh.
 type PrimitiveKey = (usize, Option<usize>, Option<usize>, u32);
@@ -233,7 +224,7 @@ impl Decoded<'_> {
             }
             None => Err(format!(
                 "the file's primitives come to more than {} vertices and triangle corners, \
-                 {DECODED_PER_BYTE} for each of the {} bytes the file and its buffers hold: \
+                 {GLTF_DECODED_PER_BYTE} for each of the {} bytes the file and its buffers hold: \
                  its accessors are combined by too many primitives",
                 self.allowed, self.held
             )),

@@ -13,6 +13,7 @@ use super::{
     MeshFile, ModelError, ModelOptions, Place, Smoothing, build_mesh, mtl, read_reference,
 };
 use crate::input::FileId;
+use crate::limits::MAX_MTL_LIBRARIES;
 use crate::material::Material;
 use crate::math::DVec3;
 use crate::text::{NAME_CHARS, for_terminal};
@@ -114,9 +115,6 @@ pub(super) fn load(
     })
 }
 
-/// The most material libraries one OBJ file may name.
-const MAX_LIBRARIES: usize = 1000;
-
 /// The material libraries of one OBJ file, as tobj asks for them.
 struct Libraries<'a> {
     model: &'a Path,
@@ -147,11 +145,11 @@ impl Libraries<'_> {
         }
         // Each library costs a look at the disk: an OBJ of a million
         // `mtllib` lines would take minutes.
-        if self.asked.len() >= MAX_LIBRARIES {
+        if self.asked.len() >= MAX_MTL_LIBRARIES {
             // Said once: the name taken in makes the set larger than the cap.
-            if self.asked.len() == MAX_LIBRARIES {
+            if self.asked.len() == MAX_MTL_LIBRARIES {
                 self.failures.push(format!(
-                    "only the first {MAX_LIBRARIES} material libraries are read"
+                    "only the first {MAX_MTL_LIBRARIES} material libraries are read"
                 ));
                 self.asked.insert(reference);
             }

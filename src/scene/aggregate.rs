@@ -101,9 +101,8 @@ enum Candidate<'a> {
     Nested(Intersection),
 }
 
-// Moving a candidate or a hit larger than this is a call to `memcpy`, which
-// made the seed scene (whose every shadow and camera ray moves some) 8%
-// slower.
+// Moving a candidate or a hit larger than this becomes a call to `memcpy`,
+// and every camera and shadow ray moves some.
 const _: () = assert!(std::mem::size_of::<Option<Candidate>>() <= 128);
 
 impl Instance {

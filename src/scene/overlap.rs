@@ -11,12 +11,8 @@
 //! BVH, and each shared collection is visited once.
 
 use super::aggregate::{Aggregate, Instance, Object};
+use crate::limits::OVERLAP_VISITS;
 use std::collections::HashMap;
-
-/// Neighbours visited per collection at most. Only collections of very many
-/// members that nearly all meet (a starburst of long thin shapes) come near
-/// it; beyond it the bound is the largest found so far, which is less.
-const MAX_VISITS: u64 = 1 << 26;
 
 /// The bound for `root`, or a value above `cap` as soon as one is known.
 pub(crate) fn overlap_bound(root: &Aggregate, cap: u64) -> u64 {
@@ -61,10 +57,10 @@ fn bound(aggregate: &Aggregate, cap: u64, memo: &mut HashMap<usize, u64>) -> u64
             if j != i && query.min.cmple(b.max).all() && b.min.cmple(query.max).all() {
                 sum = sum.saturating_add(own[j]);
             }
-            sum <= cap && visits <= MAX_VISITS
+            sum <= cap && visits <= OVERLAP_VISITS
         });
         densest = densest.max(sum);
-        if sum > cap || visits > MAX_VISITS {
+        if sum > cap || visits > OVERLAP_VISITS {
             break 'members;
         }
     }
