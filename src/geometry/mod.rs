@@ -186,7 +186,7 @@ impl Primitive {
     /// [`ShapeHit::face`] names it): the same answer, which a mesh finds faster
     /// by climbing its hierarchy from that triangle. Any `face` gives the
     /// right answer.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
         match self {
@@ -207,7 +207,8 @@ impl Shape for Primitive {
         dispatch!(self, s => s.surface(ray, hit))
     }
 
-    #[inline]
+    // Always, so that `occludes_from` dispatches once, as the shapes' own.
+    #[inline(always)]
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         dispatch!(self, s => s.occludes(ray, t_max))
     }
