@@ -2,6 +2,8 @@ use super::{Shape, ShapeHit, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray};
 use std::sync::Arc;
 
+mod corners;
+
 /// A convex polyhedron: the points with `n_i·p + d_i <= 0` for every plane `i`
 /// (seed §3.3.2). The normals point outward.
 ///
@@ -62,8 +64,8 @@ pub enum RegularSolid {
 }
 
 impl Polyhedron {
-    /// The most planes a polyhedron may have: building it enumerates every triple
-    /// of planes to find the vertices and bounds.
+    /// The most planes a polyhedron may have: building it looks at every pair
+    /// of planes, and at worst every triple, to find the vertices and bounds.
     pub const MAX_PLANES: usize = 256;
 
     /// A polyhedron from planes `[A, B, C, D]` (inside where `Ax + By + Cz + D <= 0`).
@@ -85,12 +87,17 @@ impl Polyhedron {
         if has_direction_to_infinity(&normals) {
             return Err(PolyhedronError::Unbounded);
         }
-        let vertices = vertices(&normals, &offsets);
-        if vertices.is_empty() {
+        // The corners themselves are not kept: there can be millions.
+        let (mut bounds, mut sum, mut count) = (Aabb::EMPTY, DVec3::ZERO, 0usize);
+        corners::for_each_corner(&normals, &offsets, |v| {
+            bounds = bounds.including(v);
+            sum += v;
+            count += 1;
+        });
+        if count == 0 {
             return Err(PolyhedronError::Empty);
         }
-        let bounds = vertices.iter().fold(Aabb::EMPTY, |b, &v| b.including(v));
-        let centroid = vertices.iter().sum::<DVec3>() / vertices.len() as f64;
+        let centroid = sum / count as f64;
         let size = bounds.size().length();
         let deepest = normals
             .iter()
@@ -265,49 +272,66 @@ fn has_direction_to_infinity(normals: &[DVec3]) -> bool {
     }
     // Otherwise the cone of free directions, if not just zero, has an edge along
     // the intersection of two of the planes: test both senses of each such line.
+    let leaning = leaning_normals(normals);
     normals.iter().enumerate().any(|(i, a)| {
         normals[i + 1..].iter().any(|b| {
-            let Some(u) = a.cross(*b).try_normalize() else {
+            let line = a.cross(*b);
+            if leans_both_ways(&leaning, line) {
+                return false;
+            }
+            let Some(u) = line.try_normalize() else {
                 return false;
             };
-            [u, -u]
-                .iter()
-                .any(|dir| normals.iter().all(|n| n.dot(*dir) <= 1e-12))
+            is_free(&leaning, normals, u, -u)
         })
     })
 }
 
-/// The corners: the meeting points of three planes that lie inside all others.
-fn vertices(normals: &[DVec3], offsets: &[f64]) -> Vec<DVec3> {
-    let scale = offsets
-        .iter()
-        .fold(0.0f64, |m, d| m.max(d.abs()))
-        .max(f64::MIN_POSITIVE);
-    let tolerance = 1e-9 * scale;
-    let n = normals.len();
-    let mut found = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            let ij = normals[i].cross(normals[j]);
-            for k in j + 1..n {
-                let det = ij.dot(normals[k]);
-                if det.abs() < 1e-12 {
-                    continue;
-                }
-                let jk = normals[j].cross(normals[k]);
-                let ki = normals[k].cross(normals[i]);
-                let p = -(offsets[i] * jk + offsets[j] * ki + offsets[k] * ij) / det;
-                let inside = normals
-                    .iter()
-                    .zip(offsets)
-                    .all(|(m, d)| m.dot(p) + d <= tolerance);
-                if inside {
-                    found.push(p);
-                }
-            }
+/// Whether among `normals` one leans along `line` and one against it by at
+/// least 2e-12 of its length: then, normalized, neither sense is free even
+/// after rounding (each side rounds by under 1e-15).
+fn leans_both_ways(normals: &[DVec3], line: DVec3) -> bool {
+    let length_squared = line.length_squared();
+    if length_squared < 1e-200 {
+        return false;
+    }
+    let leans = |n: &&DVec3| {
+        let t = n.dot(line);
+        (t * t > 4e-24 * length_squared).then_some(t > 0.0)
+    };
+    let mut along = normals.iter().filter_map(|n| leans(&n));
+    along.clone().any(|a| a) && along.any(|a| !a)
+}
+
+/// For each of 26 directions around the origin, the normal leaning furthest
+/// along it: for most lines, some of these lean along each sense.
+fn leaning_normals(normals: &[DVec3]) -> Vec<DVec3> {
+    (0..27)
+        .filter(|&c| c != 13)
+        .filter_map(|c| {
+            let axis = |k: i32| f64::from(k % 3 - 1);
+            let d = DVec3::new(axis(c), axis(c / 3), axis(c / 9));
+            normals
+                .iter()
+                .copied()
+                .max_by(|a, b| a.dot(d).total_cmp(&b.dot(d)))
+        })
+        .collect()
+}
+
+/// Whether `u` or `v` has `n·dir <= 1e-12` for every normal: one pass for both,
+/// through the normals of `first` and then all, stopping as soon as a normal
+/// leaning along each is found.
+fn is_free(first: &[DVec3], normals: &[DVec3], u: DVec3, v: DVec3) -> bool {
+    let (mut u_free, mut v_free) = (true, true);
+    for n in first.iter().chain(normals) {
+        u_free &= n.dot(u) <= 1e-12;
+        v_free &= n.dot(v) <= 1e-12;
+        if !u_free && !v_free {
+            return false;
         }
     }
-    found
+    true
 }
 
 #[cfg(test)]
@@ -327,7 +351,7 @@ mod tests {
         for (solid, faces) in ALL.iter().zip([4, 6, 8, 12, 20]) {
             let p = Polyhedron::regular(*solid);
             assert_eq!(p.plane_count(), faces, "{solid:?}");
-            let vs = vertices(&p.faces.normals, &p.faces.offsets);
+            let vs = corners::corners(&p.faces.normals, &p.faces.offsets);
             for v in vs {
                 assert!(
                     (v.length() - 1.0).abs() < 1e-9,
@@ -385,6 +409,90 @@ mod tests {
         let ray = Ray::new(DVec3::splat(4.0), -DVec3::ONE);
         let hit = p.intersect(&ray, f64::INFINITY).unwrap();
         assert!((hit.t - 3.0).abs() < 1e-12);
+    }
+
+    /// The test for a free direction as it was before it went through both
+    /// senses of a line at once.
+    fn has_direction_to_infinity_as_before(normals: &[DVec3]) -> bool {
+        let spans_space = normals.iter().enumerate().any(|(i, a)| {
+            normals[i + 1..].iter().enumerate().any(|(j, b)| {
+                let ab = a.cross(*b);
+                ab.length() > 1e-12
+                    && normals[i + j + 2..]
+                        .iter()
+                        .any(|c| ab.dot(*c).abs() > 1e-12)
+            })
+        });
+        if !spans_space {
+            return true;
+        }
+        normals.iter().enumerate().any(|(i, a)| {
+            normals[i + 1..].iter().any(|b| {
+                let Some(u) = a.cross(*b).try_normalize() else {
+                    return false;
+                };
+                [u, -u]
+                    .iter()
+                    .any(|dir| normals.iter().all(|n| n.dot(*dir) <= 1e-12))
+            })
+        })
+    }
+
+    #[test]
+    fn free_directions_are_found_as_before() {
+        let mut seed = 0u64;
+        let mut signed = || {
+            seed += 1;
+            (crate::sampling::mix(seed) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let (mut bounded, mut unbounded) = (0, 0);
+        for round in 0..400 {
+            let count = 4 + round % 40;
+            // Normals around a hemisphere's rim, some a hair past it: the
+            // closer `lean` is to 0, the nearer the set is to leaving a free
+            // direction along -z.
+            let lean = [0.5, 0.0, 1e-12, 2e-12, -1e-12, 1e-9][round % 6];
+            let normals: Vec<DVec3> = (0..count)
+                .map(|k| {
+                    let (x, y) = (signed(), signed());
+                    let z = if k == 0 { -lean } else { signed().abs() };
+                    DVec3::new(x, y, z).normalize()
+                })
+                .collect();
+            let expected = has_direction_to_infinity_as_before(&normals);
+            assert_eq!(
+                has_direction_to_infinity(&normals),
+                expected,
+                "round {round}"
+            );
+            if expected {
+                unbounded += 1;
+            } else {
+                bounded += 1;
+            }
+        }
+        assert!(
+            bounded > 50 && unbounded > 50,
+            "{bounded} bounded, {unbounded} not"
+        );
+        // Free only along -z, the line of the first three, unless the last
+        // normal leans along it by more than 1e-12.
+        for (round, lean) in [0.0, 3e-13, 5e-13, 8e-13, 1e-12, 1.2e-12, 3e-12]
+            .iter()
+            .enumerate()
+        {
+            let mut normals = vec![DVec3::X, DVec3::Y, DVec3::new(-1.0, -1.0, 0.0).normalize()];
+            normals.extend(
+                (0..20).map(|_| DVec3::new(signed(), signed(), 0.1 + signed().abs()).normalize()),
+            );
+            normals.push(DVec3::new(0.6, 0.8, -lean));
+            let expected = has_direction_to_infinity_as_before(&normals);
+            assert_eq!(
+                has_direction_to_infinity(&normals),
+                expected,
+                "lean round {round}"
+            );
+        }
     }
 
     #[test]
