@@ -177,3 +177,12 @@ pub const MAX_CHECKPOINT_INTERVAL_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
 /// thin shapes) come near it; beyond it the bound is the largest found so
 /// far, which is less.
 pub const OVERLAP_VISITS: u64 = 1 << 26;
+
+/// The most planes a polyhedron may have: building it cuts each plane by all
+/// the others, and at worst tries every triple, to find its corners and bounds.
+pub const MAX_PLANES: usize = 256;
+
+/// The most corners of a polygon cut by ear clipping; larger ones are cut as
+/// a fan, as if convex (a polygon that large in a model file is nearly always
+/// a convex cap, and long thin ears make clipping slow).
+pub const MAX_CLIPPED: usize = 256;

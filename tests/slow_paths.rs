@@ -115,8 +115,10 @@ fn a_scene_repeating_the_polyhedron_through_aliases_loads_every_copy() {
          objects:\n  - &p {{ polyhedron: {{ planes: [{}] }} }}\n",
         planes.join(", ")
     );
-    yaml.push_str(&"  - *p\n".repeat(19));
-    assert!(yaml.len() < 12_000, "{} bytes", yaml.len());
+    // 778 copies: as many as the alias expansion bound lets a file of this
+    // size make; the format builds one and shares it.
+    yaml.push_str(&"  - *p\n".repeat(777));
+    assert!(yaml.len() < 16_000, "{} bytes", yaml.len());
     let graph = format::load_str(&yaml, "aliases.yaml").unwrap_or_else(|e| panic!("{e}"));
     let copies: Vec<&Polyhedron> = graph
         .objects
@@ -126,13 +128,13 @@ fn a_scene_repeating_the_polyhedron_through_aliases_loads_every_copy() {
             other => panic!("not a polyhedron: {other:?}"),
         })
         .collect();
-    assert_eq!(copies.len(), 20);
+    assert_eq!(copies.len(), 778);
     let bounds = copies[0].bounds().unwrap();
     assert!(copies.iter().all(|p| p.bounds() == Some(bounds)));
     let planes = planes_of(copies[0]);
     assert_bounds_of_corners(&planes, &oracle_corners(&planes), bounds);
     let scene = strahl::Scene::new(graph).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(scene.summary().shapes.get("polyhedron"), Some(&20));
+    assert_eq!(scene.summary().shapes.get("polyhedron"), Some(&778));
 }
 
 /// An NFF scene of one polygon `p` with these corners.

@@ -14,7 +14,7 @@ use super::model_files::Models;
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, light, material, settings, transform};
 use super::path::Path;
-use super::shapes::{NODE_KINDS, NodeDef, Placed};
+use super::shapes::{NODE_KINDS, NodeDef, Placed, ShapeCache};
 use super::tree::{NodeRef, Value};
 use crate::input::AllowedPaths;
 use crate::limits::Limits;
@@ -87,6 +87,7 @@ fn build_graph(
         material_names: BTreeMap::new(),
         define_names: BTreeMap::new(),
         models,
+        shapes: ShapeCache::default(),
     };
     let materials_path = top.key("materials");
     for (name, def) in &file.materials {
@@ -175,6 +176,7 @@ struct Builder {
     material_names: BTreeMap<String, MaterialId>,
     define_names: BTreeMap<String, DefineId>,
     models: Models,
+    shapes: ShapeCache,
 }
 
 impl Builder {
@@ -209,7 +211,7 @@ impl Builder {
             Some(ops) => transform(ops, &path.key("transform"))?,
             None => Transform::IDENTITY,
         };
-        let content = if let Some(placed) = def.shape(path) {
+        let content = if let Some(placed) = def.shape(path, &mut self.shapes) {
             let Placed { shape, placement } = placed?;
             if let Some(placement) = placement {
                 transform = placement.then(&transform);

@@ -10,6 +10,7 @@ use super::path::Path;
 use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
 use crate::math::{DVec3, Transform};
 use serde::Deserialize;
+use std::collections::HashMap;
 
 /// A shape as built from its definition: the primitive in its canonical
 /// space and, for shapes defined by where they stand (an ellipsoid's centre
@@ -29,9 +30,18 @@ impl Placed {
 }
 
 /// How a shape's definition is checked and built; `path` is the path of the
-/// shape's key, where errors are placed.
+/// shape's key, where errors are placed, and `cache` holds what this load
+/// has built already.
 pub(super) trait ShapeSyntax {
-    fn build(&self, path: &Path) -> Result<Placed>;
+    fn build(&self, path: &Path, cache: &mut ShapeCache) -> Result<Placed>;
+}
+
+/// Shapes built in this load that are costly to build, by the exact bits of
+/// their definition: copies of one (aliases in the file, repeated lists) are
+/// built once and share their data.
+#[derive(Debug, Default)]
+pub(super) struct ShapeCache {
+    polyhedra: HashMap<Vec<u64>, Polyhedron>,
 }
 
 /// Builds the node type and the list of node kinds from the table of shape
@@ -83,10 +93,10 @@ macro_rules! node_kinds {
 
             /// The shape of the table this node is, built, or `None` if it is
             /// none of them.
-            pub(super) fn shape(&self, path: &Path) -> Option<Result<Placed>> {
+            pub(super) fn shape(&self, path: &Path, cache: &mut ShapeCache) -> Option<Result<Placed>> {
                 $(
                     if let Some(def) = &self.$field {
-                        return Some(def.build(&path.key($key)));
+                        return Some(def.build(&path.key($key), cache));
                     }
                 )+
                 None
@@ -113,7 +123,7 @@ pub struct SphereDef {
 }
 
 impl ShapeSyntax for SphereDef {
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let center = self.center.as_ref().map_or(DVec3::ZERO, vec3);
         let radius = match self.radius {
             None => 1.0,
@@ -134,7 +144,7 @@ pub struct PlaneDef {
 }
 
 impl ShapeSyntax for PlaneDef {
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let plane = match (&self.equation, &self.normal, &self.point) {
             (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
                 return fail(
@@ -172,7 +182,7 @@ pub struct BoxDef {
 }
 
 impl ShapeSyntax for BoxDef {
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let min = self.min.as_ref().map_or(-DVec3::ONE, vec3);
         let max = self.max.as_ref().map_or(DVec3::ONE, vec3);
         if !min.cmplt(max).all() {
@@ -198,7 +208,7 @@ pub struct EllipsoidDef {
 
 impl ShapeSyntax for EllipsoidDef {
     /// The unit sphere, stretched and moved (seed §3.4.4).
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let center = self.center.as_ref().map_or(DVec3::ZERO, vec3);
         let radii = self.radii.as_ref().map_or(DVec3::ONE, vec3);
         if radii.min_element() <= 0.0 {
@@ -234,7 +244,7 @@ pub enum RegularDef {
 }
 
 impl ShapeSyntax for PolyhedronDef {
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, cache: &mut ShapeCache) -> Result<Placed> {
         let solid = match (&self.planes, self.regular) {
             (Some(_), Some(_)) => {
                 return fail(
@@ -252,7 +262,11 @@ impl ShapeSyntax for PolyhedronDef {
             }),
             (Some(planes), None) => {
                 let raw: Vec<[f64; 4]> = planes.iter().map(|p| p.0).collect();
-                Polyhedron::from_planes(&raw).map_err(|e| {
+                let key: Vec<u64> = raw.iter().flatten().map(|v| v.to_bits()).collect();
+                if let Some(built) = cache.polyhedra.get(&key) {
+                    return Ok(Placed::at_origin(Primitive::Polyhedron(built.clone())));
+                }
+                let built = Polyhedron::from_planes(&raw).map_err(|e| {
                     let planes = path.key("planes");
                     match e {
                         crate::geometry::PolyhedronError::ZeroNormal(i) => {
@@ -260,7 +274,9 @@ impl ShapeSyntax for PolyhedronDef {
                         }
                         _ => BuildError::invalid(&planes, e.to_string()),
                     }
-                })?
+                })?;
+                cache.polyhedra.insert(key, built.clone());
+                built
             }
         };
         Ok(Placed::at_origin(Primitive::Polyhedron(solid)))
@@ -278,7 +294,7 @@ pub struct CylinderDef {
 
 impl ShapeSyntax for CylinderDef {
     /// The canonical cone with equal radii, placed along its axis.
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let radius = match self.radius {
             None => 1.0,
             Some(r) => positive(r, &path.key("radius"), "the radius")?,
@@ -303,7 +319,7 @@ pub struct ConeDef {
 
 impl ShapeSyntax for ConeDef {
     /// A cone (or a cut cone): radii at base and apex, at least one positive.
-    fn build(&self, path: &Path) -> Result<Placed> {
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
         let radius = |r: Option<Number>, default: f64, key: &str| -> Result<f64> {
             let v = r.map_or(default, |n| n.0);
             if v < 0.0 {

@@ -64,9 +64,8 @@ pub enum RegularSolid {
 }
 
 impl Polyhedron {
-    /// The most planes a polyhedron may have: building it looks at every pair
-    /// of planes, and at worst every triple, to find the vertices and bounds.
-    pub const MAX_PLANES: usize = 256;
+    /// The most planes a polyhedron may have ([`crate::limits::MAX_PLANES`]).
+    pub const MAX_PLANES: usize = crate::limits::MAX_PLANES;
 
     /// A polyhedron from planes `[A, B, C, D]` (inside where `Ax + By + Cz + D <= 0`).
     pub fn from_planes(planes: &[[f64; 4]]) -> Result<Self, PolyhedronError> {

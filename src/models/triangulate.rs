@@ -1,12 +1,9 @@
 //! Cutting planar polygons, convex or not, into triangles.
 
+use crate::limits::MAX_CLIPPED;
 use crate::math::DVec3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-
-/// The most corners of a polygon cut by ear clipping; larger ones are cut as
-/// a fan, as if convex.
-pub const MAX_CLIPPED: usize = 256;
 
 /// Triangles (as indices into `polygon`) covering a simple planar polygon, by
 /// ear clipping in the plane that the polygon's largest projection spans. The
