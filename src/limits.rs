@@ -186,3 +186,12 @@ pub const MAX_PLANES: usize = 256;
 /// a fan, as if convex (a polygon that large in a model file is nearly always
 /// a convex cap, and long thin ears make clipping slow).
 pub const MAX_CLIPPED: usize = 256;
+
+/// The most nested levels of sequences and mappings in a YAML or JSON scene:
+/// the reader's stack.
+pub const MAX_YAML_NESTING: usize = 512;
+
+/// The most values any scene may stand for once its aliases are expanded,
+/// however small the file (`max_alias_expansion` times the values it
+/// stores, if that is more).
+pub const MIN_ALIAS_EXPANSION: u64 = 1_000_000;

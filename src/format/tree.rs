@@ -28,15 +28,16 @@ pub struct TreeLimits {
     /// The most nested levels of sequences and mappings.
     pub max_depth: usize,
     /// The most nodes the document may stand for once every alias is expanded,
-    /// as a multiple of the nodes it stores (and at least 1 000 000).
+    /// as a multiple of the nodes it stores (and at least
+    /// [`MIN_ALIAS_EXPANSION`](crate::limits::MIN_ALIAS_EXPANSION)).
     pub alias_expansion: u64,
 }
 
 impl Default for TreeLimits {
     fn default() -> Self {
         TreeLimits {
-            max_depth: 512,
-            alias_expansion: 8,
+            max_depth: crate::limits::MAX_YAML_NESTING,
+            alias_expansion: crate::limits::Limits::default().max_alias_expansion,
         }
     }
 }
@@ -397,7 +398,7 @@ impl<'a> Builder<'a> {
     fn attach(&mut self, index: u32, expanded: u64, here: Location) -> Result<(), NodeError> {
         let limit = (self.nodes.len() as u64)
             .saturating_mul(self.limits.alias_expansion)
-            .max(1_000_000);
+            .max(crate::limits::MIN_ALIAS_EXPANSION);
         match self.open.last_mut() {
             Some(parent) => {
                 parent.children.push(index);
