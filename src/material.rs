@@ -96,26 +96,21 @@ pub struct ShadingPoint {
     pub point: DVec3,
 }
 
-/// A material's inputs at one point of a surface: what shading reads.
+/// A material's inputs at one point of a surface: what shading reads. Each
+/// field is the value there of the [`Material`] field of the same name; the
+/// two types part when an input can be a pattern or texture instead of a
+/// constant.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)] // The fields are `Material`'s, documented there.
 pub struct Shading {
-    /// The base colour; it tints the ambient and diffuse terms.
     pub color: Rgb,
-    /// `I_ambient`, per channel.
     pub ambient: Rgb,
-    /// `I_diffuse`, per channel.
     pub diffuse: Rgb,
-    /// `I_specular`, per channel (not tinted by `color`).
     pub specular: Rgb,
-    /// `I_specular_power`.
     pub shininess: f64,
-    /// Weight of the mirror reflection, 0..1.
     pub reflective: f64,
-    /// Weight of the refracted ray, 0..1.
     pub transparency: f64,
-    /// Index of refraction of the material's inside.
     pub ior: f64,
-    /// Whether the reflected and refracted terms are weighted by the Fresnel reflectance.
     pub fresnel: bool,
 }
 

@@ -168,6 +168,8 @@ impl<'s> Whitted<'s> {
 
     /// The colour leaving the hit, whose material's inputs there are `m`,
     /// towards the ray's origin; `weight` is the ray's share of the pixel.
+    // The hit, its inputs, the ray's place in the tree (depth, weight,
+    // medium) and the sample's budget: one frame of the recursion each.
     #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,

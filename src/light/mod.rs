@@ -2,8 +2,9 @@
 //! (direction, distance, colour) samples, each of which the integrator tests
 //! with a shadow ray and shades with. A point or directional light gives one;
 //! a light with an extent may give one per cell of its surface, drawing its
-//! positions from the camera sample's [`Dimension::LightU`] and
-//! [`Dimension::LightV`](crate::sampling::Dimension). There is no fall-off
+//! positions from the camera sample's
+//! [`Dimension::LightU`](crate::sampling::Dimension::LightU) and
+//! [`Dimension::LightV`](crate::sampling::Dimension::LightV). There is no fall-off
 //! with distance (scene format).
 //!
 //! A new kind is a file here and one variant of [`LightKind`] with its arm in
@@ -13,8 +14,6 @@ mod directional;
 mod point;
 
 use crate::math::{DVec3, Rgb};
-#[cfg(doc)]
-use crate::sampling::Dimension;
 use crate::sampling::PixelSample;
 
 /// Where a light is.
