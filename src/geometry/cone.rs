@@ -1,4 +1,5 @@
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::solid::push_span;
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray};
 
 /// A cone or cylinder in its canonical space: around the z axis from `z = 0`
@@ -63,8 +64,11 @@ impl Cone {
     }
 }
 
-impl Shape for Cone {
-    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+impl Cone {
+    /// Calls `visit` with the parameter and face of every point where the
+    /// ray's line meets the surface (in no particular order).
+    #[inline]
+    fn hits(&self, ray: &Ray, mut visit: impl FnMut(f64, u32)) {
         let (o, d) = (ray.origin, ray.direction);
         let k = self.apex_radius - self.base_radius;
         let r0 = self.base_radius;
@@ -73,12 +77,6 @@ impl Shape for Cone {
         let a = d.x * d.x + d.y * d.y - k * k * d.z * d.z;
         let b = o.x * d.x + o.y * d.y - ro * k * d.z;
         let c = o.x * o.x + o.y * o.y - ro * ro;
-        let mut best: Option<ShapeHit> = None;
-        let mut consider = |t: f64, face: u32| {
-            if t > 0.0 && t < best.map_or(t_max, |h| h.t) {
-                best = Some(ShapeHit::at(t, face));
-            }
-        };
         if a.abs() > f64::EPSILON * (d.length_squared()) {
             let disc = b * b - a * c;
             if disc >= 0.0 {
@@ -89,7 +87,7 @@ impl Shape for Cone {
                     // Within the height, and on the real cone (not its mirror
                     // image through the tip).
                     if (0.0..=1.0).contains(&z) && self.radius(z) >= 0.0 && t.is_finite() {
-                        consider(t, SIDE);
+                        visit(t, SIDE);
                     }
                 }
             }
@@ -97,7 +95,7 @@ impl Shape for Cone {
             let t = -c / (2.0 * b);
             let z = o.z + t * d.z;
             if (0.0..=1.0).contains(&z) {
-                consider(t, SIDE);
+                visit(t, SIDE);
             }
         }
         if self.capped && d.z != 0.0 {
@@ -108,11 +106,49 @@ impl Shape for Cone {
                 let t = (z - o.z) / d.z;
                 let (x, y) = (o.x + t * d.x, o.y + t * d.y);
                 if x * x + y * y <= r * r {
-                    consider(t, face);
+                    visit(t, face);
                 }
             }
         }
+    }
+}
+
+impl Shape for Cone {
+    fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
+        let mut best: Option<ShapeHit> = None;
+        self.hits(ray, |t, face| {
+            if t > 0.0 && t < best.map_or(t_max, |h| h.t) {
+                best = Some(ShapeHit::at(t, face));
+            }
+        });
         best
+    }
+
+    /// A closed cone is convex: its line inside runs from the first hit to
+    /// the last.
+    fn solidity(&self) -> Solidity {
+        if self.capped {
+            Solidity::Solid
+        } else {
+            Solidity::Surface("it is open at its ends (`open: true`), so it has no inside")
+        }
+    }
+
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        if !self.capped {
+            return false;
+        }
+        let mut first = ShapeHit::at(f64::INFINITY, 0);
+        let mut last = ShapeHit::at(f64::NEG_INFINITY, 0);
+        self.hits(ray, |t, face| {
+            if t < first.t {
+                first = ShapeHit::at(t, face);
+            }
+            if t > last.t {
+                last = ShapeHit::at(t, face);
+            }
+        });
+        push_span(first, last, t_max, out)
     }
 
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {

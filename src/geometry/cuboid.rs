@@ -1,4 +1,5 @@
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::solid::push_span;
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
 
 /// A box, axis-aligned in its own space (seed §3.3.4), intersected by the slab test.
@@ -100,6 +101,20 @@ impl Shape for Cuboid {
 
     fn bounds(&self) -> Option<Aabb> {
         Some(Aabb::new(self.min, self.max))
+    }
+
+    fn solidity(&self) -> Solidity {
+        Solidity::Solid
+    }
+
+    #[inline]
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        match self.slabs(ray) {
+            Some((t0, f0, t1, f1)) => {
+                push_span(ShapeHit::at(t0, f0), ShapeHit::at(t1, f1), t_max, out)
+            }
+            None => false,
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 use super::smooth::{SmoothTriangle, smooth_surface};
+use super::solid::push_winding;
 use super::triangle::{Projected, ShearedRay, TriangleTest};
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::math::{Aabb, DVec3, Ray};
 use std::ops::Range;
@@ -299,6 +300,55 @@ impl Mesh {
         self.occluded(ray, t_max, Some(face))
     }
 
+    /// Every hit of the ray beyond its origin, with the side each passes to
+    /// (into the mesh against the counter-clockwise side's normal), for a
+    /// ray whose `kz` is `KZ`.
+    #[inline(always)]
+    fn all_along<const KZ: usize>(
+        &self,
+        sheared: &ShearedRay,
+        ray: &Ray,
+        hits: &mut Vec<(ShapeHit, bool)>,
+    ) {
+        self.bvh.any(&RayBoxTest::new(ray), f64::INFINITY, |faces| {
+            for face in faces {
+                let corners = self.corners(face as u32);
+                let test = sheared.test::<KZ>(corners, f64::INFINITY);
+                if test.hit {
+                    let [a, b, c] = corners;
+                    let into = (b - a).cross(c - a).dot(ray.direction) < 0.0;
+                    let hit = ShapeHit {
+                        t: test.t,
+                        face: face as u32,
+                        params: test.weights(),
+                    };
+                    hits.push((hit, into));
+                }
+            }
+            false
+        });
+    }
+
+    /// How many edges are not shared by exactly two triangles, with corners
+    /// compared by position (files often repeat a vertex at a seam of
+    /// normals or uv): 0 for a closed mesh, which bounds a volume.
+    #[must_use]
+    pub fn border_edges(&self) -> usize {
+        let key = |v: DVec3| v.to_array().map(f64::to_bits);
+        let mut uses: std::collections::HashMap<([u64; 3], [u64; 3]), u32> =
+            std::collections::HashMap::with_capacity(self.triangles.len() * 3 / 2);
+        for tri in &self.triangles {
+            for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+                let (p, q) = (
+                    key(self.vertices[tri[i] as usize]),
+                    key(self.vertices[tri[j] as usize]),
+                );
+                *uses.entry(if p < q { (p, q) } else { (q, p) }).or_insert(0) += 1;
+            }
+        }
+        uses.values().filter(|&&n| n != 2).count()
+    }
+
     fn corners(&self, face: u32) -> [DVec3; 3] {
         self.triangles[face as usize].map(|i| self.vertices[i as usize])
     }
@@ -337,6 +387,26 @@ impl Shape for Mesh {
 
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bvh.bounds())
+    }
+
+    fn solidity(&self) -> Solidity {
+        if self.border_edges() == 0 {
+            Solidity::Solid
+        } else {
+            Solidity::Surface(
+                "its triangles do not close (some edges are not shared by exactly two triangles), \
+                 so it has no inside",
+            )
+        }
+    }
+
+    /// The inside by the winding number of the surface (`solid.rs`), whichever
+    /// way its triangles turn.
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        let mut hits = Vec::new();
+        along_z!(self, all_along, &ShearedRay::new(ray), ray, &mut hits);
+        hits.sort_by(|a, b| a.0.t.total_cmp(&b.0.t));
+        push_winding(&mut hits, t_max, out)
     }
 }
 

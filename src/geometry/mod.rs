@@ -6,6 +6,8 @@
 //! `surface`, which computes the point and the outward normal for the winning hit
 //! only. `occludes` answers whether anything lies in `(0, t_max)` (shadow rays)
 //! and `bounds` gives an object-space box (`None` for the unbounded plane).
+//! A solid also answers where along the ray's line it is inside
+//! (`crossings`, see `solid.rs`), which CSG combines.
 
 mod cone;
 mod cuboid;
@@ -13,6 +15,7 @@ mod mesh;
 mod plane;
 mod polyhedron;
 mod smooth;
+mod solid;
 mod sphere;
 mod triangle;
 
@@ -21,6 +24,7 @@ pub use cuboid::Cuboid;
 pub use mesh::{Mesh, MeshReport};
 pub use plane::Plane;
 pub use polyhedron::{Polyhedron, PolyhedronError, RegularSolid};
+pub use solid::{Crossing, Solidity};
 pub use sphere::Sphere;
 
 use crate::math::{Aabb, DVec3, Ray, Transform};
@@ -102,6 +106,19 @@ pub trait Shape {
 
     /// An object-space box around the shape; `None` if it is unbounded.
     fn bounds(&self) -> Option<Aabb>;
+
+    /// Whether the shape has an inside (and so can be a CSG operand).
+    fn solidity(&self) -> Solidity {
+        Solidity::Surface("it is a surface with no inside")
+    }
+
+    /// For a solid: whether the ray is inside just after its origin, and the
+    /// crossings of the surface in `(0, t_max)`, nearest first, entering and
+    /// leaving in turn, pushed to `out` (see `solid.rs`). A surface has no
+    /// inside, and no crossings.
+    fn crossings(&self, _ray: &Ray, _t_max: f64, _out: &mut Vec<Crossing>) -> bool {
+        false
+    }
 
     /// The same shape moved by `t`, if a shape of this kind can express it
     /// exactly (a sphere under a similarity, say); `None` leaves the move to
@@ -215,6 +232,15 @@ impl Shape for Primitive {
 
     fn bounds(&self) -> Option<Aabb> {
         dispatch!(self, s => s.bounds())
+    }
+
+    fn solidity(&self) -> Solidity {
+        dispatch!(self, s => s.solidity())
+    }
+
+    #[inline]
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        dispatch!(self, s => s.crossings(ray, t_max, out))
     }
 }
 

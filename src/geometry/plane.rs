@@ -1,4 +1,4 @@
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray, Transform};
 
 /// The plane `n·p + d = 0` (seed §3.3.1; the seed's `Ax + By + Cz + D = 0`).
@@ -82,6 +82,30 @@ impl Shape for Plane {
 
     fn bounds(&self) -> Option<Aabb> {
         None
+    }
+
+    /// As a solid, the half-space below the plane (against its normal).
+    fn solidity(&self) -> Solidity {
+        Solidity::Solid
+    }
+
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        let height = self.normal.dot(ray.origin) + self.offset;
+        let speed = self.normal.dot(ray.direction);
+        if speed == 0.0 {
+            return height <= 0.0;
+        }
+        let t = -height / speed;
+        let entering = speed < 0.0;
+        if t > 0.0 && t < t_max {
+            out.push(Crossing {
+                hit: ShapeHit::at(t, 0),
+                entering,
+            });
+        }
+        // Inside just after the origin: before an exit ahead, or past an
+        // entry behind.
+        if entering { t <= 0.0 } else { t > 0.0 }
     }
 }
 

@@ -1,4 +1,5 @@
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::solid::push_span;
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray};
 use std::sync::Arc;
 
@@ -235,6 +236,19 @@ impl Shape for Polyhedron {
 
     fn bounds(&self) -> Option<Aabb> {
         Some(self.faces.bounds)
+    }
+
+    fn solidity(&self) -> Solidity {
+        Solidity::Solid
+    }
+
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        match self.clip(ray, f64::INFINITY) {
+            Some((t0, f0, t1, f1)) => {
+                push_span(ShapeHit::at(t0, f0), ShapeHit::at(t1, f1), t_max, out)
+            }
+            None => false,
+        }
     }
 }
 

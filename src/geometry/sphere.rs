@@ -1,4 +1,5 @@
-use super::{Shape, ShapeHit, SurfacePoint};
+use super::solid::push_span;
+use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
 
 /// A sphere `|p - center| = radius` (seed §3.3.3).
@@ -79,6 +80,18 @@ impl Shape for Sphere {
     fn bounds(&self) -> Option<Aabb> {
         let r = DVec3::splat(self.radius);
         Some(Aabb::new(self.center - r, self.center + r))
+    }
+
+    fn solidity(&self) -> Solidity {
+        Solidity::Solid
+    }
+
+    #[inline]
+    fn crossings(&self, ray: &Ray, t_max: f64, out: &mut Vec<Crossing>) -> bool {
+        match self.roots(ray) {
+            Some((t0, t1)) => push_span(ShapeHit::at(t0, 0), ShapeHit::at(t1, 0), t_max, out),
+            None => false,
+        }
     }
 }
 
