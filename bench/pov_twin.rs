@@ -25,7 +25,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use strahl::geometry::Primitive;
 use strahl::math::{DMat4, DVec3, Rgb, Transform};
-use strahl::scene::{NodeContent, SceneGraph};
+use strahl::scene::{CsgOp, NodeContent, SceneGraph};
 use strahl::{LightKind, Material, MaterialId, Node, Projection};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -224,6 +224,39 @@ impl<'g> Twin<'g> {
             NodeContent::Shape(shape) => {
                 self.shape(shape, &world, material.unwrap_or(MaterialId::DEFAULT))
             }
+            // strahl's union is POV-Ray's merge (no inner surfaces); a group
+            // operand is wrapped in one, so that it stays one operand.
+            NodeContent::Csg(op, operands) => {
+                let keyword = match op {
+                    CsgOp::Union => "merge",
+                    CsgOp::Intersection => "intersection",
+                    CsgOp::Difference => "difference",
+                };
+                let _ = writeln!(self.out, "{keyword} {{");
+                for operand in operands {
+                    let group = self.is_group(operand);
+                    if group {
+                        let _ = writeln!(self.out, "merge {{");
+                    }
+                    self.node(operand, &world, material);
+                    if group {
+                        let _ = writeln!(self.out, "}}");
+                    }
+                }
+                let _ = writeln!(self.out, "}}");
+            }
+        }
+    }
+
+    /// Whether a node stands for several objects (a group, or an instance
+    /// of one).
+    fn is_group(&self, node: &Node) -> bool {
+        match &node.content {
+            NodeContent::Group(children) => {
+                children.len() > 1 || children.first().is_some_and(|c| self.is_group(c))
+            }
+            NodeContent::Instance(id) => self.is_group(&self.graph.defines[id.0 as usize]),
+            _ => false,
         }
     }
 

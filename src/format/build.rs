@@ -13,7 +13,7 @@ use super::error::NodeError;
 use super::model_files::Models;
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, light, material, settings, transform};
-use super::path::Path;
+use super::path::{Path, Segment};
 use super::shapes::{NODE_KINDS, NodeDef, Placed, ShapeCache};
 use super::tree::{NodeRef, Value};
 use crate::input::AllowedPaths;
@@ -21,7 +21,7 @@ use crate::limits::Limits;
 use crate::material::MaterialId;
 use crate::math::Transform;
 use crate::models::ModelOptions;
-use crate::scene::{DefineId, Node, NodeContent, SceneGraph};
+use crate::scene::{Csg, CsgOp, DefineId, Node, NodeContent, SceneGraph, operand_problem};
 use std::collections::BTreeMap;
 
 /// Validates the file and composes its scene graph. `root` is the file's tree:
@@ -88,6 +88,7 @@ fn build_graph(
         define_names: BTreeMap::new(),
         models,
         shapes: ShapeCache::default(),
+        unchecked: Vec::new(),
     };
     let materials_path = top.key("materials");
     for (name, def) in &file.materials {
@@ -114,6 +115,15 @@ fn build_graph(
         builder.graph.define(built);
     }
     check_instance_cycles(&builder.graph, &defines, &define_path)?;
+    for (node, path, key) in std::mem::take(&mut builder.unchecked) {
+        if let Some(why) = operand_problem(&node, &builder.graph) {
+            return Err(BuildError::Invalid {
+                path,
+                message: format!("this operand of the {key} is no solid: {why}"),
+                suggestion: None,
+            });
+        }
+    }
 
     let objects_path = top.key("objects");
     let objects =
@@ -177,6 +187,20 @@ struct Builder {
     define_names: BTreeMap<String, DefineId>,
     models: Models,
     shapes: ShapeCache,
+    /// CSG operands that instance a define not built when they were read,
+    /// with their paths and operation: checked to be solid once all are.
+    unchecked: Vec<(Node, Vec<Segment>, &'static str)>,
+}
+
+/// Whether `node` instances a define at or past `built` (not built yet).
+fn mentions_unbuilt(node: &Node, built: usize) -> bool {
+    match &node.content {
+        NodeContent::Instance(id) => id.0 as usize >= built,
+        NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+            children.iter().any(|c| mentions_unbuilt(c, built))
+        }
+        NodeContent::Shape(_) => false,
+    }
 }
 
 impl Builder {
@@ -246,6 +270,8 @@ impl Builder {
             NodeContent::Group(nodes)
         } else if let Some(name) = &def.instance {
             NodeContent::Instance(self.define_id(name, &path.key("instance"))?)
+        } else if let Some((op, operands)) = def.csg() {
+            NodeContent::Csg(op, self.operands(op, operands, path, depth)?)
         } else {
             unreachable!("one node kind was checked to be present")
         };
@@ -257,11 +283,57 @@ impl Builder {
             NodeContent::Shape(shape) => Node::shape(shape),
             NodeContent::Group(children) => Node::group(children),
             NodeContent::Instance(id) => Node::instance(id),
+            NodeContent::Csg(op, operands) => Node::csg(op, operands),
         }
         .with_transform(transform);
         node.material = material;
         node.name = def.name.clone();
         Ok(node)
+    }
+
+    /// The operands of a set operation, each checked to be a solid; an
+    /// intersection that is empty for all rays is noted.
+    fn operands(
+        &mut self,
+        op: CsgOp,
+        defs: &[NodeDef],
+        path: &Path,
+        depth: usize,
+    ) -> Result<Vec<Node>> {
+        let key = op.name();
+        let list = path.key(key);
+        if defs.is_empty() {
+            return fail(&list, format!("a {key} needs at least one operand"));
+        }
+        let mut operands = Vec::with_capacity(defs.len());
+        for (i, child) in defs.iter().enumerate() {
+            let at = list.index(i);
+            let node = self.node(child, &at, depth + 1)?;
+            self.check_solid(&node, &at, key)?;
+            operands.push(node);
+        }
+        if op == CsgOp::Intersection
+            && let Ok(solid) = Csg::new(op, &operands, &self.graph)
+            && solid.bounds().is_some_and(|b| b.is_empty())
+        {
+            self.graph.notes.push(format!(
+                "{list}: the boxes of its operands do not overlap, so the intersection is empty \
+                 and draws nothing"
+            ));
+        }
+        Ok(operands)
+    }
+
+    /// Refuses an operand with no inside, naming it and why; an instance of
+    /// a define not built yet is checked once all are.
+    fn check_solid(&mut self, node: &Node, at: &Path, key: &'static str) -> Result<()> {
+        if let Some(why) = operand_problem(node, &self.graph) {
+            return fail(at, format!("this operand of the {key} is no solid: {why}"));
+        }
+        if mentions_unbuilt(node, self.graph.defines.len()) {
+            self.unchecked.push((node.clone(), at.segments(), key));
+        }
+        Ok(())
     }
 
     fn material_ref(&mut self, m: &ast::MaterialRef, path: &Path) -> Result<MaterialId> {

@@ -56,7 +56,9 @@ pub(super) fn check_instance_cycles(
     fn instances(node: &Node, out: &mut Vec<usize>) {
         match &node.content {
             NodeContent::Instance(id) => out.push(id.0 as usize),
-            NodeContent::Group(children) => children.iter().for_each(|c| instances(c, out)),
+            NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+                children.iter().for_each(|c| instances(c, out));
+            }
             NodeContent::Shape(_) => {}
         }
     }

@@ -9,6 +9,7 @@ use super::checks::{BuildError, Result, fail, positive, vec3};
 use super::path::Path;
 use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
 use crate::math::{DVec3, Transform};
+use crate::scene::CsgOp;
 use serde::Deserialize;
 use std::collections::HashMap;
 
@@ -49,7 +50,8 @@ pub(super) struct ShapeCache {
 macro_rules! node_kinds {
     ($($field:ident: $key:literal => $def:ty,)+) => {
         /// One node of the scene graph: exactly one of the shape keys, `mesh`,
-        /// `import`, `group` or `instance` (checked by `build`), and the
+        /// `import`, `group`, `instance` or a set operation (`union`,
+        /// `intersection`, `difference`), checked by `build`, and the
         /// optional common keys.
         #[derive(Debug, Default, Deserialize)]
         #[serde(deny_unknown_fields)]
@@ -66,14 +68,17 @@ macro_rules! node_kinds {
             pub import: Option<FileDef>,
             pub group: Option<Vec<NodeDef>>,
             pub instance: Option<String>,
+            pub union: Option<Vec<NodeDef>>,
+            pub intersection: Option<Vec<NodeDef>>,
+            pub difference: Option<Vec<NodeDef>>,
             pub material: Option<MaterialRef>,
             pub transform: Option<Vec<TransformDef>>,
             pub name: Option<String>,
         }
 
         /// The keys of a node that say what it is, in the order errors list them.
-        pub const NODE_KINDS: [&str; [$($key),+].len() + 4] =
-            [$($key,)+ "mesh", "import", "group", "instance"];
+        pub const NODE_KINDS: [&str; [$($key),+].len() + 7] =
+            [$($key,)+ "mesh", "import", "group", "instance", "union", "intersection", "difference"];
 
         impl NodeDef {
             /// The keys of [`NODE_KINDS`] this node has, in that order.
@@ -84,11 +89,25 @@ macro_rules! node_kinds {
                     self.import.is_some(),
                     self.group.is_some(),
                     self.instance.is_some(),
+                    self.union.is_some(),
+                    self.intersection.is_some(),
+                    self.difference.is_some(),
                 ]
                 .iter()
                 .zip(NODE_KINDS)
                 .filter_map(|(present, key)| present.then_some(key))
                 .collect()
+            }
+
+            /// The set operation this node is and its operands, if it is one.
+            pub(super) fn csg(&self) -> Option<(CsgOp, &[NodeDef])> {
+                [
+                    (CsgOp::Union, &self.union),
+                    (CsgOp::Intersection, &self.intersection),
+                    (CsgOp::Difference, &self.difference),
+                ]
+                .into_iter()
+                .find_map(|(op, operands)| operands.as_deref().map(|o| (op, o)))
             }
 
             /// The shape of the table this node is, built, or `None` if it is

@@ -40,7 +40,7 @@ pub(super) fn push_span(
     t_max: f64,
     out: &mut Vec<Crossing>,
 ) -> bool {
-    if !(enter.t < exit.t) || exit.t <= 0.0 {
+    if enter.t.partial_cmp(&exit.t) != Some(std::cmp::Ordering::Less) || exit.t <= 0.0 {
         return false;
     }
     let inside = enter.t <= 0.0;

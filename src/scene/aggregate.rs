@@ -1,10 +1,11 @@
 //! Collections of placed objects and the ray queries over them.
 
+use super::csg::Csg;
+use super::intersection::{HitFace, Intersection};
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape, ShapeHit};
 use crate::material::{Material, MaterialId};
-use crate::math::{Aabb, DVec3, Ray, Rgb, Transform, hit_error};
-use std::num::NonZeroU32;
+use crate::math::{Aabb, Ray, Rgb, Transform, hit_error};
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -14,6 +15,8 @@ pub enum Object {
     Primitive(Primitive),
     /// A collection shared by every instance of a `define`.
     Aggregate(Arc<Aggregate>),
+    /// A set operation on solids, in its own space.
+    Csg(Arc<Csg>),
 }
 
 /// An object placed in its parent's space.
@@ -27,64 +30,6 @@ pub struct Instance {
     /// The material bound along the path to this object, if any; an instance
     /// of a shared collection passes its own down to the members without one.
     pub material: Option<MaterialId>,
-}
-
-/// A hit, complete: where, which way the surface faces, and what it is made of.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Intersection {
-    /// The ray parameter.
-    pub t: f64,
-    /// The hit point.
-    pub point: DVec3,
-    /// The unit outward geometric normal.
-    pub normal: DVec3,
-    /// The unit normal for shading: the interpolated one of a smooth mesh (on
-    /// the side of `normal`), else `normal` itself.
-    pub shading_normal: DVec3,
-    /// Where shadow rays start: `point`, or for a smooth mesh the point lifted
-    /// towards the smooth surface.
-    pub shadow_origin: DVec3,
-    /// A bound on the error of `point` in each coordinate.
-    pub error: f64,
-    /// The material bound nearest to the shape, if any.
-    pub material: Option<MaterialId>,
-    /// The part of the shape hit (a mesh's triangle, a box's side): shadow
-    /// rays leaving it may search the shape from there
-    /// ([`Primitive::occludes_from`]; a mesh climbs its BVH from the triangle's
-    /// leaf, [`Bvh::any_from`]). `None` only for hits made by hand.
-    pub face: Option<HitFace>,
-}
-
-/// The part of a placed shape a hit is on: the instance that places it,
-/// named by a tag of its address (compared, never followed), and the face
-/// index the shape gave ([`ShapeHit::face`]).
-///
-/// A tag that matches the wrong instance (two instances whose addresses lie
-/// a multiple of 32 GiB apart, or the copies of a shared `define`, which
-/// are one instance placed several times) costs time, not correctness:
-/// [`Primitive::occludes_from`] gives the same answer from any face.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct HitFace {
-    instance: NonZeroU32,
-    face: u32,
-}
-
-impl HitFace {
-    fn new(instance: &Instance, face: u32) -> Self {
-        // The low bits of an address are alignment, always zero; the `| 1`
-        // keeps the tag non-zero, so that `Option<HitFace>` fits in eight
-        // bytes and a `Candidate` in 128 (see the size check there).
-        let tag = (std::ptr::from_ref(instance).addr() >> 3) as u32;
-        HitFace {
-            instance: NonZeroU32::MIN | tag,
-            face,
-        }
-    }
-
-    /// The face, if `instance` is the one this hit was on.
-    fn on(self, instance: &Instance) -> Option<u32> {
-        (HitFace::new(instance, self.face) == self).then_some(self.face)
-    }
 }
 
 /// The winner of the cheap first phase, finished into an [`Intersection`] only once.
@@ -140,6 +85,7 @@ impl Instance {
         match &self.object {
             Object::Primitive(p) => p.bounds().is_some(),
             Object::Aggregate(a) => !a.has_unbounded(),
+            Object::Csg(c) => c.bounds().is_some(),
         }
     }
 
@@ -162,6 +108,14 @@ impl Instance {
                 None => t_max,
             },
             Object::Aggregate(inner) => match inner.intersect(&local_ray, t_max) {
+                Some(hit) => {
+                    let t = hit.t;
+                    *best = Some(Candidate::Nested(self.to_parent(ray, hit.error, hit)));
+                    t
+                }
+                None => t_max,
+            },
+            Object::Csg(solid) => match solid.intersect(&local_ray, t_max) {
                 Some(hit) => {
                     let t = hit.t;
                     *best = Some(Candidate::Nested(self.to_parent(ray, hit.error, hit)));
@@ -203,6 +157,9 @@ impl Instance {
             Object::Aggregate(inner) => {
                 *passed *= inner.transmittance(&local_ray, t_max, materials, material, from);
             }
+            Object::Csg(solid) => {
+                *passed *= solid.transmittance(&local_ray, t_max, materials, material);
+            }
         }
         *passed == Rgb::ZERO
     }
@@ -215,42 +172,29 @@ impl Instance {
         }
     }
 
+    /// Takes a result in this instance's object space out to the parent's.
+    fn to_parent(&self, ray: &Ray, local_error: f64, hit: Intersection) -> Intersection {
+        let mut hit = match &self.transform {
+            Some(t) => hit.moved(t, ray, local_error),
+            None => hit,
+        };
+        hit.material = hit.material.or(self.material);
+        hit
+    }
+
     /// Parent-space bounds of the bounded part (empty if there is none).
     #[must_use]
     pub fn bounds(&self) -> Aabb {
         let local = match &self.object {
             Object::Primitive(p) => p.bounds().unwrap_or(Aabb::EMPTY),
             Object::Aggregate(a) => a.bounds(),
+            Object::Csg(c) => c.bounds().unwrap_or(Aabb::EMPTY),
         };
         match &self.transform {
             Some(t) => t.apply_aabb(&local),
             None => local,
         }
     }
-
-    /// Takes a result in this instance's object space out to the parent's.
-    fn to_parent(&self, ray: &Ray, local_error: f64, mut hit: Intersection) -> Intersection {
-        if let Some(t) = &self.transform {
-            hit.point = t.apply_point(hit.point);
-            hit.normal = t.apply_normal(hit.normal).normalize();
-            hit.shading_normal = t.apply_normal(hit.shading_normal).normalize();
-            hit.shadow_origin = t.apply_point(hit.shadow_origin);
-            // An error in object space grows by at most the transform's stretch.
-            let stretch = max_row_sum(t);
-            hit.error = (local_error * stretch).max(hit_error(ray.origin, hit.point));
-        }
-        hit.material = hit.material.or(self.material);
-        hit
-    }
-}
-
-/// The largest absolute row sum of the linear part: how much the map can
-/// enlarge an error box.
-fn max_row_sum(t: &Transform) -> f64 {
-    let m = t.matrix();
-    (0..3)
-        .map(|r| m.row(r).truncate().abs().element_sum())
-        .fold(0.0, f64::max)
 }
 
 impl Candidate<'_> {

@@ -68,6 +68,33 @@ pub enum NodeContent {
     Group(Vec<Node>),
     /// A use of a defined subtree, in the node's space.
     Instance(DefineId),
+    /// A set operation on solids (constructive solid geometry), in the node's
+    /// space: the operands are nodes whose content is solid.
+    Csg(CsgOp, Vec<Node>),
+}
+
+/// The set operations of constructive solid geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CsgOp {
+    /// The points inside any operand (POV-Ray's `merge`: no surface inside
+    /// another operand is drawn).
+    Union,
+    /// The points inside every operand.
+    Intersection,
+    /// The points inside the first operand and none of the others.
+    Difference,
+}
+
+impl CsgOp {
+    /// The operation's key in the scene format.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            CsgOp::Union => "union",
+            CsgOp::Intersection => "intersection",
+            CsgOp::Difference => "difference",
+        }
+    }
 }
 
 /// A node of the scene graph.
@@ -112,6 +139,12 @@ impl Node {
         Self::new(NodeContent::Instance(define))
     }
 
+    /// A set operation on solid operands.
+    #[must_use]
+    pub fn csg(op: CsgOp, operands: Vec<Node>) -> Self {
+        Self::new(NodeContent::Csg(op, operands))
+    }
+
     /// Sets the node's transform (`parent_from_node`).
     #[must_use]
     pub fn with_transform(mut self, transform: Transform) -> Self {
@@ -126,6 +159,9 @@ impl Node {
         let content = match &self.content {
             NodeContent::Group(children) => {
                 NodeContent::Group(children.iter().map(|c| c.map_materials(f)).collect())
+            }
+            NodeContent::Csg(op, operands) => {
+                NodeContent::Csg(*op, operands.iter().map(|c| c.map_materials(f)).collect())
             }
             other => other.clone(),
         };

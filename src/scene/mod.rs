@@ -7,11 +7,15 @@
 //! reference and a transform, never a copy of the geometry.
 
 mod aggregate;
+mod csg;
 mod graph;
+mod intersection;
 mod overlap;
 
-pub use aggregate::{Aggregate, HitFace, Instance, Intersection, Object};
-pub use graph::{DefineId, Node, NodeContent, RenderSettings, SceneGraph};
+pub use aggregate::{Aggregate, Instance, Object};
+pub use csg::{Csg, operand_problem};
+pub use graph::{CsgOp, DefineId, Node, NodeContent, RenderSettings, SceneGraph};
+pub use intersection::{HitFace, Intersection};
 
 use crate::camera::Camera;
 use crate::geometry::Primitive;
@@ -36,6 +40,18 @@ pub enum SceneError {
     /// Groups and instances nest deeper than the renderer allows.
     #[error("the scene graph nests more than {max} levels deep", max = crate::limits::MAX_NESTING)]
     TooDeep,
+    /// A CSG operand has no inside.
+    #[error("an operand of constructive solid geometry is no solid: {0}")]
+    NotSolid(String),
+    /// A CSG node or a group among its operands has no operands.
+    #[error("a {0} needs at least one operand")]
+    EmptyCsg(&'static str),
+    /// A CSG object holds too many shapes once flattened.
+    #[error(
+        "a CSG object holds more than {max} shapes once its groups and instances are flattened",
+        max = crate::limits::MAX_CSG_LEAVES
+    )]
+    CsgTooLarge,
     /// Transforms composed down nested groups and instances, or the bounds
     /// they give, overflow the range of numbers.
     #[error(
@@ -204,7 +220,7 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
                     c.unbounded = 1;
                 }
             }
-            NodeContent::Group(children) => {
+            NodeContent::Group(children) | NodeContent::Csg(_, children) => {
                 for child in children {
                     c.add(&count(child, graph, memo, stored));
                 }
@@ -319,6 +335,14 @@ impl Compiler<'_> {
                 for child in children {
                     self.flatten(child, &here, material, depth + 1, out)?;
                 }
+            }
+            NodeContent::Csg(op, operands) => {
+                let solid = csg::compile(*op, operands, self.graph, depth + 1)?;
+                out.push(Instance::placed(
+                    Object::Csg(Arc::new(solid)),
+                    &here,
+                    material,
+                ));
             }
             NodeContent::Instance(id) => {
                 let shared = self.define(*id, depth + 1)?;

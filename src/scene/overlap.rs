@@ -24,6 +24,8 @@ fn member_bound(instance: &Instance, cap: u64, memo: &mut HashMap<usize, u64>) -
     match &instance.object {
         Object::Primitive(_) => 1,
         Object::Aggregate(a) => bound(a, cap, memo),
+        // A ray through a CSG object may meet every shape in it.
+        Object::Csg(c) => c.leaf_count() as u64,
     }
 }
 

@@ -1,0 +1,186 @@
+//! Constructive solid geometry: union, intersection and difference of
+//! solids, answered exactly. Each operand says where along the ray it is
+//! inside (`Shape::crossings`), and the node combines those intervals
+//! (`walk.rs`); the surface seen is the operand surface where the result's
+//! inside begins or ends, with its operand's material and its normal turned
+//! out of the result.
+//!
+//! A CSG object lives in its own space, like a shared collection: its
+//! operand tree is flattened when the scene is compiled (`build.rs`) into
+//! leaves (shapes with their transform to this space) and nodes (an
+//! operation over operands, searched through a BVH of their boxes).
+
+mod build;
+mod walk;
+
+pub(super) use build::compile;
+pub use build::operand_problem;
+
+use super::intersection::Intersection;
+use crate::bvh::Bvh;
+use crate::geometry::{Primitive, Shape};
+use crate::material::{Material, MaterialId};
+use crate::math::{Aabb, Ray, Rgb, Transform, hit_error};
+use crate::scene::CsgOp;
+use walk::{Boundary, Walk};
+
+/// A CSG object: a tree of set operations over solid shapes.
+#[derive(Clone, Debug)]
+pub struct Csg {
+    leaves: Vec<Leaf>,
+    nodes: Vec<CsgNode>,
+    root: u32,
+}
+
+/// A shape of the tree, placed in the object's space.
+#[derive(Clone, Debug)]
+struct Leaf {
+    shape: Primitive,
+    /// `csg_from_leaf`; `None` for the identity.
+    transform: Option<Box<Transform>>,
+    /// The material set nearest to the shape inside the CSG, if any (else
+    /// the CSG node's own, which its instance carries).
+    material: Option<MaterialId>,
+}
+
+/// One operation over its operands.
+#[derive(Clone, Debug)]
+struct CsgNode {
+    op: CsgOp,
+    /// The bounded operands in the BVH's order, then the unbounded ones.
+    operands: Vec<Operand>,
+    bounded: usize,
+    bvh: Bvh,
+    /// For a difference, the position in `operands` of the first operand,
+    /// the one the others are taken from.
+    minuend: usize,
+    /// The box of the result in the object's space; `None` if unbounded.
+    bounds: Option<Aabb>,
+}
+
+/// An operand: a leaf or a nested node, by index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Operand {
+    Leaf(u32),
+    Node(u32),
+}
+
+impl Leaf {
+    fn local_ray(&self, ray: &Ray) -> Ray {
+        match &self.transform {
+            Some(t) => t.inverse().apply_ray(ray),
+            None => *ray,
+        }
+    }
+}
+
+impl Csg {
+    /// A box around the result, in the object's space; `None` if it is
+    /// unbounded (a half-space in a union, say).
+    #[must_use]
+    pub fn bounds(&self) -> Option<Aabb> {
+        self.nodes[self.root as usize].bounds
+    }
+
+    /// The CSG node `op` over `operands`, compiled into an object in the
+    /// node's own space (the scene compiler does this for every CSG node).
+    pub fn new(
+        op: CsgOp,
+        operands: &[crate::scene::Node],
+        graph: &crate::scene::SceneGraph,
+    ) -> Result<Csg, crate::scene::SceneError> {
+        compile(op, operands, graph, 0)
+    }
+
+    /// How many shapes the object holds.
+    #[must_use]
+    pub fn leaf_count(&self) -> usize {
+        self.leaves.len()
+    }
+
+    fn walk(&self, ray: &Ray, t_max: f64) -> Walk<'_> {
+        Walk::new(self, &self.nodes[self.root as usize], ray, t_max)
+    }
+
+    /// The nearest point in `(0, t_max)` where the ray enters or leaves the
+    /// result, in the object's space.
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
+        let boundary = self.walk(ray, t_max).next()?;
+        Some(self.finish(ray, &boundary))
+    }
+
+    /// Whether the ray enters or leaves the result anywhere in `(0, t_max)`.
+    #[must_use]
+    pub fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
+        self.walk(ray, t_max).next().is_some()
+    }
+
+    /// The share of light passing along the ray over `(0, t_max)`: zero if
+    /// it crosses an opaque part of the result's surface, else the product
+    /// of the filters of the materials of the surfaces it crosses, each
+    /// material once (a glass lens made of two spheres filters as one piece
+    /// of glass). `inherited` is the material of the CSG node.
+    #[must_use]
+    pub fn transmittance(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        materials: &[Material],
+        inherited: Option<MaterialId>,
+    ) -> Rgb {
+        let mut walk = self.walk(ray, t_max);
+        let mut passed = Rgb::ONE;
+        let mut seen: Vec<MaterialId> = Vec::new();
+        while let Some(b) = walk.next() {
+            let id = self.leaves[b.leaf as usize]
+                .material
+                .or(inherited)
+                .unwrap_or(MaterialId::DEFAULT);
+            if seen.contains(&id) {
+                continue;
+            }
+            seen.push(id);
+            let m = &materials[id.0 as usize];
+            if !m.is_transparent() {
+                return Rgb::ZERO;
+            }
+            passed *= m.shadow_filter();
+        }
+        passed
+    }
+
+    /// The hit at a boundary of the result: the leaf's surface there, taken
+    /// to the object's space, its normals turned out of the result.
+    fn finish(&self, ray: &Ray, b: &Boundary) -> Intersection {
+        let leaf = &self.leaves[b.leaf as usize];
+        let local = leaf.local_ray(ray);
+        let surface = leaf.shape.surface(&local, &b.hit);
+        let normal = surface.normal.normalize();
+        let (shading_normal, shadow_origin) = match surface.smooth {
+            Some(s) => (s.normal, s.shadow_origin),
+            None => (normal, surface.point),
+        };
+        let error = hit_error(local.origin, surface.point);
+        let mut hit = Intersection {
+            t: b.hit.t,
+            point: surface.point,
+            normal,
+            shading_normal,
+            shadow_origin,
+            error,
+            material: leaf.material,
+            face: None,
+        };
+        if let Some(t) = &leaf.transform {
+            hit = hit.moved(t, ray, error);
+        }
+        // Out of the result: against the ray where it enters, along it where
+        // it leaves (a subtracted operand's surface is seen from inside).
+        if (hit.normal.dot(ray.direction) < 0.0) != b.entering {
+            hit.normal = -hit.normal;
+            hit.shading_normal = -hit.shading_normal;
+        }
+        hit
+    }
+}

@@ -1,0 +1,88 @@
+//! A ray's hit, complete, and how it is carried out of a transformed space.
+
+use crate::material::MaterialId;
+use crate::math::{DVec3, Ray, Transform, hit_error};
+use std::num::NonZeroU32;
+
+/// A hit, complete: where, which way the surface faces, and what it is made of.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intersection {
+    /// The ray parameter.
+    pub t: f64,
+    /// The hit point.
+    pub point: DVec3,
+    /// The unit outward geometric normal.
+    pub normal: DVec3,
+    /// The unit normal for shading: the interpolated one of a smooth mesh (on
+    /// the side of `normal`), else `normal` itself.
+    pub shading_normal: DVec3,
+    /// Where shadow rays start: `point`, or for a smooth mesh the point lifted
+    /// towards the smooth surface.
+    pub shadow_origin: DVec3,
+    /// A bound on the error of `point` in each coordinate.
+    pub error: f64,
+    /// The material bound nearest to the shape, if any.
+    pub material: Option<MaterialId>,
+    /// The part of the shape hit (a mesh's triangle, a box's side): shadow
+    /// rays leaving it may search the shape from there
+    /// ([`Primitive::occludes_from`]; a mesh climbs its BVH from the triangle's
+    /// leaf, [`Bvh::any_from`]). `None` only for hits made by hand.
+    pub face: Option<HitFace>,
+}
+
+/// The part of a placed shape a hit is on: the instance that places it,
+/// named by a tag of its address (compared, never followed), and the face
+/// index the shape gave ([`ShapeHit::face`]).
+///
+/// A tag that matches the wrong instance (two instances whose addresses lie
+/// a multiple of 32 GiB apart, or the copies of a shared `define`, which
+/// are one instance placed several times) costs time, not correctness:
+/// [`Primitive::occludes_from`] gives the same answer from any face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct HitFace {
+    instance: NonZeroU32,
+    face: u32,
+}
+
+impl HitFace {
+    pub(super) fn new<T>(instance: &T, face: u32) -> Self {
+        // The low bits of an address are alignment, always zero; the `| 1`
+        // keeps the tag non-zero, so that `Option<HitFace>` fits in eight
+        // bytes and a `Candidate` in 128 (see the size check there).
+        let tag = (std::ptr::from_ref(instance).addr() >> 3) as u32;
+        HitFace {
+            instance: NonZeroU32::MIN | tag,
+            face,
+        }
+    }
+
+    /// The face, if `instance` is the one this hit was on.
+    pub(super) fn on<T>(self, instance: &T) -> Option<u32> {
+        (HitFace::new(instance, self.face) == self).then_some(self.face)
+    }
+}
+
+impl Intersection {
+    /// The hit moved out of a space by `t` (parent from object), for the
+    /// parent's `ray`; `local_error` bounds the error of the point before.
+    #[must_use]
+    pub fn moved(mut self, t: &Transform, ray: &Ray, local_error: f64) -> Intersection {
+        self.point = t.apply_point(self.point);
+        self.normal = t.apply_normal(self.normal).normalize();
+        self.shading_normal = t.apply_normal(self.shading_normal).normalize();
+        self.shadow_origin = t.apply_point(self.shadow_origin);
+        // An error in object space grows by at most the transform's stretch.
+        let stretch = max_row_sum(t);
+        self.error = (local_error * stretch).max(hit_error(ray.origin, self.point));
+        self
+    }
+}
+
+/// The largest absolute row sum of the linear part: how much the map can
+/// enlarge an error box.
+fn max_row_sum(t: &Transform) -> f64 {
+    let m = t.matrix();
+    (0..3)
+        .map(|r| m.row(r).truncate().abs().element_sum())
+        .fold(0.0, f64::max)
+}
