@@ -489,6 +489,72 @@ error_kind!(
     None
 );
 
+error_kind!(
+    csg_operand_without_inside,
+    format!(
+        "{CAMERA}objects:\n  - difference:\n      - box: {{}}\n      - cylinder: {{ open: true }}\n"
+    ),
+    5,
+    9,
+    "objects[0].difference[1]",
+    "this operand of the difference is no solid: it is open at its ends",
+    None
+);
+error_kind!(
+    csg_group_operand_holding_a_surface,
+    format!(
+        "{CAMERA}objects:\n  - union:\n      - group:\n          - sphere: {{}}\n          - cone: {{ open: true }}\n"
+    ),
+    4,
+    9,
+    "objects[0].union[0]",
+    "this operand of the union is no solid: it holds a cone, and it is open",
+    None
+);
+error_kind!(
+    csg_instance_of_a_later_define_is_checked,
+    format!(
+        "{CAMERA}define:\n  first:\n    intersection: [ {{ sphere: {{}} }}, {{ instance: second }} ]\n  second:\n    cylinder: {{ open: true }}\nobjects: []\n"
+    ),
+    4,
+    37,
+    "define.first.intersection[1]",
+    "this operand of the intersection is no solid",
+    None
+);
+error_kind!(
+    csg_without_operands,
+    format!("{CAMERA}objects:\n  - union: []\n"),
+    3,
+    12,
+    "objects[0].union",
+    "a union needs at least one operand",
+    None
+);
+
+#[test]
+fn an_intersection_of_disjoint_boxes_is_noted() {
+    let yaml = format!(
+        "{CAMERA}objects:\n  - intersection:\n      - box: {{ min: [0, 0, 0], max: [1, 1, 1] }}\n      - box: {{ min: [2, 2, 2], max: [3, 3, 3] }}\n"
+    );
+    let graph = format::load_str(&yaml, "scene.yaml").unwrap();
+    assert!(
+        graph
+            .notes
+            .iter()
+            .any(|n| n.contains("objects[0].intersection") && n.contains("empty")),
+        "{:?}",
+        graph.notes
+    );
+    let overlapping = yaml.replace("min: [2, 2, 2]", "min: [0.5, 0.5, 0.5]");
+    assert!(
+        format::load_str(&overlapping, "scene.yaml")
+            .unwrap()
+            .notes
+            .is_empty()
+    );
+}
+
 #[test]
 fn json_scenes_get_positions_too() {
     let json = "{\n  \"camera\": {\"position\": [0, 2, -8], \"look_at\": [0, 1, 0]},\n  \"objects\": [{\"sphere\": {\"radius\": -2}}]\n}\n";

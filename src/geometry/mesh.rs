@@ -394,8 +394,8 @@ impl Shape for Mesh {
             Solidity::Solid
         } else {
             Solidity::Surface(
-                "its triangles do not close (some edges are not shared by exactly two triangles), \
-                 so it has no inside",
+                "its triangles do not close (some edges are not shared by exactly two \
+                 triangles), so it has no inside",
             )
         }
     }

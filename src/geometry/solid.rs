@@ -99,6 +99,118 @@ pub(super) fn push_winding(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{
+        Cone, Cuboid, Mesh, Plane, Polyhedron, Primitive, RegularSolid, Shape, Sphere,
+    };
+    use crate::math::{DVec3, Ray};
+
+    /// Each solid's crossings against its own point-in-solid formula at
+    /// points along random rays (from outside, from inside, tangent).
+    #[test]
+    fn crossings_agree_with_point_in_solid() {
+        let cube = {
+            let v: Vec<DVec3> = (0..8)
+                .map(|i| {
+                    DVec3::new(
+                        f64::from(i & 1),
+                        f64::from((i >> 1) & 1),
+                        f64::from((i >> 2) & 1),
+                    ) * 2.0
+                        - 1.0
+                })
+                .collect();
+            let quads = [
+                [0, 2, 3, 1],
+                [4, 5, 7, 6],
+                [0, 1, 5, 4],
+                [2, 6, 7, 3],
+                [0, 4, 6, 2],
+                [1, 3, 7, 5],
+            ];
+            let tris = quads
+                .iter()
+                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+                .collect();
+            std::sync::Arc::new(Mesh::new(v, None, tris).0)
+        };
+        let octahedron = Polyhedron::regular(RegularSolid::Octahedron);
+        let planes: Vec<(DVec3, f64)> = octahedron.planes().collect();
+        let cases: Vec<(Primitive, Box<dyn Fn(DVec3) -> bool>)> = vec![
+            (
+                Primitive::Sphere(Sphere::new(DVec3::new(0.1, 0.0, 0.2), 0.9)),
+                Box::new(|p: DVec3| (p - DVec3::new(0.1, 0.0, 0.2)).length() < 0.9),
+            ),
+            (
+                Primitive::Cuboid(Cuboid::new(-DVec3::ONE, DVec3::new(1.0, 0.5, 0.7))),
+                Box::new(|p: DVec3| {
+                    p.cmpgt(-DVec3::ONE).all() && p.cmplt(DVec3::new(1.0, 0.5, 0.7)).all()
+                }),
+            ),
+            (
+                Primitive::Polyhedron(octahedron.clone()),
+                Box::new(move |p: DVec3| planes.iter().all(|(n, d)| n.dot(p) + d < 0.0)),
+            ),
+            (
+                Primitive::Cone(Cone::new(1.0, 0.3, true)),
+                Box::new(|p: DVec3| p.z > 0.0 && p.z < 1.0 && p.x.hypot(p.y) < 1.0 - 0.7 * p.z),
+            ),
+            (
+                Primitive::Plane(Plane::from_equation(0.3, 1.0, -0.2, 0.1)),
+                Box::new(|p: DVec3| 0.3 * p.x + p.y - 0.2 * p.z + 0.1 < 0.0),
+            ),
+            (
+                Primitive::Mesh(cube),
+                Box::new(|p: DVec3| p.abs().cmplt(DVec3::ONE).all()),
+            ),
+        ];
+        let mut seed = 0u64;
+        let mut unit = || {
+            seed += 1;
+            (crate::sampling::mix(seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for (shape, inside) in &cases {
+            assert_eq!(shape.solidity(), Solidity::Solid);
+            for i in 0..400 {
+                let scale = if i % 2 == 0 { 3.0 } else { 0.5 };
+                let origin = DVec3::new(unit(), unit(), unit()) * scale;
+                let ray = Ray::new(origin, DVec3::new(unit(), unit(), unit()));
+                let mut out = Vec::new();
+                let start = shape.crossings(&ray, f64::INFINITY, &mut out);
+                let mut state = start;
+                let mut from = 0.0;
+                for c in out.iter().map(Some).chain([None]) {
+                    let to = c.map_or(from + 10.0, |c| c.hit.t);
+                    assert!(to >= from, "{shape:?}: crossings in order");
+                    if to - from > 1e-6 {
+                        let mid = (from + to) / 2.0;
+                        assert_eq!(inside(ray.at(mid)), state, "{shape:?} ray {i} at {mid}");
+                    }
+                    if let Some(c) = c {
+                        assert_eq!(c.entering, !state, "{shape:?}: crossings alternate");
+                        state = c.entering;
+                        from = c.hit.t;
+                    }
+                }
+                assert!(
+                    !state || matches!(shape, Primitive::Plane(_)),
+                    "{shape:?}: ends outside"
+                );
+                // What lies beyond t_max is left out, the start stays.
+                let mut near = Vec::new();
+                assert_eq!(shape.crossings(&ray, 0.5, &mut near), start);
+                assert!(near.iter().all(|c| c.hit.t < 0.5));
+            }
+        }
+        // A tangent ray has no inside.
+        let sphere = Sphere::new(DVec3::ZERO, 1.0);
+        let mut out = Vec::new();
+        assert!(!sphere.crossings(
+            &Ray::new(DVec3::new(-3.0, 1.0, 0.0), DVec3::X),
+            f64::INFINITY,
+            &mut out
+        ));
+        assert!(out.is_empty());
+    }
 
     fn at(t: f64) -> ShapeHit {
         ShapeHit::at(t, 0)

@@ -23,7 +23,8 @@ pub fn operand_problem(node: &Node, graph: &SceneGraph) -> Option<String> {
         match &node.content {
             NodeContent::Shape(p) => match p.solidity() {
                 Solidity::Solid => None,
-                Solidity::Surface(why) => Some(format!("a {} is no solid: {why}", kind_name(p))),
+                Solidity::Surface(why) if depth == 0 => Some(why.to_owned()),
+                Solidity::Surface(why) => Some(format!("it holds a {}, and {why}", kind_name(p))),
             },
             NodeContent::Group(children) | NodeContent::Csg(_, children) => {
                 if children.is_empty() {
@@ -34,7 +35,7 @@ pub fn operand_problem(node: &Node, graph: &SceneGraph) -> Option<String> {
             NodeContent::Instance(id) => graph
                 .defines
                 .get(id.0 as usize)
-                .and_then(|d| check(d, graph, depth + 1)),
+                .and_then(|d| check(d, graph, depth)),
         }
     }
     check(node, graph, 0)
@@ -97,7 +98,7 @@ impl Builder<'_> {
             NodeContent::Shape(shape) => {
                 if let Solidity::Surface(why) = shape.solidity() {
                     return Err(SceneError::NotSolid(format!(
-                        "a {} is no solid: {why}",
+                        "a {}: {why}",
                         kind_name(shape)
                     )));
                 }

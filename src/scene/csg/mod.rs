@@ -184,3 +184,6 @@ impl Csg {
         hit
     }
 }
+
+#[cfg(test)]
+mod tests;
