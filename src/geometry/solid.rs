@@ -104,6 +104,8 @@ mod tests {
     };
     use crate::math::{DVec3, Ray};
 
+    type Inside = Box<dyn Fn(DVec3) -> bool>;
+
     /// Each solid's crossings against its own point-in-solid formula at
     /// points along random rays (from outside, from inside, tangent).
     #[test]
@@ -135,7 +137,7 @@ mod tests {
         };
         let octahedron = Polyhedron::regular(RegularSolid::Octahedron);
         let planes: Vec<(DVec3, f64)> = octahedron.planes().collect();
-        let cases: Vec<(Primitive, Box<dyn Fn(DVec3) -> bool>)> = vec![
+        let cases: Vec<(Primitive, Inside)> = vec![
             (
                 Primitive::Sphere(Sphere::new(DVec3::new(0.1, 0.0, 0.2), 0.9)),
                 Box::new(|p: DVec3| (p - DVec3::new(0.1, 0.0, 0.2)).length() < 0.9),
