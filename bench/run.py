@@ -55,7 +55,22 @@ GNU_TIME = "/usr/bin/time"
 
 SPHERE_COUNTS = (1000, 10_000, 100_000, 1_000_000)
 MESH_TRIANGLES = (10_000, 1_000_000)
-ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES))
+# CSG of 10 000 small spheres, each beside the same shapes drawn as a plain
+# group: a box minus the spheres ("Swiss cheese") and their union.
+CSG_SPHERES = 10_000
+CSG_SCENES = ("cheese-csg", "cheese-group", "union-csg", "union-group")
+# POV-Ray tests every operand of a CSG node for every ray (and every other
+# operand of a merge for every hit), about 10 minutes a picture at full size
+# for these: they are rendered smaller, by both, and by POV-Ray only once.
+CSG_SIZE = (320, 180)
+SLOW_TWINS = ("cheese-csg", "union-csg")
+
+
+def scene_size(scene: str) -> tuple[int, int]:
+    """The picture size a scene is benchmarked at."""
+    return CSG_SIZE if scene in CSG_SCENES else (WIDTH, HEIGHT)
+ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES),
+              *CSG_SCENES)
 QUICK_SCENES = ("seed", "spheres-1000", "spheres-10000", "sphereflake")
 REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml"}
 # The scenes on which strahl's 1-to-2-thread efficiency is measured.
@@ -70,6 +85,9 @@ TARGET_SCALING = 2.0
 TARGET_EFFICIENCY = 0.90
 TARGET_BYTES_PER_SPHERE = 300.0
 TARGET_SEED_PRIMARY_MRAYS = 10.0
+# CSG over the same shapes as a group, at most this many times the group's time.
+TARGET_CHEESE_RATIO = 3.0
+TARGET_UNION_RATIO = 2.0
 
 DEBIAN_PACKAGES = {"povray": "povray", "time": GNU_TIME}  # package -> what it provides
 PYTHON_PACKAGES = {"pillow": "PIL", "numpy": "numpy", "matplotlib": "matplotlib", "pyyaml": "yaml"}
@@ -239,6 +257,47 @@ def write_mesh_scene(triangles: int, path: Path) -> None:
     ]) + "\n")
 
 
+def write_csg_scene(scene: str, path: Path) -> None:
+    """`cheese-*`: a slab minus CSG_SPHERES small spheres scattered through it
+    and poking out of its faces; `union-*`: the union of as many spheres in a
+    heap. The `-csg` scene is the CSG node, the `-group` scene the same shapes
+    as plain objects (the slab and the spheres all drawn)."""
+    rng = random.Random(CSG_SPHERES)
+    kind, form = scene.split("-")
+    spheres = []
+    for _ in range(CSG_SPHERES):
+        if kind == "cheese":
+            c = (rng.uniform(-4.1, 4.1), rng.uniform(-0.1, 2.1), rng.uniform(-3.1, 3.1))
+            r = rng.uniform(0.04, 0.12)
+        else:
+            c = (rng.gauss(0, 1.4), abs(rng.gauss(0, 0.9)), rng.gauss(0, 1.4))
+            r = rng.uniform(0.1, 0.35)
+        spheres.append(f"{{ sphere: {{ center: [{c[0]:.4f}, {c[1]:.4f}, {c[2]:.4f}], radius: {r:.4f} }} }}")
+    head = [
+        f"# {scene}: {CSG_SPHERES} spheres, written by bench/run.py (seed {CSG_SPHERES}).",
+        f"image: {{ width: {CSG_SIZE[0]}, height: {CSG_SIZE[1]}, samples: {SAMPLES}, max_depth: 3 }}",
+        "background: [0.55, 0.7, 0.9]",
+        "camera: { position: [4, 7, -9], look_at: [0, 0.6, 0], fov: 50 }",
+        "lights:",
+        "  - point: { position: [-6, 12, -8], color: [0.85, 0.85, 0.8] }",
+        "  - point: { position: [8, 6, -3], color: [0.3, 0.3, 0.35] }",
+        "materials:",
+        "  ground: { color: [0.7, 0.7, 0.65], diffuse: 0.8, specular: 0.1, shininess: 20 }",
+        "  cheese: { color: [0.95, 0.8, 0.3], diffuse: 0.85, specular: 0.3, shininess: 40 }",
+        "objects:",
+        "  - plane: { normal: [0, 1, 0], point: [0, -0.5, 0] }",
+        "    material: ground",
+    ]
+    slab = "{ box: { min: [-4, 0, -3], max: [4, 2, 3] } }"
+    members = ([slab] if kind == "cheese" else []) + spheres
+    if form == "csg":
+        op = "difference" if kind == "cheese" else "union"
+        body = [f"  - {op}:", *(f"      - {m}" for m in members), "    material: cheese"]
+    else:
+        body = ["  - group:", *(f"      - {m}" for m in members), "    material: cheese"]
+    path.write_text("\n".join(head + body) + "\n")
+
+
 def image_block_span(lines: list[str]) -> tuple[int, int]:
     """The line range [start, end) of the top-level `image:` entry, flow or block."""
     for start, line in enumerate(lines):
@@ -279,6 +338,9 @@ def prepare_scene(scene: str, scene_dir: Path) -> Path:
     if n is not None:
         log(f"[{scene}] generating {n} spheres")
         write_sphere_scene(n, path)
+    elif scene in CSG_SCENES:
+        log(f"[{scene}] generating {CSG_SPHERES} spheres")
+        write_csg_scene(scene, path)
     elif (t := mesh_triangles(scene)) is not None:
         log(f"[{scene}] generating a terrain of {t} triangles")
         write_mesh_scene(t, path)
@@ -368,16 +430,19 @@ def strahl_rays(stderr: str) -> int:
     return int(match.group(5))
 
 
-def strahl_cmd(bins: Binaries, scene: Path, image: Path, threads: int) -> list:
+def strahl_cmd(bins: Binaries, scene: Path, image: Path, threads: int,
+               size: tuple[int, int] | None = None) -> list:
     # No --quiet: the closing line carries the ray count.
-    return [bins.strahl, "render", scene, "-o", image, "--width", str(WIDTH), "--height", str(HEIGHT),
+    width, height = size or scene_size(scene.stem)
+    return [bins.strahl, "render", scene, "-o", image, "--width", str(width), "--height", str(height),
             "--samples", str(SAMPLES), "--threads", str(threads)]
 
 
 def povray_cmd(pov: Path, image: Path, threads: int) -> list:
     # POV-Ray wants each option's value glued to it: +Ifile, not "+I file".
     # -D: no display window, -A: no anti-aliasing (one ray per pixel, like strahl).
-    return ["povray", f"+I{pov}", f"+O{image}", f"+W{WIDTH}", f"+H{HEIGHT}", "-D", "-A", f"+WT{threads}"]
+    width, height = scene_size(pov.stem)
+    return ["povray", f"+I{pov}", f"+O{image}", f"+W{width}", f"+H{height}", "-D", "-A", f"+WT{threads}"]
 
 
 @dataclass
@@ -448,6 +513,8 @@ class SceneResult:
     diff_share: float
     # strahl's median times by thread count, for the efficiency measurement.
     strahl_by_threads: dict[int, float] = field(default_factory=dict)
+    # strahl's median time at the full size, for scenes benchmarked smaller.
+    strahl_full_s: float | None = None
 
     @property
     def speedup(self) -> float:
@@ -459,7 +526,8 @@ class SceneResult:
 
     @property
     def primary_mrays_per_core(self) -> float:
-        return WIDTH * HEIGHT * SAMPLES / (self.strahl.median_s * self.threads) / 1e6
+        width, height = scene_size(self.scene)
+        return width * height * SAMPLES / (self.strahl.median_s * self.threads) / 1e6
 
     @property
     def strahl_peak_bytes(self) -> int:
@@ -485,7 +553,8 @@ def bench_scene(scene: str, bins: Binaries, args: argparse.Namespace, dirs: dict
 
     strahl = run_series(f"[{scene}] strahl", strahl_cmd(bins, scene_path, strahl_png, t), args.runs,
                         dirs["logs"], f"{scene}-strahl-t{t}")
-    povray = run_series(f"[{scene}] POV-Ray", povray_cmd(pov, pov_png, t), args.runs,
+    povray = run_series(f"[{scene}] POV-Ray", povray_cmd(pov, pov_png, t),
+                        1 if scene in SLOW_TWINS else args.runs,
                         dirs["logs"], f"{scene}-povray-t{t}")
     # The ray count is the same on every run; any run's closing line will do.
     rays = strahl_rays(strahl.runs[-1].stderr)
@@ -494,6 +563,12 @@ def bench_scene(scene: str, bins: Binaries, args: argparse.Namespace, dirs: dict
     result = SceneResult(scene, objects, sphere_count(scene), t, strahl, povray, rays, share)
     if scene in EFFICIENCY_SCENES:
         result.strahl_by_threads = efficiency_times(scene, scene_path, bins, args, dirs, strahl)
+    if scene_size(scene) != (WIDTH, HEIGHT):
+        image = dirs["renders"] / f"{scene}-strahl-full.png"
+        full = run_series(f"[{scene}] strahl at {WIDTH}x{HEIGHT}",
+                          strahl_cmd(bins, scene_path, image, t, (WIDTH, HEIGHT)), args.runs,
+                          dirs["logs"], f"{scene}-strahl-full-t{t}")
+        result.strahl_full_s = full.median_s
     return result
 
 
@@ -581,7 +656,11 @@ TABLE_HEADER = ["scene", "objects", "strahl s", "POV-Ray s", "speed-up", "strahl
 
 
 def table_row(r: SceneResult) -> list[str]:
-    return [r.scene, f"{r.objects}", f"{r.strahl.median_s:.2f}", f"{r.povray.median_s:.2f}",
+    size = scene_size(r.scene)
+    name = r.scene if size == (WIDTH, HEIGHT) else f"{r.scene} ({size[0]}x{size[1]})"
+    if r.scene in SLOW_TWINS:
+        name += ", POV-Ray run once"
+    return [name, f"{r.objects}", f"{r.strahl.median_s:.2f}", f"{r.povray.median_s:.2f}",
             f"{r.speedup:.1f}x", f"{r.mrays_per_core:.2f}", f"{r.primary_mrays_per_core:.2f}",
             f"{r.strahl_peak_bytes / 1e6:.1f}", f"{r.bytes_per_object:.0f}",
             f"{r.povray.peak_kb * 1024 / 1e6:.1f}", f"{100 * r.diff_share:.3f}"]
@@ -640,6 +719,19 @@ def extra_lines(results: list[SceneResult]) -> list[str]:
         lines.append(f"{text}: {verdict(largest_per < TARGET_BYTES_PER_SPHERE)}")
     else:
         lines.append("- strahl peak memory per sphere: not measured (no sphere scene run): n/a")
+
+    for kind, target in (("cheese", TARGET_CHEESE_RATIO), ("union", TARGET_UNION_RATIO)):
+        csg, group = by_name.get(f"{kind}-csg"), by_name.get(f"{kind}-group")
+        if csg and group:
+            ratio = csg.strahl.median_s / group.strahl.median_s
+            pov_ratio = csg.povray.median_s / group.povray.median_s
+            full = csg.strahl_full_s / group.strahl_full_s
+            lines.append(f"- {kind}: CSG / plain group of the same shapes (target <= {target:g}x): strahl "
+                         f"{full:.2f}x at {WIDTH}x{HEIGHT} ({csg.strahl_full_s:.2f} s / {group.strahl_full_s:.2f} s), "
+                         f"{ratio:.2f}x at {CSG_SIZE[0]}x{CSG_SIZE[1]}; POV-Ray {pov_ratio:.2f}x at "
+                         f"{CSG_SIZE[0]}x{CSG_SIZE[1]}: {verdict(full <= target)}")
+        else:
+            lines.append(f"- {kind}: CSG / plain group: not measured (needs {kind}-csg and {kind}-group): n/a")
 
     seed = by_name.get("seed")
     if seed:

@@ -14,11 +14,13 @@
 //! three and a half cache lines instead of two.)
 
 mod build;
+mod frontier;
 mod ray_box;
 mod wide;
 
 use crate::math::Aabb;
 use build::{BuildItem, MAX_DEPTH, build_node};
+pub use frontier::Frontier;
 pub use ray_box::RayBoxTest;
 use std::ops::Range;
 use wide::{MAX, MIN, WIDTH, WideNode};

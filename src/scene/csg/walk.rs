@@ -3,12 +3,14 @@
 //! changes given one at a time, nearest first.
 //!
 //! Operands are met lazily. Each step asks the node's BVH for the operands
-//! whose boxes the ray enters before the nearest crossing known so far, so
-//! a ray meets only the operands near the part of it walked: a box minus
-//! ten thousand small spheres costs a ray the spheres near its path up to
-//! where it enters the result, not all those along the line. An operand not
-//! met yet is outside wherever the walk has been (its box lies beyond), so
-//! the result is exact up to the next crossing.
+//! whose boxes the ray enters before the nearest crossing known so far
+//! (a [`Frontier`], which goes on where the last step stopped), so a ray
+//! meets only the operands near the part of it walked: a box minus ten
+//! thousand small spheres costs a ray the spheres near its path up to where
+//! it enters the result, not all those along the line. An operand not met
+//! yet is outside wherever the walk has been (its box lies beyond), so the
+//! result is exact up to the next crossing. An operand whose crossings are
+//! all passed leaves the list the walk looks at; its state stays counted.
 //!
 //! Ties: crossings closer together than [`Walk::tolerance`] (a billionth of
 //! the distance and of the ray origin's size) are taken together, all at
@@ -18,7 +20,7 @@
 //! does not change and nothing is drawn.
 
 use super::{Csg, CsgNode, Operand};
-use crate::bvh::RayBoxTest;
+use crate::bvh::{Frontier, RayBoxTest};
 use crate::geometry::{Crossing, Shape, ShapeHit};
 use crate::math::Ray;
 use crate::scene::CsgOp;
@@ -33,8 +35,9 @@ pub(super) struct Boundary {
     pub leaf: u32,
 }
 
-/// An operand the walk has met: whether the ray is inside it at the walk's
-/// current distance, and its crossings not yet passed (`pool[next..end]`).
+/// An operand the walk has met and not passed: whether the ray is inside it
+/// at the walk's current distance, and its crossings not yet passed
+/// (`pool[next..end]`).
 #[derive(Clone, Copy, Debug)]
 struct Track {
     operand: u32,
@@ -49,6 +52,7 @@ pub(super) struct Walk<'c> {
     node: &'c CsgNode,
     ray: Ray,
     boxes: RayBoxTest,
+    frontier: Frontier,
     t_max: f64,
     /// The part of the tie tolerance that comes from the origin's size.
     slack: f64,
@@ -71,6 +75,7 @@ impl<'c> Walk<'c> {
             node,
             ray: *ray,
             boxes: RayBoxTest::new(ray),
+            frontier: Frontier::new(&node.bvh),
             t_max,
             slack: 1e-9 * ray.origin.abs().max_element() / scale,
             tracks: Vec::new(),
@@ -98,14 +103,13 @@ impl<'c> Walk<'c> {
         }
     }
 
-    /// Moves operand `index` in or out.
-    fn set_inside(&mut self, track: usize, inside: bool) {
-        let t = &mut self.tracks[track];
-        if t.inside == inside {
+    /// Moves the operand of `track` in or out.
+    fn set_inside(&mut self, track: &mut Track, inside: bool) {
+        if track.inside == inside {
             return;
         }
-        t.inside = inside;
-        if self.node.op == CsgOp::Difference && t.operand as usize == self.node.minuend {
+        track.inside = inside;
+        if self.node.op == CsgOp::Difference && track.operand as usize == self.node.minuend {
             self.minuend_inside = inside;
         } else if inside {
             self.inside_count += 1;
@@ -114,12 +118,9 @@ impl<'c> Walk<'c> {
         }
     }
 
-    /// Meets operand `index` (of the node's list): finds where it is inside
-    /// along the ray, once.
-    fn meet(&mut self, index: usize) {
-        if self.tracks.iter().any(|t| t.operand as usize == index) {
-            return;
-        }
+    /// Meets operand `index` (of the node's list), once: finds where it is
+    /// inside along the ray. Returns its first crossing's distance, if any.
+    fn meet(&mut self, index: usize) -> Option<f64> {
         let first = self.pool.len() as u32;
         let inside = match self.node.operands[index] {
             Operand::Leaf(leaf) => {
@@ -139,14 +140,18 @@ impl<'c> Walk<'c> {
                 Walk::new(self.csg, nested, &self.ray, self.t_max).all(&mut self.pool)
             }
         };
-        self.tracks.push(Track {
+        let mut track = Track {
             operand: index as u32,
             inside: false,
             next: first,
             end: self.pool.len() as u32,
-        });
-        let track = self.tracks.len() - 1;
-        self.set_inside(track, inside);
+        };
+        self.set_inside(&mut track, inside);
+        let ahead = self.pending(&track);
+        if ahead.is_some() {
+            self.tracks.push(track);
+        }
+        ahead
     }
 
     /// The distance of a track's next crossing, if it has one left.
@@ -170,21 +175,17 @@ impl<'c> Walk<'c> {
             }
         }
         let node = self.node;
-        if node.bounded > 0 {
-            let boxes = self.boxes;
-            node.bvh.closest(&boxes, bound, |range, mut limit| {
-                for index in range {
-                    let before = self.tracks.len();
-                    self.meet(index);
-                    if self.tracks.len() > before
-                        && let Some(t) = self.pending(&self.tracks[before])
-                    {
-                        limit = limit.min(t + self.tolerance(t));
-                    }
+        let boxes = self.boxes;
+        let mut frontier = std::mem::take(&mut self.frontier);
+        frontier.advance(&node.bvh, &boxes, bound, |range, mut limit| {
+            for index in range {
+                if let Some(t) = self.meet(index) {
+                    limit = limit.min(t + self.tolerance(t));
                 }
-                limit
-            });
-        }
+            }
+            limit
+        });
+        self.frontier = frontier;
         if !self.started {
             self.started = true;
             self.start_inside = self.inside();
@@ -216,13 +217,17 @@ impl<'c> Walk<'c> {
             cluster.sort_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t));
             let before = self.inside();
             let mut cause = cluster[0].1;
-            for (track, b) in cluster {
+            for (i, b) in cluster {
                 let was = self.inside();
-                self.set_inside(track, b.entering);
+                let mut track = self.tracks[i];
+                self.set_inside(&mut track, b.entering);
+                self.tracks[i] = track;
                 if self.inside() != was {
                     cause = b;
                 }
             }
+            // Operands passed for good leave the list; their state stays.
+            self.tracks.retain(|t| t.next < t.end);
             let after = self.inside();
             if after != before {
                 cause.entering = after;
