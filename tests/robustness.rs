@@ -5,11 +5,41 @@ mod common;
 use common::{render_with, render_yaml};
 use strahl::image::AovSet;
 
-/// A sphere of radius `r` at `offset`, seen from `4 r` away with a light at the
-/// eye: every visible point faces the light, so any pixel of the sphere at the
-/// ambient level alone is a self-shadowing artefact ("acne").
-fn lit_sphere(r: f64, offset: [f64; 3], material: &str, background: f64) -> String {
+/// The ways the same ball is written: as a sphere, and as CSG whose visible
+/// surface is the sphere's (cut by a box around it; with a small ball taken
+/// from its middle).
+#[derive(Clone, Copy, Debug)]
+enum Solid {
+    Sphere,
+    Intersection,
+    Difference,
+}
+
+const SOLIDS: [Solid; 3] = [Solid::Sphere, Solid::Intersection, Solid::Difference];
+
+/// A ball of radius `r` at `offset`, written as `solid`, seen from `4 r`
+/// away with a light at the eye: every visible point faces the light, so any
+/// pixel of the ball at the ambient level alone is a self-shadowing artefact
+/// ("acne").
+fn lit_solid(r: f64, offset: [f64; 3], material: &str, background: f64, solid: Solid) -> String {
     let [x, y, z] = offset;
+    let sphere = format!("sphere: {{ center: [{x}, {y}, {z}], radius: {r} }}");
+    let node = match solid {
+        Solid::Sphere => sphere,
+        Solid::Intersection => format!(
+            "intersection: [ {{ {sphere} }}, {{ box: {{ min: [{}, {}, {}], max: [{}, {}, {}] }} }} ]",
+            x - 2.0 * r,
+            y - 2.0 * r,
+            z - 2.0 * r,
+            x + 2.0 * r,
+            y + 2.0 * r,
+            z + 2.0 * r
+        ),
+        Solid::Difference => format!(
+            "difference: [ {{ {sphere} }}, {{ sphere: {{ center: [{x}, {y}, {z}], radius: {} }} }} ]",
+            r / 8.0
+        ),
+    };
     format!(
         r#"
 image: {{ width: 48, height: 48, max_depth: 4 }}
@@ -17,7 +47,7 @@ background: {background}
 camera: {{ position: [{x}, {y}, {cz}], look_at: [{x}, {y}, {z}], fov: 40 }}
 lights: [ {{ point: {{ position: [{x}, {y}, {cz}] }} }} ]
 objects:
-  - sphere: {{ center: [{x}, {y}, {z}], radius: {r} }}
+  - {node}
     material: {material}
 "#,
         cz = z - 4.0 * r
@@ -48,29 +78,33 @@ const SCALES: [(f64, [f64; 3]); 7] = [
 
 #[test]
 fn no_shadow_acne_at_any_scale() {
-    for (r, offset) in SCALES {
-        let frame = render_yaml(&lit_sphere(r, offset, "{ shininess: 20 }", 0.0));
-        for (x, y) in sphere_pixels() {
-            let c = frame.pixel(x, y)[0];
-            assert!(
-                c > 0.1 + 1e-4,
-                "radius {r} at {offset:?}: pixel ({x}, {y}) is in shadow ({c})"
-            );
+    for solid in SOLIDS {
+        for (r, offset) in SCALES {
+            let frame = render_yaml(&lit_solid(r, offset, "{ shininess: 20 }", 0.0, solid));
+            for (x, y) in sphere_pixels() {
+                let c = frame.pixel(x, y)[0];
+                assert!(
+                    c > 0.1 + 1e-4,
+                    "{solid:?} of radius {r} at {offset:?}: pixel ({x}, {y}) is in shadow ({c})"
+                );
+            }
         }
     }
 }
 
 /// Renders the sphere in `material` in a white world at every scale, and
 /// asserts that every pixel of it shows exactly the white background.
-fn assert_sphere_shows_background(material: &str) {
-    for (r, offset) in SCALES {
-        let frame = render_yaml(&lit_sphere(r, offset, material, 1.0));
-        for (x, y) in sphere_pixels() {
-            let c = frame.pixel(x, y);
-            assert!(
-                c.iter().all(|v| (v - 1.0).abs() < 1e-6),
-                "{material}, radius {r} at {offset:?}: ({x}, {y}) = {c:?}"
-            );
+fn assert_sphere_shows_background(material: &str, solids: &[Solid]) {
+    for &solid in solids {
+        for (r, offset) in SCALES {
+            let frame = render_yaml(&lit_solid(r, offset, material, 1.0, solid));
+            for (x, y) in sphere_pixels() {
+                let c = frame.pixel(x, y);
+                assert!(
+                    c.iter().all(|v| (v - 1.0).abs() < 1e-6),
+                    "{material}, {solid:?} of radius {r} at {offset:?}: ({x}, {y}) = {c:?}"
+                );
+            }
         }
     }
 }
@@ -80,6 +114,7 @@ fn mirrors_do_not_reflect_themselves_at_any_scale() {
     // A black mirror sphere: a convex mirror cannot see itself.
     assert_sphere_shows_background(
         "{ color: 0, ambient: 0, diffuse: 0, specular: 0, reflective: 1 }",
+        &SOLIDS,
     );
 }
 
@@ -87,8 +122,10 @@ fn mirrors_do_not_reflect_themselves_at_any_scale() {
 fn glass_does_not_trap_its_own_rays_at_any_scale() {
     // A clear glass sphere: rays enter and leave it at the same angle (no total
     // internal reflection in a sphere), so all of it shows the background.
+    // (Not the difference: its hollow shows through the glass.)
     assert_sphere_shows_background(
         "{ ambient: 0, diffuse: 0, specular: 0, transparency: 1, ior: 1.5 }",
+        &[Solid::Sphere, Solid::Intersection],
     );
 }
 
