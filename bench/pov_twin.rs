@@ -179,9 +179,14 @@ impl<'g> Twin<'g> {
                 "POV-Ray takes one number for diffuse and phong: using the first channel".into(),
             );
         }
-        if m.fresnel {
-            self.warnings
-                .push("fresnel is not carried over to POV-Ray".into());
+        // POV-Ray's fresnel reflection with energy conservation weighs the
+        // reflected ray by reflective * R and the transmitted by
+        // 1 - reflective * R: strahl's rule when reflective is 1.
+        let fresnel = m.fresnel && m.reflective > 0.0 && t > 0.0;
+        if fresnel && m.reflective < 1.0 {
+            self.warnings.push(
+                "with fresnel and reflective below 1, POV-Ray lets more light through".into(),
+            );
         }
         let (ambient, diffuse) = if keep > 0.0 {
             (m.ambient / keep, m.diffuse.x / keep)
@@ -198,7 +203,13 @@ impl<'g> Twin<'g> {
             m.specular.x,
             m.shininess
         );
-        if m.reflective > 0.0 {
+        if fresnel {
+            let _ = write!(
+                s,
+                " reflection {{ 0, {} fresnel on }} conserve_energy",
+                m.reflective
+            );
+        } else if m.reflective > 0.0 {
             let _ = write!(s, " reflection {{ {} }}", m.reflective);
         }
         s.push_str(" } }");
@@ -243,7 +254,16 @@ impl<'g> Twin<'g> {
                         let _ = writeln!(self.out, "}}");
                     }
                 }
-                let _ = writeln!(self.out, "}}");
+                // POV-Ray refracts by the interior of the CSG object, not of
+                // its operands: the node's material gives it one.
+                match material {
+                    Some(m) => {
+                        let _ = writeln!(self.out, "material {{ M{} }} }}", m.0);
+                    }
+                    None => {
+                        let _ = writeln!(self.out, "}}");
+                    }
+                }
             }
         }
     }
