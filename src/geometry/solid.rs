@@ -40,7 +40,9 @@ pub(super) fn push_span(
     t_max: f64,
     out: &mut Vec<Crossing>,
 ) -> bool {
-    if !(enter.t < exit.t) || exit.t <= 0.0 {
+    // Written so that a NaN, which compares false, is no span either.
+    let ahead = enter.t < exit.t && exit.t > 0.0;
+    if !ahead {
         return false;
     }
     let inside = enter.t <= 0.0;
