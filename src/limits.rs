@@ -182,6 +182,12 @@ pub const OVERLAP_VISITS: u64 = 1 << 26;
 /// the others, and at worst tries every triple, to find its corners and bounds.
 pub const MAX_PLANES: usize = 256;
 
+/// The most samples a heightfield's picture may have (2048 × 2048, or any
+/// other shape of that many): each sample becomes a vertex with its normal
+/// and two triangles of a mesh, some 100 bytes with the mesh's hierarchy,
+/// and about twice that while the hierarchy is built.
+pub const MAX_HEIGHTFIELD_SAMPLES: u64 = 1 << 22;
+
 /// The most corners of a polygon cut by ear clipping; larger ones are cut as
 /// a fan, as if convex (a polygon that large in a model file is nearly always
 /// a convex cap, and long thin ears make clipping slow).

@@ -4,7 +4,9 @@
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::TestCaseError;
-use strahl::geometry::{Cuboid, Mesh, Polyhedron, RegularSolid, Shape, ShapeHit, Sphere};
+use strahl::geometry::{
+    Cuboid, Disk, Mesh, Polyhedron, RegularSolid, Shape, ShapeHit, Sphere, Torus,
+};
 use strahl::math::{DVec3, Ray, Transform};
 
 /// Rays per case aimed inside the shape, so that every case checks hits.
@@ -177,6 +179,65 @@ proptest! {
         prop_assert!(hit.is_some());
         let t = hit.unwrap().t;
         prop_assert!(t > 1.0 / 3.0 - 1e-12 && t <= 1.0 + 1e-12, "t = {}", t);
+    }
+
+    /// The aimed rays pass through the tube's inside (within 0.87 of its
+    /// radius of its centre circle), so all of them must hit; every hit is
+    /// on the surface, and the crossings enter and leave in turn, the first
+    /// of them the nearest hit.
+    #[test]
+    fn torus_hits_lie_on_the_torus(big in 0.001..100.0f64, ratio in 0.001..0.99f64, o in vector(4.0), d in unit_vector(), angles in proptest::collection::vec(0.0..6.3f64, AIMED), aims in aims()) {
+        let small = big * ratio;
+        let torus = Torus::new(big, small);
+        let o = o * big;
+        let check = |ray: &Ray| -> Result<bool, TestCaseError> {
+            let hit = torus.intersect(ray, f64::INFINITY);
+            let mut out = Vec::new();
+            let mut inside = torus.crossings(ray, f64::INFINITY, &mut out);
+            prop_assert_eq!(hit.map(|h| h.t), out.first().map(|c| c.hit.t));
+            for c in &out {
+                prop_assert!(c.entering != inside);
+                inside = c.entering;
+                let p = ray.at(c.hit.t);
+                let rho = (p.x * p.x + p.z * p.z).sqrt();
+                let off = (rho - big).hypot(p.y) - small;
+                prop_assert!(off.abs() <= 1e-9 * big, "{} off the surface", off);
+            }
+            prop_assert!(!inside, "still inside after the last crossing");
+            if let Some(hit) = hit {
+                let surf = torus.surface(ray, &hit);
+                prop_assert!((surf.normal.length() - 1.0).abs() < 1e-12);
+            }
+            Ok(hit.is_some())
+        };
+        check(&Ray::new(o, d))?;
+        for (a, theta) in aims.iter().zip(angles) {
+            let centre = DVec3::new(theta.cos(), 0.0, theta.sin()) * big;
+            let ray = aimed(o, centre + 0.5 * small * *a)?;
+            prop_assert!(check(&ray)?, "a ray aimed inside the tube missed: {:?}", ray);
+        }
+    }
+
+    /// Rays aimed at points of a disk (or annulus) hit there, from either side.
+    #[test]
+    fn disk_hits_are_where_aimed(c in vector(10.0), r in 0.01..10.0f64, hole in 0.0..0.9f64, o in vector(30.0), angles in proptest::collection::vec(0.0..6.3f64, AIMED), reach in proptest::collection::vec(0.0..1.0f64, AIMED)) {
+        let disk = Disk::new(c, r, hole * r);
+        for (theta, s) in angles.into_iter().zip(reach) {
+            let at = hole * r + s * (r - hole * r);
+            let target = c + DVec3::new(theta.cos(), 0.0, theta.sin()) * at;
+            let ray = aimed(o, target)?;
+            // Nearly along the plane, the target is beyond the reach of the
+            // ray's own rounding.
+            prop_assume!(ray.direction.y.abs() > 1e-3);
+            let Some(hit) = disk.intersect(&ray, f64::INFINITY) else {
+                // Only the rim and the hole's edge may be missed by rounding.
+                prop_assert!(at > r * (1.0 - 1e-9) || at < hole * r * (1.0 + 1e-9) + 1e-300, "missed {}", target);
+                continue;
+            };
+            let p = disk.surface(&ray, &hit).point;
+            prop_assert!((p - target).length() <= 1e-9 * (1.0 + o.length() + c.length()), "{} vs {}", p, target);
+            prop_assert_eq!(p.y, c.y);
+        }
     }
 
     #[test]

@@ -11,21 +11,27 @@
 
 mod cone;
 mod cuboid;
+mod disk;
+mod heightfield;
 mod mesh;
 mod plane;
 mod polyhedron;
 mod smooth;
 mod solid;
 mod sphere;
+mod torus;
 mod triangle;
 
 pub use cone::Cone;
 pub use cuboid::Cuboid;
+pub use disk::Disk;
+pub use heightfield::Heightfield;
 pub use mesh::{Mesh, MeshReport};
 pub use plane::Plane;
 pub use polyhedron::{Polyhedron, PolyhedronError, RegularSolid};
 pub use solid::{Crossing, Solidity};
 pub use sphere::Sphere;
+pub use torus::Torus;
 
 use crate::math::{Aabb, DVec3, Ray, Transform};
 
@@ -196,18 +202,25 @@ shape_kinds! {
     Mesh(std::sync::Arc<Mesh>) = "mesh",
     /// A cone or cylinder.
     Cone(Cone) = "cone",
+    /// A torus around the y axis.
+    Torus(Torus) = "torus",
+    /// A flat disk or annulus.
+    Disk(Disk) = "disk",
+    /// Heights over the unit square from a picture, shared by every copy.
+    Heightfield(std::sync::Arc<Heightfield>) = "heightfield",
 }
 
 impl Primitive {
     /// [`Shape::occludes`] for a ray that leaves the shape's part `face` (as
-    /// [`ShapeHit::face`] names it): the same answer, which a mesh finds faster
-    /// by climbing its hierarchy from that triangle. Any `face` gives the
-    /// right answer.
+    /// [`ShapeHit::face`] names it): the same answer, which a mesh (or a
+    /// heightfield) finds faster by climbing its hierarchy from that
+    /// triangle. Any `face` gives the right answer.
     #[inline(always)]
     #[must_use]
     pub fn occludes_from(&self, ray: &Ray, t_max: f64, face: u32) -> bool {
         match self {
             Primitive::Mesh(mesh) => mesh.occludes_from(ray, t_max, face),
+            Primitive::Heightfield(field) => field.occludes_from(ray, t_max, face),
             other => other.occludes(ray, t_max),
         }
     }
@@ -278,6 +291,13 @@ mod tests {
             (
                 Primitive::Plane(Plane::from_equation(0.0, 1.0, 0.0, -1.0)),
                 stretch,
+            ),
+            (
+                Primitive::Disk(Disk::new(DVec3::new(0.5, 1.0, -2.0), 40.0, 10.0)),
+                Transform::scaling(DVec3::splat(1.5))
+                    .unwrap()
+                    .then(&Transform::rotation_y(0.7))
+                    .then(&Transform::translation(DVec3::new(3.0, -1.0, 2.0))),
             ),
         ];
         for (shape, t) in cases {

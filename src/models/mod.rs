@@ -1,12 +1,14 @@
 //! Models made elsewhere: triangle meshes from OBJ (with its MTL), PLY and STL
-//! files, whole glTF 2.0 scenes, and NFF, the scene format of Eric Haines'
-//! Standard Procedural Databases. The only place that knows these formats;
-//! well-kept crates read them (tobj, ply-rs, stl_io, gltf) except NFF, whose
-//! grammar is a dozen lines.
+//! files, whole glTF 2.0 scenes, heights from PNG and OpenEXR pictures, and
+//! NFF, the scene format of Eric Haines' Standard Procedural Databases. The
+//! only place that knows these formats; well-kept crates read them (tobj,
+//! ply-rs, stl_io, gltf, image, exr) except NFF, whose grammar is a dozen
+//! lines.
 
 mod gltf_checks;
 mod gltf_import;
 mod gltf_meshes;
+mod heights;
 mod mtl;
 mod nff;
 mod obj;
@@ -16,6 +18,7 @@ mod triangulate;
 pub mod values;
 
 pub use gltf_import::{GltfCamera, GltfMesh, GltfNode, GltfScene, load_gltf, load_gltf_with};
+pub use heights::{Heights, load_heights, load_heights_with};
 pub use nff::{NffObject, NffScene, load_nff};
 pub use triangulate::triangulate;
 pub use values::{ValueFault, check_light, check_material};
