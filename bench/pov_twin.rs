@@ -20,6 +20,9 @@
 //!   colours differ are written with the diffuse colour, and reported.
 //! - Polyhedra become CSG intersections of planes with an explicit
 //!   `bounded_by` box, so POV-Ray can cull them.
+//! - A heightfield is written as the mesh strahl draws it, so both
+//!   renderers draw the same triangles, whatever POV-Ray's `height_field`
+//!   would make of the picture.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -277,23 +280,26 @@ impl<'g> Twin<'g> {
                     pov_matrix(world)
                 );
             }
-            Primitive::Mesh(mesh) => {
-                let list = |items: Vec<String>| format!("{}, {}", items.len(), items.join(", "));
-                let points = mesh.vertices().iter().map(|v| vec(*v)).collect();
-                let _ = write!(out, "mesh2 {{ vertex_vectors {{ {} }}", list(points));
-                if let Some(normals) = mesh.normals() {
-                    let normals = normals.iter().map(|n| vec(*n)).collect();
-                    let _ = write!(out, " normal_vectors {{ {} }}", list(normals));
-                }
-                let faces = mesh
-                    .triangles()
-                    .iter()
-                    .map(|t| format!("<{}, {}, {}>", t[0], t[1], t[2]))
-                    .collect();
+            Primitive::Mesh(mesh) => mesh2(out, mesh, &m, world),
+            // A heightfield's grid, as the triangles strahl draws.
+            Primitive::Heightfield(field) => mesh2(out, field.mesh(), &m, world),
+            // Both tori lie around the y axis in the xz plane.
+            Primitive::Torus(t) => {
                 let _ = writeln!(
                     out,
-                    " face_indices {{ {} }} {m} {} }}",
-                    list(faces),
+                    "torus {{ {}, {} {m} {} }}",
+                    t.major_radius,
+                    t.minor_radius,
+                    pov_matrix(world)
+                );
+            }
+            Primitive::Disk(d) => {
+                let _ = writeln!(
+                    out,
+                    "disc {{ {}, <0, 1, 0>, {}, {} {m} {} }}",
+                    vec(d.center),
+                    d.radius,
+                    d.inner_radius,
                     pov_matrix(world)
                 );
             }
@@ -322,4 +328,26 @@ impl<'g> Twin<'g> {
             }
         }
     }
+}
+
+/// A triangle mesh as POV-Ray's `mesh2`, with its vertex normals if it has them.
+fn mesh2(out: &mut String, mesh: &strahl::geometry::Mesh, material: &str, world: &Transform) {
+    let list = |items: Vec<String>| format!("{}, {}", items.len(), items.join(", "));
+    let points = mesh.vertices().iter().map(|v| vec(*v)).collect();
+    let _ = write!(out, "mesh2 {{ vertex_vectors {{ {} }}", list(points));
+    if let Some(normals) = mesh.normals() {
+        let normals = normals.iter().map(|n| vec(*n)).collect();
+        let _ = write!(out, " normal_vectors {{ {} }}", list(normals));
+    }
+    let faces = mesh
+        .triangles()
+        .iter()
+        .map(|t| format!("<{}, {}, {}>", t[0], t[1], t[2]))
+        .collect();
+    let _ = writeln!(
+        out,
+        " face_indices {{ {} }} {material} {} }}",
+        list(faces),
+        pov_matrix(world)
+    );
 }

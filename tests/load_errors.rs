@@ -488,6 +488,186 @@ error_kind!(
     "keys must be names",
     None
 );
+error_kind!(
+    torus_major_radius_not_positive,
+    format!("{CAMERA}objects:\n  - torus: {{ major_radius: 0 }}\n"),
+    3,
+    28,
+    "objects[0].torus.major_radius",
+    "the major radius must be positive, found 0",
+    None
+);
+error_kind!(
+    torus_minor_radius_not_positive,
+    format!("{CAMERA}objects:\n  - torus: {{ minor_radius: -1 }}\n"),
+    3,
+    28,
+    "objects[0].torus.minor_radius",
+    "the minor radius must be positive, found -1",
+    None
+);
+error_kind!(
+    spindle_torus,
+    format!("{CAMERA}objects:\n  - torus: {{ major_radius: 1, minor_radius: 1 }}\n"),
+    3,
+    45,
+    "objects[0].torus.minor_radius",
+    "the minor radius (1) must be below the major radius (1): a tube that reaches the axis \
+     (a spindle torus) is not supported",
+    None
+);
+error_kind!(
+    spindle_torus_by_the_default_minor_radius,
+    format!("{CAMERA}objects:\n  - torus: {{ major_radius: 0.2 }}\n"),
+    3,
+    28,
+    "objects[0].torus.major_radius",
+    "the minor radius (0.25) must be below the major radius (0.2)",
+    None
+);
+error_kind!(
+    torus_too_large,
+    format!("{CAMERA}objects:\n  - torus: {{ major_radius: 1.7e308, minor_radius: 1e308 }}\n"),
+    3,
+    28,
+    "objects[0].torus.major_radius",
+    "its outer radius overflows",
+    None
+);
+error_kind!(
+    disk_radius_not_positive,
+    format!("{CAMERA}objects:\n  - disk: {{ radius: 0 }}\n"),
+    3,
+    21,
+    "objects[0].disk.radius",
+    "the radius must be positive, found 0",
+    None
+);
+error_kind!(
+    disk_inner_radius_negative,
+    format!("{CAMERA}objects:\n  - disk: {{ inner_radius: -0.5 }}\n"),
+    3,
+    27,
+    "objects[0].disk.inner_radius",
+    "the inner radius must be at least 0 and below the radius (1), found -0.5",
+    None
+);
+error_kind!(
+    disk_inner_radius_not_below_the_radius,
+    format!("{CAMERA}objects:\n  - disk: {{ radius: 2, inner_radius: 2 }}\n"),
+    3,
+    38,
+    "objects[0].disk.inner_radius",
+    "below the radius (2), found 2",
+    None
+);
+error_kind!(
+    disk_normal_zero,
+    format!("{CAMERA}objects:\n  - disk: {{ normal: [0, 0, 0] }}\n"),
+    3,
+    21,
+    "objects[0].disk.normal",
+    "the disk's normal must not be zero",
+    None
+);
+error_kind!(
+    heightfield_without_a_file,
+    format!("{CAMERA}objects:\n  - heightfield: {{}}\n"),
+    3,
+    18,
+    "objects[0].heightfield",
+    "missing key `file`",
+    None
+);
+
+/// The error of a scene in `dir` whose only object is a heightfield of
+/// `file`, checked to name the `file` key's value on line 3, column 26.
+fn heightfield_error(dir: &std::path::Path, file: &str, limits: &strahl::Limits) -> String {
+    let scene = dir.join("scene.yaml");
+    std::fs::write(
+        &scene,
+        format!("{CAMERA}objects:\n  - heightfield: {{ file: {file} }}\n"),
+    )
+    .unwrap();
+    let e = format::load_with(&scene, limits).unwrap_err();
+    assert_eq!(
+        e.path.as_deref(),
+        Some("objects[0].heightfield.file"),
+        "{e}"
+    );
+    assert_eq!(e.location.map(|l| (l.line, l.column)), Some((3, 26)), "{e}");
+    e.message
+}
+
+#[test]
+fn heightfield_pictures_that_cannot_be_used_say_why() {
+    use image::ImageEncoder;
+    let dir = tempfile::tempdir().unwrap();
+    let png = |name: &str, width: u32, height: u32, colour, data: &[u8]| {
+        let mut out = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut out)
+            .write_image(data, width, height, colour)
+            .unwrap();
+        std::fs::write(dir.path().join(name), out).unwrap();
+    };
+    png("line.png", 4, 1, image::ExtendedColorType::L8, &[0; 4]);
+    png(
+        "colour.png",
+        2,
+        2,
+        image::ExtendedColorType::Rgb8,
+        &[1, 1, 1, 2, 2, 2, 3, 3, 3, 9, 0, 0],
+    );
+    png(
+        "huge.png",
+        4096,
+        1025,
+        image::ExtendedColorType::L8,
+        &vec![0; 4096 * 1025],
+    );
+    std::fs::write(dir.path().join("text.png"), "not a picture").unwrap();
+    std::fs::write(dir.path().join("empty.png"), "").unwrap();
+    std::fs::write(dir.path().join("terrain.jpg"), "jpeg").unwrap();
+    std::fs::write(dir.path().join("text.exr"), "not a picture").unwrap();
+    let limits = strahl::Limits::default();
+    let cases = [
+        ("missing.png", "no such file"),
+        (
+            "line.png",
+            "at least 2 x 2 samples, and this picture has 4 x 1",
+        ),
+        ("colour.png", "colour picture (pixel 1, 1 is not grey)"),
+        ("huge.png", "4096 x 1025 samples, more than the 4194304"),
+        ("text.png", "not a PNG picture that can be read"),
+        ("empty.png", "the file is empty"),
+        (
+            "terrain.jpg",
+            "unknown height picture format \"jpg\": expected .png or .exr",
+        ),
+        ("text.exr", "not an OpenEXR picture that can be read"),
+    ];
+    for (file, says) in cases {
+        let message = heightfield_error(dir.path(), file, &limits);
+        assert!(
+            message.starts_with(&format!("cannot use `{file}`: ")),
+            "{message}"
+        );
+        assert!(message.contains(says), "{file}: {message}");
+    }
+    // A picture is bounded as any model file is (the scene is 103 bytes,
+    // the picture 214).
+    let small = strahl::Limits {
+        max_scene_bytes: 150,
+        ..limits
+    };
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/heights16.png"),
+        dir.path().join("heights16.png"),
+    )
+    .unwrap();
+    let message = heightfield_error(dir.path(), "heights16.png", &small);
+    assert!(message.contains("--max-scene-size"), "{message}");
+}
 
 #[test]
 fn json_scenes_get_positions_too() {

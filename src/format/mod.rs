@@ -190,5 +190,16 @@ fn load_text(
     let root = tree.root();
     let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
     let base = FsPath::new(file).parent().unwrap_or(FsPath::new(""));
-    build::build(&ast, root, limits, allowed, base).map_err(located)
+    let pictures = model_files::Pictures::new(
+        base,
+        crate::models::ModelOptions {
+            max_file_bytes: limits.max_scene_bytes,
+            allowed: allowed.clone(),
+        },
+    );
+    let (graph, pictures) =
+        model_files::with_pictures(pictures, || build::build(&ast, root, limits, allowed, base));
+    let mut graph = graph.map_err(located)?;
+    graph.sources.extend(pictures.sources);
+    Ok(graph)
 }

@@ -1,15 +1,18 @@
-//! The model files a scene reads (meshes, glTF scenes), each read once
-//! however it is spelled, and placed in the graph with its materials once.
+//! The model files a scene reads (meshes, glTF scenes, heightfield
+//! pictures), each read once however it is spelled, and placed in the graph
+//! with its materials once.
 
 use super::ast;
 use super::checks::{BuildError, Result, fail};
 use super::path::Path;
-use crate::geometry::Primitive;
+use crate::geometry::{Heightfield, Primitive};
 use crate::input::FileId;
 use crate::models::{
-    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with, report_note,
+    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_heights_with,
+    load_meshes_with, report_note,
 };
 use crate::scene::{Node, SceneGraph};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -167,6 +170,90 @@ impl Models {
         }
         Ok(root)
     }
+}
+
+/// The heightfield pictures a scene reads, each read once however it is
+/// spelled, relative to the scene's folder.
+///
+/// They belong beside the other model files in [`Models`], but a shape is
+/// built from its definition and the [`super::shapes::ShapeCache`] alone,
+/// and the build driver owns both; until it hands its model files to the
+/// shapes as well, a load sets these up for the length of its build
+/// ([`with_pictures`]) and [`heightfield`] finds them there.
+pub(super) struct Pictures {
+    base: std::path::PathBuf,
+    options: ModelOptions,
+    fields: HashMap<FileId, Arc<Heightfield>>,
+    /// Every picture read, once, in order (for [`SceneGraph::sources`]).
+    pub(super) sources: Vec<std::path::PathBuf>,
+}
+
+thread_local! {
+    /// The pictures of the load that is building on this thread, if any.
+    static PICTURES: RefCell<Option<Pictures>> = const { RefCell::new(None) };
+}
+
+impl Pictures {
+    pub(super) fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+        Pictures {
+            base: base.to_path_buf(),
+            options,
+            fields: HashMap::new(),
+            sources: Vec::new(),
+        }
+    }
+
+    fn heightfield(&mut self, file: &str, path: &Path) -> Result<Arc<Heightfield>> {
+        let resolved = self.base.join(file);
+        let id = FileId::of(&resolved).ok();
+        if let Some(field) = id.as_ref().and_then(|id| self.fields.get(id)) {
+            return Ok(field.clone());
+        }
+        let heights =
+            load_heights_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?;
+        let field = Heightfield::new(heights.columns, heights.rows, &heights.heights)
+            .map(Arc::new)
+            .ok_or_else(|| {
+                // The reader checks what the grid needs; this is a second guard.
+                BuildError::invalid(
+                    path,
+                    format!("cannot use `{}`: its samples make no grid", shown(file)),
+                )
+            })?;
+        self.sources.push(resolved);
+        if let Some(id) = id {
+            self.fields.insert(id, field.clone());
+        }
+        Ok(field)
+    }
+}
+
+/// Runs `build` with `pictures` as the heightfield pictures of this load,
+/// and gives them back with its result.
+pub(super) fn with_pictures<T>(pictures: Pictures, build: impl FnOnce() -> T) -> (T, Pictures) {
+    /// Puts back what was there before, even if `build` unwinds.
+    struct Restore(Option<Pictures>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let before = self.0.take();
+            PICTURES.with(|p| *p.borrow_mut() = before);
+        }
+    }
+    let restore = Restore(PICTURES.with(|p| p.replace(Some(pictures))));
+    let result = build();
+    let pictures = PICTURES
+        .with(|p| p.borrow_mut().take())
+        .expect("the pictures set up above");
+    drop(restore);
+    (result, pictures)
+}
+
+/// The heightfield of the picture `file`, named by the scene at `path`.
+pub(super) fn heightfield(file: &str, path: &Path) -> Result<Arc<Heightfield>> {
+    PICTURES.with(|p| match p.borrow_mut().as_mut() {
+        Some(pictures) => pictures.heightfield(file, path),
+        None => fail(path, "heightfields are read only while a scene file loads"),
+    })
 }
 
 /// A file name from the scene, safe to print.

@@ -7,7 +7,9 @@
 use super::ast::{FileDef, MaterialRef, MeshDef, Number, Numbers, TransformDef, present};
 use super::checks::{BuildError, Result, fail, positive, vec3};
 use super::path::Path;
-use crate::geometry::{Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Sphere};
+use crate::geometry::{
+    Cone, Cuboid, Disk, Plane, Polyhedron, Primitive, RegularSolid, Sphere, Torus,
+};
 use crate::math::{DVec3, Transform};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -113,6 +115,9 @@ node_kinds! {
     polyhedron: "polyhedron" => PolyhedronDef,
     cylinder: "cylinder" => CylinderDef,
     cone: "cone" => ConeDef,
+    torus: "torus" => TorusDef,
+    disk: "disk" => DiskDef,
+    heightfield: "heightfield" => HeightfieldDef,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -361,4 +366,110 @@ fn axis(base: Option<&Numbers<3>>, apex: Option<&Numbers<3>>, path: &Path) -> Re
     }
     Cone::between(base, apex)
         .ok_or_else(|| BuildError::invalid(&path.key("apex"), "the apex must differ from the base"))
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorusDef {
+    pub major_radius: Option<Number>,
+    pub minor_radius: Option<Number>,
+}
+
+impl ShapeSyntax for TorusDef {
+    /// A torus around the y axis, as POV-Ray's, but only the ring kind: a
+    /// tube that reached the axis (POV-Ray's spindle torus) would cross
+    /// itself there, with an inside that no simple rule describes.
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
+        let major_path = path.key("major_radius");
+        let minor_path = path.key("minor_radius");
+        let major = match self.major_radius {
+            None => 1.0,
+            Some(r) => positive(r, &major_path, "the major radius")?,
+        };
+        let minor = match self.minor_radius {
+            None => 0.25,
+            Some(r) => positive(r, &minor_path, "the minor radius")?,
+        };
+        if minor >= major {
+            // At the key given: the default of the other cannot be wrong.
+            let at = if self.minor_radius.is_some() {
+                &minor_path
+            } else {
+                &major_path
+            };
+            return fail(
+                at,
+                format!(
+                    "the minor radius ({minor}) must be below the major radius ({major}): a tube \
+                     that reaches the axis (a spindle torus) is not supported"
+                ),
+            );
+        }
+        if !(major + minor).is_finite() {
+            return fail(
+                &major_path,
+                "the torus is too large: its outer radius overflows the range of numbers",
+            );
+        }
+        Ok(Placed::at_origin(Primitive::Torus(Torus::new(
+            major, minor,
+        ))))
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiskDef {
+    pub center: Option<Numbers<3>>,
+    pub normal: Option<Numbers<3>>,
+    pub radius: Option<Number>,
+    pub inner_radius: Option<Number>,
+}
+
+impl ShapeSyntax for DiskDef {
+    /// A disk facing up is stored where it stands; one facing another way
+    /// is the same disk at the origin, turned and moved by its placement.
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
+        let radius = match self.radius {
+            None => 1.0,
+            Some(r) => positive(r, &path.key("radius"), "the radius")?,
+        };
+        let inner = self.inner_radius.map_or(0.0, |r| r.0);
+        if !(0.0..radius).contains(&inner) {
+            return fail(
+                &path.key("inner_radius"),
+                format!(
+                    "the inner radius must be at least 0 and below the radius ({radius}), \
+                     found {inner}"
+                ),
+            );
+        }
+        let center = self.center.as_ref().map_or(DVec3::ZERO, vec3);
+        let normal = self.normal.as_ref().map_or(DVec3::Y, vec3);
+        if normal == DVec3::ZERO {
+            return fail(&path.key("normal"), "the disk's normal must not be zero");
+        }
+        Ok(match Disk::facing(normal) {
+            None => Placed::at_origin(Primitive::Disk(Disk::new(center, radius, inner))),
+            Some(turn) => Placed {
+                shape: Primitive::Disk(Disk::new(DVec3::ZERO, radius, inner)),
+                placement: Some(turn.then(&Transform::translation(center))),
+            },
+        })
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeightfieldDef {
+    pub file: String,
+}
+
+impl ShapeSyntax for HeightfieldDef {
+    /// The picture's heights over the unit square, read once per load
+    /// however often the file is named.
+    fn build(&self, path: &Path, _cache: &mut ShapeCache) -> Result<Placed> {
+        let field = super::model_files::heightfield(&self.file, &path.key("file"))?;
+        Ok(Placed::at_origin(Primitive::Heightfield(field)))
+    }
 }
