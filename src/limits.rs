@@ -184,8 +184,9 @@ pub const MAX_PLANES: usize = 256;
 
 /// The most samples a heightfield's picture may have (2048 × 2048, or any
 /// other shape of that many): each sample becomes a vertex with its normal
-/// and two triangles of a mesh, some 100 bytes with the mesh's hierarchy,
-/// and about twice that while the hierarchy is built.
+/// and two triangles of a mesh, and while the mesh and its hierarchy are
+/// built it takes about 450 bytes (measured: 1.9 GB at the peak for a
+/// picture of this many).
 pub const MAX_HEIGHTFIELD_SAMPLES: u64 = 1 << 22;
 
 /// The most corners of a polygon cut by ear clipping; larger ones are cut as
