@@ -45,3 +45,19 @@ objects:
       - plane: { normal: [0, -1, 0], point: [0, 0.25, 0] }
     material: copper
     transform: [{ rotate: [0, 35, 0] }, { translate: [1.6, 0.7, 0] }]
+  # A chain of tori, every other link turned upright, hanging over the rest.
+  - group:
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ translate: [-2.0, 0, 0] }]
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ rotate: [90, 0, 0] }, { translate: [-1.2, 0, 0] }]
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ translate: [-0.4, 0, 0] }]
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ rotate: [90, 0, 0] }, { translate: [0.4, 0, 0] }]
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ translate: [1.2, 0, 0] }]
+      - torus: { major_radius: 0.5, minor_radius: 0.1 }
+        transform: [{ rotate: [90, 0, 0] }, { translate: [2.0, 0, 0] }]
+    material: steel
+    transform: [{ rotate: [0, 0, 8] }, { translate: [0, 2.6, 1.5] }]

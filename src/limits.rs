@@ -186,6 +186,13 @@ pub const OVERLAP_VISITS: u64 = 1 << 26;
 /// the others, and at worst tries every triple, to find its corners and bounds.
 pub const MAX_PLANES: usize = 256;
 
+/// The most samples a heightfield's picture may have (2048 × 2048, or any
+/// other shape of that many): each sample becomes a vertex with its normal
+/// and two triangles of a mesh, and while the mesh and its hierarchy are
+/// built it takes about 450 bytes (measured: 1.9 GB at the peak for a
+/// picture of this many).
+pub const MAX_HEIGHTFIELD_SAMPLES: u64 = 1 << 22;
+
 /// The most corners of a polygon cut by ear clipping; larger ones are cut as
 /// a fan, as if convex (a polygon that large in a model file is nearly always
 /// a convex cap, and long thin ears make clipping slow).

@@ -122,6 +122,21 @@ fn nff_scene() {
 }
 
 #[test]
+fn csg_showcase() {
+    compare("csg", "scenes/csg.yaml", 128, 64);
+}
+
+#[test]
+fn swiss_cheese() {
+    compare("cheese", "tests/data/cheese.yaml", 80, 60);
+}
+
+#[test]
+fn heightfield_terrain() {
+    compare("heightfield", "tests/data/heightfield.yaml", 80, 50);
+}
+
+#[test]
 fn the_comparison_catches_a_changed_picture() {
     // The golden test must be able to fail: a picture with one material changed
     // differs from the seed golden by far more than the tolerance.

@@ -10,7 +10,7 @@ use super::ast;
 use super::checks::{BuildError, Result, color, fail};
 use super::de::decode;
 use super::error::NodeError;
-use super::model_files::Models;
+use super::model_files::{Models, Pictures};
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, light, material, settings, transform};
 use super::path::{Path, Segment};
@@ -87,7 +87,13 @@ fn build_graph(
         material_names: BTreeMap::new(),
         define_names: BTreeMap::new(),
         models,
-        shapes: ShapeCache::default(),
+        shapes: ShapeCache::new(Pictures::new(
+            base,
+            ModelOptions {
+                max_file_bytes: limits.max_scene_bytes,
+                allowed: allowed.clone(),
+            },
+        )),
         unchecked: Vec::new(),
     };
     let materials_path = top.key("materials");
@@ -145,6 +151,7 @@ fn build_graph(
     let mut graph = builder.graph;
     graph.notes.append(&mut builder.models.notes);
     graph.sources = builder.models.sources;
+    graph.sources.append(&mut builder.shapes.pictures.sources);
     Ok(graph)
 }
 

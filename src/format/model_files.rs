@@ -1,13 +1,15 @@
-//! The model files a scene reads (meshes, glTF scenes), each read once
-//! however it is spelled, and placed in the graph with its materials once.
+//! The model files a scene reads (meshes, glTF scenes, heightfield
+//! pictures), each read once however it is spelled, and placed in the graph
+//! with its materials once.
 
 use super::ast;
 use super::checks::{BuildError, Result, fail};
 use super::path::Path;
-use crate::geometry::Primitive;
+use crate::geometry::{Heightfield, Primitive};
 use crate::input::FileId;
 use crate::models::{
-    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_meshes_with, report_note,
+    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_heights_with,
+    load_meshes_with, report_note,
 };
 use crate::scene::{Node, SceneGraph};
 use std::collections::HashMap;
@@ -166,6 +168,52 @@ impl Models {
             self.placed_imports.insert(id, root.clone());
         }
         Ok(root)
+    }
+}
+
+/// The heightfield pictures a scene reads, each read once however it is
+/// spelled, relative to the scene's folder (the shapes' cache holds them).
+pub(super) struct Pictures {
+    base: std::path::PathBuf,
+    options: ModelOptions,
+    fields: HashMap<FileId, Arc<Heightfield>>,
+    /// Every picture read, once, in order (for [`SceneGraph::sources`]).
+    pub(super) sources: Vec<std::path::PathBuf>,
+}
+
+impl Pictures {
+    pub(super) fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+        Pictures {
+            base: base.to_path_buf(),
+            options,
+            fields: HashMap::new(),
+            sources: Vec::new(),
+        }
+    }
+
+    /// The heightfield of the picture `file`, named by the scene at `path`.
+    pub(super) fn heightfield(&mut self, file: &str, path: &Path) -> Result<Arc<Heightfield>> {
+        let resolved = self.base.join(file);
+        let id = FileId::of(&resolved).ok();
+        if let Some(field) = id.as_ref().and_then(|id| self.fields.get(id)) {
+            return Ok(field.clone());
+        }
+        let heights =
+            load_heights_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?;
+        let field = Heightfield::new(heights.columns, heights.rows, &heights.heights)
+            .map(Arc::new)
+            .ok_or_else(|| {
+                // The reader checks what the grid needs; this is a second guard.
+                BuildError::invalid(
+                    path,
+                    format!("cannot use `{}`: its samples make no grid", shown(file)),
+                )
+            })?;
+        self.sources.push(resolved);
+        if let Some(id) = id {
+            self.fields.insert(id, field.clone());
+        }
+        Ok(field)
     }
 }
 

@@ -1,0 +1,94 @@
+# Swiss cheese: a wedge of box minus 80 spheres scattered through it and
+# poking out of its faces (positions drawn once, with Python's random.Random(15)).
+image: { width: 160, height: 120, samples: 1 }
+background: [0.6, 0.7, 0.85]
+camera: { position: [2.2, 2.6, -3.4], look_at: [0, 0.3, 0], fov: 45 }
+lights:
+  - point: { position: [-3, 6, -4], color: 0.9 }
+  - point: { position: [4, 2, -2], diffuse: 0.3, specular: 0.3 }
+objects:
+  - plane: { normal: [0, 1, 0], point: [0, -0.6, 0] }
+    material: { color: 0.6 }
+  - difference:
+      - box: { min: [-1.5, -0.6, -1], max: [1.5, 0.6, 1] }
+      - sphere: { center: [1.489, -0.684, 0.519], radius: 0.102 }
+      - sphere: { center: [1.556, -0.676, 0.835], radius: 0.175 }
+      - sphere: { center: [1.143, 0.700, -0.573], radius: 0.127 }
+      - sphere: { center: [0.666, -0.307, -0.521], radius: 0.112 }
+      - sphere: { center: [1.145, 0.524, 0.655], radius: 0.111 }
+      - sphere: { center: [1.359, 0.016, -0.591], radius: 0.144 }
+      - sphere: { center: [-0.256, -0.589, 0.142], radius: 0.130 }
+      - sphere: { center: [0.223, 0.602, 0.320], radius: 0.137 }
+      - sphere: { center: [1.163, 0.693, -0.021], radius: 0.212 }
+      - sphere: { center: [-1.540, -0.504, -0.721], radius: 0.211 }
+      - sphere: { center: [0.610, 0.307, -0.469], radius: 0.149 }
+      - sphere: { center: [1.239, -0.560, -0.844], radius: 0.087 }
+      - sphere: { center: [-0.100, 0.477, 0.121], radius: 0.136 }
+      - sphere: { center: [0.007, -0.449, 0.986], radius: 0.130 }
+      - sphere: { center: [-0.847, -0.264, 0.715], radius: 0.125 }
+      - sphere: { center: [1.295, -0.229, -0.129], radius: 0.090 }
+      - sphere: { center: [1.304, 0.415, -0.056], radius: 0.096 }
+      - sphere: { center: [-0.024, -0.173, 0.748], radius: 0.210 }
+      - sphere: { center: [0.772, -0.298, -1.009], radius: 0.205 }
+      - sphere: { center: [1.422, -0.478, -0.000], radius: 0.147 }
+      - sphere: { center: [1.525, -0.640, -0.964], radius: 0.198 }
+      - sphere: { center: [0.223, -0.053, 0.611], radius: 0.163 }
+      - sphere: { center: [0.616, -0.342, -0.913], radius: 0.081 }
+      - sphere: { center: [-0.534, 0.208, -0.264], radius: 0.129 }
+      - sphere: { center: [0.379, 0.287, 0.210], radius: 0.124 }
+      - sphere: { center: [1.030, 0.421, 0.866], radius: 0.205 }
+      - sphere: { center: [-1.552, 0.237, -0.334], radius: 0.134 }
+      - sphere: { center: [0.058, -0.499, -0.551], radius: 0.218 }
+      - sphere: { center: [-0.541, 0.578, 0.406], radius: 0.124 }
+      - sphere: { center: [-0.580, 0.147, 0.445], radius: 0.128 }
+      - sphere: { center: [-1.411, -0.459, 0.793], radius: 0.182 }
+      - sphere: { center: [-1.254, 0.469, 0.167], radius: 0.127 }
+      - sphere: { center: [1.261, -0.520, -0.884], radius: 0.128 }
+      - sphere: { center: [0.761, 0.067, -0.035], radius: 0.207 }
+      - sphere: { center: [-0.339, 0.403, -1.090], radius: 0.190 }
+      - sphere: { center: [-1.102, 0.218, 0.745], radius: 0.172 }
+      - sphere: { center: [0.252, 0.070, 0.553], radius: 0.132 }
+      - sphere: { center: [-0.853, 0.080, 0.045], radius: 0.096 }
+      - sphere: { center: [0.096, -0.046, -0.756], radius: 0.179 }
+      - sphere: { center: [0.891, -0.226, 0.804], radius: 0.218 }
+      - sphere: { center: [0.519, -0.129, -0.501], radius: 0.098 }
+      - sphere: { center: [-0.726, 0.698, -0.967], radius: 0.208 }
+      - sphere: { center: [0.631, 0.397, -0.882], radius: 0.170 }
+      - sphere: { center: [-0.943, 0.248, 0.647], radius: 0.181 }
+      - sphere: { center: [0.113, 0.538, -0.596], radius: 0.102 }
+      - sphere: { center: [1.170, -0.622, -0.180], radius: 0.139 }
+      - sphere: { center: [1.207, -0.179, 0.153], radius: 0.150 }
+      - sphere: { center: [-0.068, -0.037, -0.070], radius: 0.163 }
+      - sphere: { center: [-0.216, -0.108, 0.935], radius: 0.217 }
+      - sphere: { center: [-0.809, 0.626, -1.048], radius: 0.127 }
+      - sphere: { center: [1.277, -0.463, 0.372], radius: 0.219 }
+      - sphere: { center: [0.358, -0.057, -1.033], radius: 0.143 }
+      - sphere: { center: [-0.116, 0.404, -0.241], radius: 0.193 }
+      - sphere: { center: [-0.303, 0.189, 0.569], radius: 0.103 }
+      - sphere: { center: [1.451, -0.070, -0.045], radius: 0.216 }
+      - sphere: { center: [0.228, 0.028, -0.630], radius: 0.111 }
+      - sphere: { center: [0.834, 0.008, 0.349], radius: 0.177 }
+      - sphere: { center: [0.584, -0.247, 0.798], radius: 0.143 }
+      - sphere: { center: [-1.037, 0.514, 0.883], radius: 0.097 }
+      - sphere: { center: [1.233, 0.264, -0.506], radius: 0.161 }
+      - sphere: { center: [1.350, -0.487, 0.352], radius: 0.114 }
+      - sphere: { center: [-1.122, 0.631, 1.089], radius: 0.172 }
+      - sphere: { center: [0.936, -0.147, -0.158], radius: 0.166 }
+      - sphere: { center: [1.004, 0.281, -0.067], radius: 0.168 }
+      - sphere: { center: [-0.311, 0.434, 0.812], radius: 0.188 }
+      - sphere: { center: [-0.571, -0.167, 1.056], radius: 0.133 }
+      - sphere: { center: [0.527, -0.565, -0.810], radius: 0.112 }
+      - sphere: { center: [0.553, -0.381, 0.345], radius: 0.090 }
+      - sphere: { center: [0.613, 0.283, -0.535], radius: 0.113 }
+      - sphere: { center: [-0.797, -0.009, -0.693], radius: 0.113 }
+      - sphere: { center: [0.974, 0.611, -0.746], radius: 0.153 }
+      - sphere: { center: [0.508, 0.629, 0.131], radius: 0.154 }
+      - sphere: { center: [0.869, 0.404, 0.467], radius: 0.167 }
+      - sphere: { center: [0.996, -0.641, 0.588], radius: 0.111 }
+      - sphere: { center: [-0.469, -0.149, 0.044], radius: 0.163 }
+      - sphere: { center: [0.278, -0.257, -0.306], radius: 0.172 }
+      - sphere: { center: [1.380, -0.166, -1.082], radius: 0.200 }
+      - sphere: { center: [1.239, 0.477, 0.299], radius: 0.138 }
+      - sphere: { center: [-1.391, 0.589, -0.140], radius: 0.097 }
+      - sphere: { center: [0.400, -0.638, -0.244], radius: 0.164 }
+    material: { color: [0.95, 0.8, 0.3], specular: 0.3, shininess: 30 }
