@@ -53,6 +53,8 @@ struct Twin<'g> {
     graph: &'g SceneGraph,
     out: String,
     warnings: Vec<String>,
+    /// How many CSG nodes the shapes being written are inside.
+    csg_depth: usize,
 }
 
 /// A world-space point or direction mirrored into POV-Ray's left-handed space.
@@ -85,6 +87,7 @@ fn pov_matrix(world: &Transform) -> String {
 impl<'g> Twin<'g> {
     fn new(graph: &'g SceneGraph) -> Self {
         Twin {
+            csg_depth: 0,
             graph,
             out: String::new(),
             warnings: Vec::new(),
@@ -161,13 +164,22 @@ impl<'g> Twin<'g> {
             }
         }
         let materials = g.materials.clone();
+        // `T` is the surface alone, for the operands of CSG: POV-Ray keeps
+        // a stack of the interiors a ray is in, and an operand's own would
+        // be pushed again where the ray leaves the result through another
+        // operand. The CSG object takes the interior (`M`).
         for (i, m) in materials.iter().enumerate() {
-            let texture = self.texture(m);
-            let _ = writeln!(self.out, "#declare M{i} = material {{ {texture} }}");
+            let (texture, interior) = self.texture(m);
+            let _ = writeln!(self.out, "#declare T{i} = {texture}");
+            let _ = writeln!(
+                self.out,
+                "#declare M{i} = material {{ texture {{ T{i} }} {interior} }}"
+            );
         }
     }
 
-    fn texture(&mut self, m: &Material) -> String {
+    /// The material's texture and interior (empty if it is opaque).
+    fn texture(&mut self, m: &Material) -> (String, String) {
         let t = m.transparency;
         let keep = 1.0 - t;
         let scalar = |c: Rgb| c.x == c.y && c.y == c.z;
@@ -216,10 +228,12 @@ impl<'g> Twin<'g> {
             let _ = write!(s, " reflection {{ {} }}", m.reflective);
         }
         s.push_str(" } }");
-        if t > 0.0 {
-            let _ = write!(s, " interior {{ ior {} }}", m.ior);
-        }
-        s
+        let interior = if t > 0.0 {
+            format!("interior {{ ior {} }}", m.ior)
+        } else {
+            String::new()
+        };
+        (s, interior)
     }
 
     fn node(&mut self, node: &Node, parent: &Transform, inherited: Option<MaterialId>) {
@@ -247,6 +261,7 @@ impl<'g> Twin<'g> {
                     CsgOp::Difference => "difference",
                 };
                 let _ = writeln!(self.out, "{keyword} {{");
+                self.csg_depth += 1;
                 for operand in operands {
                     let group = self.is_group(operand);
                     if group {
@@ -257,9 +272,10 @@ impl<'g> Twin<'g> {
                         let _ = writeln!(self.out, "}}");
                     }
                 }
-                // POV-Ray refracts by the interior of the CSG object, not of
-                // its operands: the node's material gives it one.
-                match material {
+                self.csg_depth -= 1;
+                // POV-Ray refracts by the interior of the CSG object: the
+                // node's material gives it one, else its first shape's.
+                match material.or_else(|| self.first_material(node)) {
                     Some(m) => {
                         let _ = writeln!(self.out, "material {{ M{} }} }}", m.0);
                     }
@@ -269,6 +285,17 @@ impl<'g> Twin<'g> {
                 }
             }
         }
+    }
+
+    /// The material set nearest to the first shape under `node`, if any.
+    fn first_material(&self, node: &Node) -> Option<MaterialId> {
+        node.material.or_else(|| match &node.content {
+            NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+                children.first().and_then(|c| self.first_material(c))
+            }
+            NodeContent::Instance(id) => self.first_material(&self.graph.defines[id.0 as usize]),
+            NodeContent::Shape(_) => None,
+        })
     }
 
     /// Whether a node stands for several objects (a group, or an instance
@@ -284,7 +311,11 @@ impl<'g> Twin<'g> {
     }
 
     fn shape(&mut self, shape: &Primitive, world: &Transform, material: MaterialId) {
-        let m = format!("material {{ M{} }}", material.0);
+        let m = if self.csg_depth > 0 {
+            format!("texture {{ T{} }}", material.0)
+        } else {
+            format!("material {{ M{} }}", material.0)
+        };
         let out = &mut self.out;
         match shape {
             // The common case, written compactly: a sphere placed directly.

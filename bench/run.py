@@ -70,9 +70,10 @@ def scene_size(scene: str) -> tuple[int, int]:
     """The picture size a scene is benchmarked at."""
     return CSG_SIZE if scene in CSG_SCENES else (WIDTH, HEIGHT)
 ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES),
-              *CSG_SCENES)
+              "csg", *CSG_SCENES)
 QUICK_SCENES = ("seed", "spheres-1000", "spheres-10000", "sphereflake")
-REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml"}
+REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml",
+               "csg": REPO / "scenes" / "csg.yaml"}
 # The scenes on which strahl's 1-to-2-thread efficiency is measured.
 EFFICIENCY_SCENES = ("seed", "spheres-100000")
 
