@@ -450,6 +450,34 @@ fn f32_test_keeps_extreme_directions_and_axis_rays() {
     }
 }
 
+/// A ray lying in a face of a box at coordinate 0, with a zero of either
+/// sign in its direction, enters the box (the outward step of the origin
+/// there is the smallest number, so a huge finite reciprocal took it out).
+#[test]
+fn rays_in_a_face_at_zero_enter_the_box() {
+    let boxes = [
+        Aabb::new(DVec3::ZERO, DVec3::ONE),
+        Aabb::new(-DVec3::ONE, DVec3::ZERO),
+    ];
+    let (bvh, order) = Bvh::build(boxes.iter().copied());
+    for x in [0.0, -0.0] {
+        for (origin, direction) in [
+            (DVec3::new(x, 5.0, 0.5), -DVec3::Y),
+            (DVec3::new(x, 5.0, -0.5), DVec3::new(-0.0, -1.0, 0.0)),
+            (DVec3::new(0.5, x, -5.0), DVec3::Z),
+            (DVec3::new(0.5, x, 5.0), -DVec3::Z),
+            (DVec3::new(-0.5, x, 5.0), -DVec3::Z),
+        ] {
+            let ray = Ray::new(origin, direction);
+            let (nearest, brute) = nearest_in(&bvh, &boxes, &order, &ray);
+            assert!(brute.is_some(), "{origin} along {direction}");
+            assert_eq!(nearest, brute, "{origin} along {direction}");
+            let (through, brute) = any_both_ways(&bvh, &boxes, &order, &ray, f64::INFINITY, None);
+            assert_eq!((through, brute), (true, true), "{origin} along {direction}");
+        }
+    }
+}
+
 /// Origins beyond the `f32` range (or NaN, from a broken ray) never
 /// make the traversal enter an empty lane (whose child reference would
 /// lead back to the root).
