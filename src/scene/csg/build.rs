@@ -8,15 +8,21 @@ use crate::geometry::{Shape, Solidity};
 use crate::material::MaterialId;
 use crate::math::{Aabb, Transform};
 use crate::scene::{CsgOp, Node, NodeContent, SceneError, SceneGraph};
+use std::collections::{HashMap, HashSet};
 
 /// Why `node` cannot be an operand of CSG, if it cannot: it or a member of
 /// it is no solid (a disk, an open cylinder, a mesh with a border). For
 /// the loader's error, which names the operand. Instances are followed
-/// into the graph's defines; one that does not exist yet is passed over
-/// (the compiler checks again).
+/// into the graph's defines, each define once; one that does not exist yet
+/// is passed over (the compiler checks again).
 #[must_use]
 pub fn operand_problem(node: &Node, graph: &SceneGraph) -> Option<String> {
-    fn check(node: &Node, graph: &SceneGraph, depth: usize) -> Option<String> {
+    fn check(
+        node: &Node,
+        graph: &SceneGraph,
+        depth: usize,
+        seen: &mut HashSet<u32>,
+    ) -> Option<String> {
         if depth > crate::limits::MAX_NESTING {
             return None;
         }
@@ -30,15 +36,22 @@ pub fn operand_problem(node: &Node, graph: &SceneGraph) -> Option<String> {
                 if children.is_empty() {
                     return Some("it is empty, and an empty operand has no inside".to_owned());
                 }
-                children.iter().find_map(|c| check(c, graph, depth + 1))
+                children
+                    .iter()
+                    .find_map(|c| check(c, graph, depth + 1, seen))
             }
-            NodeContent::Instance(id) => graph
-                .defines
-                .get(id.0 as usize)
-                .and_then(|d| check(d, graph, depth)),
+            NodeContent::Instance(id) => {
+                if !seen.insert(id.0) {
+                    return None;
+                }
+                graph
+                    .defines
+                    .get(id.0 as usize)
+                    .and_then(|d| check(d, graph, depth, seen))
+            }
         }
     }
-    check(node, graph, 0)
+    check(node, graph, 0, &mut HashSet::new())
 }
 
 fn kind_name(p: &crate::geometry::Primitive) -> &'static str {
@@ -53,6 +66,16 @@ pub(in crate::scene) fn compile(
     graph: &SceneGraph,
     depth: usize,
 ) -> Result<Csg, SceneError> {
+    // Counted first: instances of instances can stand for more shapes than
+    // memory holds, and flattening copies every one.
+    let mut counted = HashMap::new();
+    let mut total = 0u64;
+    for operand in operands {
+        total = total.saturating_add(leaves(operand, graph, depth, &mut counted)?);
+    }
+    if total > crate::limits::MAX_CSG_LEAVES as u64 {
+        return Err(SceneError::CsgTooLarge);
+    }
     let mut builder = Builder {
         graph,
         leaves: Vec::new(),
@@ -68,6 +91,41 @@ pub(in crate::scene) fn compile(
         nodes: builder.nodes,
         root,
     })
+}
+
+/// How many shapes `node` holds once flattened (saturating), each define
+/// counted once (`counted`: `None` while it is being counted, for cycles).
+fn leaves(
+    node: &Node,
+    graph: &SceneGraph,
+    depth: usize,
+    counted: &mut HashMap<u32, Option<u64>>,
+) -> Result<u64, SceneError> {
+    if depth > crate::limits::MAX_NESTING {
+        return Err(SceneError::TooDeep);
+    }
+    match &node.content {
+        NodeContent::Shape(_) => Ok(1),
+        NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+            children.iter().try_fold(0u64, |sum, c| {
+                Ok(sum.saturating_add(leaves(c, graph, depth + 1, counted)?))
+            })
+        }
+        NodeContent::Instance(id) => match counted.get(&id.0) {
+            Some(Some(n)) => Ok(*n),
+            Some(None) => Err(SceneError::InstanceCycle(id.0)),
+            None => {
+                let define = graph
+                    .defines
+                    .get(id.0 as usize)
+                    .ok_or(SceneError::UnknownDefine(id.0))?;
+                counted.insert(id.0, None);
+                let n = leaves(define, graph, depth + 1, counted)?;
+                counted.insert(id.0, Some(n));
+                Ok(n)
+            }
+        },
+    }
 }
 
 struct Builder<'g> {
