@@ -452,18 +452,24 @@ fn in_order_of_use(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    /// A closed unit cube of 12 triangles, counter-clockwise seen from outside.
     fn cube() -> Mesh {
+        cube_between(DVec3::ZERO, DVec3::ONE)
+    }
+
+    /// A closed cube of 12 triangles from `min` to `max`, counter-clockwise
+    /// seen from outside.
+    pub(in crate::geometry) fn cube_between(min: DVec3, max: DVec3) -> Mesh {
         let v: Vec<DVec3> = (0..8)
             .map(|i| {
-                DVec3::new(
+                let corner = DVec3::new(
                     f64::from(i & 1),
                     f64::from((i >> 1) & 1),
                     f64::from((i >> 2) & 1),
-                )
+                );
+                min + corner * (max - min)
             })
             .collect();
         let quads = [

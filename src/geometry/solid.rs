@@ -102,7 +102,7 @@ pub(super) fn push_winding(
 mod tests {
     use super::*;
     use crate::geometry::{
-        Cone, Cuboid, Mesh, Plane, Polyhedron, Primitive, RegularSolid, Shape, Sphere,
+        Cone, Cuboid, Plane, Polyhedron, Primitive, RegularSolid, Shape, Sphere,
     };
     use crate::math::{DVec3, Ray};
 
@@ -112,31 +112,10 @@ mod tests {
     /// points along random rays (from outside, from inside, tangent).
     #[test]
     fn crossings_agree_with_point_in_solid() {
-        let cube = {
-            let v: Vec<DVec3> = (0..8)
-                .map(|i| {
-                    DVec3::new(
-                        f64::from(i & 1),
-                        f64::from((i >> 1) & 1),
-                        f64::from((i >> 2) & 1),
-                    ) * 2.0
-                        - 1.0
-                })
-                .collect();
-            let quads = [
-                [0, 2, 3, 1],
-                [4, 5, 7, 6],
-                [0, 1, 5, 4],
-                [2, 6, 7, 3],
-                [0, 4, 6, 2],
-                [1, 3, 7, 5],
-            ];
-            let tris = quads
-                .iter()
-                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-                .collect();
-            std::sync::Arc::new(Mesh::new(v, None, tris).0)
-        };
+        let cube = std::sync::Arc::new(crate::geometry::mesh::tests::cube_between(
+            -DVec3::ONE,
+            DVec3::ONE,
+        ));
         let octahedron = Polyhedron::regular(RegularSolid::Octahedron);
         let planes: Vec<(DVec3, f64)> = octahedron.planes().collect();
         let cases: Vec<(Primitive, Inside)> = vec![
@@ -220,16 +199,16 @@ mod tests {
         ShapeHit::at(t, 0)
     }
 
+    /// The distances and directions of crossings.
+    fn listed(out: &[Crossing]) -> Vec<(f64, bool)> {
+        out.iter().map(|c| (c.hit.t, c.entering)).collect()
+    }
+
     #[test]
     fn a_span_gives_what_lies_ahead() {
         let mut out = Vec::new();
         assert!(!push_span(at(1.0), at(2.0), 10.0, &mut out));
-        assert_eq!(
-            out.iter()
-                .map(|c| (c.hit.t, c.entering))
-                .collect::<Vec<_>>(),
-            [(1.0, true), (2.0, false)]
-        );
+        assert_eq!(listed(&out), [(1.0, true), (2.0, false)]);
         out.clear();
         assert!(push_span(at(-1.0), at(2.0), 10.0, &mut out));
         assert_eq!(out.len(), 1);
@@ -249,31 +228,16 @@ mod tests {
         // Outward-facing: in at 1, out at 2; an edge hit counted twice at 1.
         let mut hits = vec![(at(1.0), true), (at(1.0), true), (at(2.0), false)];
         assert!(!push_winding(&mut hits, 10.0, &mut out));
-        assert_eq!(
-            out.iter()
-                .map(|c| (c.hit.t, c.entering))
-                .collect::<Vec<_>>(),
-            [(1.0, true), (2.0, false)]
-        );
+        assert_eq!(listed(&out), [(1.0, true), (2.0, false)]);
         // The same solid with its triangles turned inside out.
         out.clear();
         let mut hits = vec![(at(1.0), false), (at(2.0), true)];
         assert!(!push_winding(&mut hits, 10.0, &mut out));
-        assert_eq!(
-            out.iter()
-                .map(|c| (c.hit.t, c.entering))
-                .collect::<Vec<_>>(),
-            [(1.0, true), (2.0, false)]
-        );
+        assert_eq!(listed(&out), [(1.0, true), (2.0, false)]);
         // Starting inside two overlapping parts: out only when both are left.
         out.clear();
         let mut hits = vec![(at(1.0), false), (at(3.0), false)];
         assert!(push_winding(&mut hits, 10.0, &mut out));
-        assert_eq!(
-            out.iter()
-                .map(|c| (c.hit.t, c.entering))
-                .collect::<Vec<_>>(),
-            [(3.0, false)]
-        );
+        assert_eq!(listed(&out), [(3.0, false)]);
     }
 }

@@ -5,7 +5,7 @@ use super::intersection::{HitFace, Intersection};
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape, ShapeHit};
 use crate::material::{Material, MaterialId};
-use crate::math::{Aabb, Ray, Rgb, Transform, hit_error};
+use crate::math::{Aabb, Ray, Rgb, Transform};
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -207,21 +207,8 @@ impl Candidate<'_> {
                 hit,
             } => {
                 let surface = shape.surface(&local_ray, &hit);
-                let normal = surface.normal.normalize();
-                let (shading_normal, shadow_origin) = match surface.smooth {
-                    Some(s) => (s.normal, s.shadow_origin),
-                    None => (normal, surface.point),
-                };
-                let local = Intersection {
-                    t: hit.t,
-                    point: surface.point,
-                    normal,
-                    shading_normal,
-                    shadow_origin,
-                    error: hit_error(local_ray.origin, surface.point),
-                    material: None,
-                    face: Some(HitFace::new(instance, hit.face)),
-                };
+                let mut local = Intersection::on_surface(hit.t, &surface, local_ray.origin);
+                local.face = Some(HitFace::new(instance, hit.face));
                 let error = local.error;
                 instance.to_parent(ray, error, local)
             }

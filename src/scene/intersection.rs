@@ -1,5 +1,6 @@
 //! A ray's hit, complete, and how it is carried out of a transformed space.
 
+use crate::geometry::SurfacePoint;
 use crate::material::MaterialId;
 use crate::math::{DVec3, Ray, Transform, hit_error};
 use std::num::NonZeroU32;
@@ -63,6 +64,28 @@ impl HitFace {
 }
 
 impl Intersection {
+    /// The hit at `surface`, found at `t` along a ray from `origin`, all in
+    /// the shape's space, with no material or face yet.
+    #[must_use]
+    #[inline]
+    pub fn on_surface(t: f64, surface: &SurfacePoint, origin: DVec3) -> Intersection {
+        let normal = surface.normal.normalize();
+        let (shading_normal, shadow_origin) = match surface.smooth {
+            Some(s) => (s.normal, s.shadow_origin),
+            None => (normal, surface.point),
+        };
+        Intersection {
+            t,
+            point: surface.point,
+            normal,
+            shading_normal,
+            shadow_origin,
+            error: hit_error(origin, surface.point),
+            material: None,
+            face: None,
+        }
+    }
+
     /// The hit moved out of a space by `t` (parent from object), for the
     /// parent's `ray`; `local_error` bounds the error of the point before.
     #[must_use]

@@ -20,7 +20,7 @@ use super::intersection::Intersection;
 use crate::bvh::Bvh;
 use crate::geometry::{Primitive, Shape};
 use crate::material::{Material, MaterialId};
-use crate::math::{Aabb, Ray, Rgb, Transform, hit_error};
+use crate::math::{Aabb, Ray, Rgb, Transform};
 use crate::scene::CsgOp;
 use walk::{Boundary, Walk};
 
@@ -156,22 +156,9 @@ impl Csg {
         let leaf = &self.leaves[b.leaf as usize];
         let local = leaf.local_ray(ray);
         let surface = leaf.shape.surface(&local, &b.hit);
-        let normal = surface.normal.normalize();
-        let (shading_normal, shadow_origin) = match surface.smooth {
-            Some(s) => (s.normal, s.shadow_origin),
-            None => (normal, surface.point),
-        };
-        let error = hit_error(local.origin, surface.point);
-        let mut hit = Intersection {
-            t: b.hit.t,
-            point: surface.point,
-            normal,
-            shading_normal,
-            shadow_origin,
-            error,
-            material: leaf.material,
-            face: None,
-        };
+        let mut hit = Intersection::on_surface(b.hit.t, &surface, local.origin);
+        hit.material = leaf.material;
+        let error = hit.error;
         if let Some(t) = &leaf.transform {
             hit = hit.moved(t, ray, error);
         }
