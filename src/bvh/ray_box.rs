@@ -30,18 +30,6 @@ pub struct RayBoxTest {
     scale: f64,
 }
 
-/// The largest finite reciprocal direction component. Components below
-/// 10^-30 in size (and so below 10^-22 of the largest) are taken to be
-/// 10^-30 with their sign: along that axis the ray moves less than 10^-22 of
-/// its distance, far less than the outward rounding of the boxes allows for.
-/// A component of zero keeps its infinite reciprocal: the ray stays in the
-/// slab it starts in, its faces included, however it is signed (a huge
-/// finite one made a ray lying in a face at coordinate 0 leave the box at
-/// once, the origin's outward step there being the smallest number). Where
-/// such a ray starts on a plane, the product is NaN, which the slab test
-/// passes over as no bound.
-const HUGE_INVERSE: f32 = 1.0e30;
-
 /// Directions whose largest component is of this size are tested as they
 /// are, others scaled first.
 const ORDINARY_LENGTHS: std::ops::RangeInclusive<f32> = 1.0e-8..=1.0e8;
@@ -86,12 +74,15 @@ impl RayBoxTest {
             }
             inv = Vec4::ONE / (d / scale).as_vec3().extend(1.0);
         }
-        let infinite = inv.abs().cmpeq(Vec4::INFINITY);
-        let inv = Vec4::select(
-            infinite,
-            inv,
-            inv.clamp(Vec4::splat(-HUGE_INVERSE), Vec4::splat(HUGE_INVERSE)),
-        );
+        // Reciprocals are used as they come, infinite ones included: a ray
+        // with a zero component stays in the slab it starts in, its faces
+        // included, however the zero is signed. (Clamped to a huge finite
+        // value, a ray lying in a face at coordinate 0 left the box at once,
+        // the origin's outward step there being the smallest number.) Where
+        // such a ray starts on a plane the product is NaN, which the slab
+        // test passes over as no bound. Only a NaN reciprocal (from a broken
+        // ray) becomes a number: `max` passes over it.
+        let inv = inv.max(Vec4::splat(f32::NEG_INFINITY));
         // Moving the origin forward (in the direction of travel) makes the
         // distance to any plane smaller, backward larger. The `f64` origin is
         // within half a unit in the last place of its rounding to `f32`; the
