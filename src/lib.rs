@@ -3,8 +3,10 @@
 //! A classic (Whitted) ray tracer after the school paper in which it began: a
 //! scene graph of objects in their own coordinate spaces, 4×4 homogeneous
 //! transforms with cheap inverses, exact intersections with planes, convex
-//! polyhedra, spheres, ellipsoids and boxes, Phong shading from every visible
-//! light, shadows, reflection and refraction.
+//! polyhedra, spheres, ellipsoids, boxes, cylinders, cones, tori, disks,
+//! heightfields and triangle meshes, constructive solid geometry over the
+//! solids among them, Phong shading from every visible light, shadows,
+//! reflection and refraction.
 //!
 //! Scenes come from YAML files ([`format::load`]) or are built in code:
 //!
