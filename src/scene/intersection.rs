@@ -26,19 +26,23 @@ pub struct Intersection {
     pub material: Option<MaterialId>,
     /// The part of the shape hit (a mesh's triangle, a box's side): shadow
     /// rays leaving it may search the shape from there
-    /// ([`Primitive::occludes_from`]; a mesh climbs its BVH from the triangle's
-    /// leaf, [`Bvh::any_from`]). `None` only for hits made by hand.
+    /// ([`Primitive::occludes_from`]; a mesh climbs its BVH from the
+    /// triangle's leaf, [`Bvh::any_from`]). `None` for hits made by hand and
+    /// on CSG objects (whose shadow rays start from the root).
+    ///
+    /// [`Primitive::occludes_from`]: crate::geometry::Primitive::occludes_from
+    /// [`Bvh::any_from`]: crate::bvh::Bvh::any_from
     pub face: Option<HitFace>,
 }
 
 /// The part of a placed shape a hit is on: the instance that places it,
 /// named by a tag of its address (compared, never followed), and the face
-/// index the shape gave ([`ShapeHit::face`]).
+/// index the shape gave ([`ShapeHit::face`](crate::geometry::ShapeHit::face)).
 ///
 /// A tag that matches the wrong instance (two instances whose addresses lie
 /// a multiple of 32 GiB apart, or the copies of a shared `define`, which
 /// are one instance placed several times) costs time, not correctness:
-/// [`Primitive::occludes_from`] gives the same answer from any face.
+/// [`Primitive::occludes_from`](crate::geometry::Primitive::occludes_from) gives the same answer from any face.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HitFace {
     instance: NonZeroU32,
