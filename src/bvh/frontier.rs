@@ -26,6 +26,14 @@ impl Frontier {
         Frontier { pending }
     }
 
+    /// Starts again at the root of `bvh`, keeping the storage.
+    pub fn restart(&mut self, bvh: &Bvh) {
+        self.pending.clear();
+        if !bvh.nodes.is_empty() {
+            self.pending.push(Reverse(pack_pending(0, 0.0)));
+        }
+    }
+
     /// Hands `leaf` the items of every leaf not handed out yet whose box the
     /// ray may enter before `t_max`, nearest entry first; `leaf` returns the
     /// bound for the rest (`t_max` or nearer), as in [`Bvh::closest`].

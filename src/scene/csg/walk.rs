@@ -24,6 +24,7 @@ use crate::bvh::{Frontier, RayBoxTest};
 use crate::geometry::{Crossing, Shape, ShapeHit};
 use crate::math::Ray;
 use crate::scene::CsgOp;
+use std::cell::RefCell;
 
 /// A crossing of a leaf's surface, in the CSG object's space; `entering`
 /// says which way the ray passes (into the operand, or into the result for
@@ -46,6 +47,24 @@ struct Track {
     end: u32,
 }
 
+/// The lists a walk fills, lent by the thread's spares and given back when
+/// the walk ends: after the first rays of a render have grown them, walks
+/// allocate nothing.
+#[derive(Default)]
+struct Buffers {
+    frontier: Frontier,
+    tracks: Vec<Track>,
+    pool: Vec<Boundary>,
+    scratch: Vec<Crossing>,
+    cluster: Vec<(usize, Boundary)>,
+}
+
+thread_local! {
+    /// Buffers of walks that have ended on this thread (one per level of
+    /// nested CSG nodes at most).
+    static SPARE: RefCell<Vec<Buffers>> = const { RefCell::new(Vec::new()) };
+}
+
 /// The walk of a ray through a node.
 pub(super) struct Walk<'c> {
     csg: &'c Csg,
@@ -59,6 +78,7 @@ pub(super) struct Walk<'c> {
     tracks: Vec<Track>,
     pool: Vec<Boundary>,
     scratch: Vec<Crossing>,
+    cluster: Vec<(usize, Boundary)>,
     /// Operands met that the ray is inside, the minuend of a difference
     /// aside.
     inside_count: usize,
@@ -70,17 +90,22 @@ pub(super) struct Walk<'c> {
 impl<'c> Walk<'c> {
     pub(super) fn new(csg: &'c Csg, node: &'c CsgNode, ray: &Ray, t_max: f64) -> Self {
         let scale = ray.direction.abs().max_element();
+        let mut lent = SPARE
+            .with(|spare| spare.borrow_mut().pop())
+            .unwrap_or_default();
+        lent.frontier.restart(&node.bvh);
         Walk {
             csg,
             node,
             ray: *ray,
             boxes: RayBoxTest::new(ray),
-            frontier: Frontier::new(&node.bvh),
+            frontier: lent.frontier,
             t_max,
             slack: 1e-9 * ray.origin.abs().max_element() / scale,
-            tracks: Vec::new(),
-            pool: Vec::new(),
-            scratch: Vec::new(),
+            tracks: lent.tracks,
+            pool: lent.pool,
+            scratch: lent.scratch,
+            cluster: lent.cluster,
             inside_count: 0,
             minuend_inside: false,
             started: false,
@@ -207,7 +232,8 @@ impl<'c> Walk<'c> {
             }
             let limit = nearest + self.tolerance(nearest);
             // The crossings within the tolerance, in order of distance.
-            let mut cluster: Vec<(usize, Boundary)> = Vec::new();
+            let mut cluster = std::mem::take(&mut self.cluster);
+            cluster.clear();
             for (i, track) in self.tracks.iter_mut().enumerate() {
                 while track.next < track.end && self.pool[track.next as usize].hit.t <= limit {
                     cluster.push((i, self.pool[track.next as usize]));
@@ -217,7 +243,7 @@ impl<'c> Walk<'c> {
             cluster.sort_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t));
             let before = self.inside();
             let mut cause = cluster[0].1;
-            for (i, b) in cluster {
+            for &(i, b) in &cluster {
                 let was = self.inside();
                 let mut track = self.tracks[i];
                 self.set_inside(&mut track, b.entering);
@@ -226,6 +252,7 @@ impl<'c> Walk<'c> {
                     cause = b;
                 }
             }
+            self.cluster = cluster;
             // Operands passed for good leave the list; their state stays.
             self.tracks.retain(|t| t.next < t.end);
             let after = self.inside();
@@ -243,5 +270,23 @@ impl<'c> Walk<'c> {
             out.push(b);
         }
         self.start_inside
+    }
+}
+
+impl Drop for Walk<'_> {
+    /// Gives the walk's lists back to the thread's spares, emptied.
+    fn drop(&mut self) {
+        let mut lent = Buffers {
+            frontier: std::mem::take(&mut self.frontier),
+            tracks: std::mem::take(&mut self.tracks),
+            pool: std::mem::take(&mut self.pool),
+            scratch: std::mem::take(&mut self.scratch),
+            cluster: std::mem::take(&mut self.cluster),
+        };
+        lent.tracks.clear();
+        lent.pool.clear();
+        lent.scratch.clear();
+        lent.cluster.clear();
+        SPARE.with(|spare| spare.borrow_mut().push(lent));
     }
 }
