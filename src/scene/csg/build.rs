@@ -86,10 +86,20 @@ pub(in crate::scene) fn compile(
     let Operand::Node(root) = root else {
         unreachable!("a node is built as a node")
     };
+    let own = builder.leaves.iter().filter_map(|l| l.material);
+    let opaque_own = own.into_iter().all(|m| {
+        graph
+            .materials
+            .get(m.0 as usize)
+            .is_some_and(|m| !m.is_transparent())
+    });
+    let any_inherits = builder.leaves.iter().any(|l| l.material.is_none());
     Ok(Csg {
         leaves: builder.leaves,
         nodes: builder.nodes,
         root,
+        opaque_own,
+        any_inherits,
     })
 }
 

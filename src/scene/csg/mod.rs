@@ -17,7 +17,7 @@ pub(super) use build::compile;
 pub use build::operand_problem;
 
 use super::intersection::Intersection;
-use crate::bvh::Bvh;
+use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape};
 use crate::material::{Material, MaterialId};
 use crate::math::{Aabb, Ray, Rgb, Transform};
@@ -30,6 +30,10 @@ pub struct Csg {
     leaves: Vec<Leaf>,
     nodes: Vec<CsgNode>,
     root: u32,
+    /// Whether every leaf that sets its own material sets an opaque one.
+    opaque_own: bool,
+    /// Whether some leaf takes the CSG node's material.
+    any_inherits: bool,
 }
 
 /// A shape of the tree, placed in the object's space.
@@ -102,18 +106,112 @@ impl Csg {
         Walk::new(self, &self.nodes[self.root as usize], ray, t_max)
     }
 
+    /// The root node, if it is a union that the ray starts outside of:
+    /// then the result's first crossing is the nearest surface of any
+    /// operand, found as a group finds its nearest hit, and whether there
+    /// is one as a group answers a shadow ray. Only the operands whose
+    /// boxes hold the origin are asked whether they hold it.
+    fn union_from_outside(&self, ray: &Ray) -> Option<&CsgNode> {
+        let root = &self.nodes[self.root as usize];
+        if root.op != CsgOp::Union {
+            return None;
+        }
+        // (With `t_max` 0 nothing is pushed: the lists stay unallocated.)
+        let holds_origin = |index: usize| match root.operands[index] {
+            Operand::Leaf(l) => {
+                let leaf = &self.leaves[l as usize];
+                leaf.shape
+                    .crossings(&leaf.local_ray(ray), 0.0, &mut Vec::new())
+            }
+            Operand::Node(n) => {
+                Walk::new(self, &self.nodes[n as usize], ray, 0.0).all(&mut Vec::new())
+            }
+        };
+        let mut inside = false;
+        let o = ray.origin;
+        root.bvh.overlapping(&Aabb::new(o, o), |index| {
+            inside = holds_origin(index);
+            !inside
+        });
+        let inside = inside || (root.bounded..root.operands.len()).any(holds_origin);
+        (!inside).then_some(root)
+    }
+
+    /// The nearest surface of an operand of `node` in `(0, t_max)`, for a
+    /// ray that starts outside all of them: where it enters the result.
+    fn nearest_operand(&self, node: &CsgNode, ray: &Ray, t_max: f64) -> Option<Boundary> {
+        let mut best: Option<Boundary> = None;
+        let mut closer = |index: usize, t_best: f64| -> f64 {
+            let found = match node.operands[index] {
+                Operand::Leaf(l) => {
+                    let leaf = &self.leaves[l as usize];
+                    leaf.shape
+                        .intersect(&leaf.local_ray(ray), t_best)
+                        .map(|hit| Boundary {
+                            hit,
+                            entering: true,
+                            leaf: l,
+                        })
+                }
+                Operand::Node(n) => Walk::new(self, &self.nodes[n as usize], ray, t_best).next(),
+            };
+            match found {
+                Some(b) if b.hit.t < t_best => {
+                    best = Some(b);
+                    b.hit.t
+                }
+                _ => t_best,
+            }
+        };
+        let mut t_best = t_max;
+        for index in node.bounded..node.operands.len() {
+            t_best = closer(index, t_best);
+        }
+        node.bvh
+            .closest(&RayBoxTest::new(ray), t_best, |range, mut t| {
+                for index in range {
+                    t = closer(index, t);
+                }
+                t
+            });
+        best
+    }
+
+    /// Whether an operand of `node` has a surface in `(0, t_max)`.
+    fn any_operand(&self, node: &CsgNode, ray: &Ray, t_max: f64) -> bool {
+        let meets = |index: usize| match node.operands[index] {
+            Operand::Leaf(l) => {
+                let leaf = &self.leaves[l as usize];
+                leaf.shape.occludes(&leaf.local_ray(ray), t_max)
+            }
+            Operand::Node(n) => Walk::new(self, &self.nodes[n as usize], ray, t_max)
+                .next()
+                .is_some(),
+        };
+        (node.bounded..node.operands.len()).any(meets)
+            || node.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
+                range.into_iter().any(meets)
+            })
+    }
+
     /// The nearest point in `(0, t_max)` where the ray enters or leaves the
     /// result, in the object's space.
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
-        let boundary = self.walk(ray, t_max).next()?;
+        let boundary = match self.union_from_outside(ray) {
+            Some(root) => self.nearest_operand(root, ray, t_max),
+            None => self.walk(ray, t_max).next(),
+        }?;
         Some(self.finish(ray, &boundary))
     }
 
     /// Whether the ray enters or leaves the result anywhere in `(0, t_max)`.
     #[must_use]
     pub fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
-        self.walk(ray, t_max).next().is_some()
+        match self.union_from_outside(ray) {
+            Some(root) => self.any_operand(root, ray, t_max),
+            None => self.walk(ray, t_max).next().is_some(),
+        }
     }
 
     /// The share of light passing along the ray over `(0, t_max)`: zero if
@@ -129,6 +227,17 @@ impl Csg {
         materials: &[Material],
         inherited: Option<MaterialId>,
     ) -> Rgb {
+        let opaque = self.opaque_own
+            && (!self.any_inherits
+                || !materials[inherited.unwrap_or(MaterialId::DEFAULT).0 as usize]
+                    .is_transparent());
+        if opaque {
+            return if self.occludes(ray, t_max) {
+                Rgb::ZERO
+            } else {
+                Rgb::ONE
+            };
+        }
         let mut walk = self.walk(ray, t_max);
         let mut passed = Rgb::ONE;
         let mut seen: Vec<MaterialId> = Vec::new();
