@@ -60,8 +60,8 @@ MESH_TRIANGLES = (10_000, 1_000_000)
 CSG_SPHERES = 10_000
 CSG_SCENES = ("cheese-csg", "cheese-group", "union-csg", "union-group")
 # POV-Ray tests every operand of a CSG node for every ray (and every other
-# operand of a merge for every hit), about 10 minutes a picture at full size
-# for these: they are rendered smaller, by both, and by POV-Ray only once.
+# operand of a merge for every hit); the difference ran over 5 minutes at
+# full size. These are rendered smaller, by both, and by POV-Ray only once.
 CSG_SIZE = (320, 180)
 SLOW_TWINS = ("cheese-csg", "union-csg")
 

@@ -59,7 +59,8 @@ pub const MAX_DEPTH: u32 = 1_000;
 pub const MAX_NESTING: usize = 256;
 
 /// The most shapes one CSG object may hold once its groups and instances
-/// are flattened: each is copied into the object (a few hundred bytes).
+/// are flattened: each is copied into the object, with its 256-byte
+/// transform if it is moved.
 pub const MAX_CSG_LEAVES: usize = 1 << 20;
 
 /// How far the overlap bound of a compiled scene is counted: beyond it a

@@ -16,17 +16,7 @@ pub struct Frontier {
 }
 
 impl Frontier {
-    /// A frontier at the root of `bvh`.
-    #[must_use]
-    pub fn new(bvh: &Bvh) -> Self {
-        let mut pending = BinaryHeap::new();
-        if !bvh.nodes.is_empty() {
-            pending.push(Reverse(pack_pending(0, 0.0)));
-        }
-        Frontier { pending }
-    }
-
-    /// Starts again at the root of `bvh`, keeping the storage.
+    /// Starts (again) at the root of `bvh`, keeping the storage.
     pub fn restart(&mut self, bvh: &Bvh) {
         self.pending.clear();
         if !bvh.nodes.is_empty() {

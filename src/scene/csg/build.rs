@@ -237,14 +237,13 @@ impl Builder<'_> {
         };
         // Bounded operands first, in the BVH's order; the first operand's
         // new position remembered.
-        let mut bounded: Vec<(usize, Aabb)> = boxes
+        let bounded: Vec<(usize, Aabb)> = boxes
             .iter()
             .enumerate()
             .filter_map(|(i, b)| b.map(|b| (i, b)))
             .collect();
         let (bvh, order) = Bvh::build(bounded.iter().map(|(_, b)| *b));
         let in_order: Vec<usize> = order.iter().map(|&k| bounded[k as usize].0).collect();
-        bounded.clear();
         let unbounded = (0..operands.len()).filter(|&i| boxes[i].is_none());
         let positions: Vec<usize> = in_order.iter().copied().chain(unbounded).collect();
         let minuend = positions.iter().position(|&i| i == 0).unwrap_or(0);
