@@ -20,6 +20,10 @@
 //!   colours differ are written with the diffuse colour, and reported.
 //! - Polyhedra become CSG intersections of planes with an explicit
 //!   `bounded_by` box, so POV-Ray can cull them.
+//! - A checker or gradient colour pattern becomes the POV-Ray pigment of that
+//!   name (their definitions agree), in the shape's own space (POV-Ray
+//!   transforms a texture with its object); a material that sets one should
+//!   be set on the shape's node. Other patterns are written as their mean.
 //! - A heightfield is written as the mesh strahl draws it, so both
 //!   renderers draw the same triangles, whatever POV-Ray's `height_field`
 //!   would make of the picture.
@@ -29,6 +33,7 @@ use std::path::Path;
 use strahl::geometry::Primitive;
 use strahl::math::{DMat4, DVec3, Rgb, Transform};
 use strahl::scene::{CsgOp, NodeContent, SceneGraph};
+use strahl::texture::{FieldKind, Paint, Paints, Pattern, PatternKind};
 use strahl::{LightKind, Material, MaterialId, Node, Projection};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -209,11 +214,23 @@ impl<'g> Twin<'g> {
             (Rgb::ZERO, 0.0)
         };
         let c = m.color;
+        let pigment = match m.textures.as_deref() {
+            Some(textures) => {
+                if textures.varies_besides_color() {
+                    self.warnings.push(
+                        "only a colour pattern is written; other varying inputs take their mean"
+                            .into(),
+                    );
+                }
+                match &textures.color {
+                    Some(p) => self.pigment(p, t),
+                    None => format!("rgbt <{}, {}, {}, {t}>", c.x, c.y, c.z),
+                }
+            }
+            None => format!("rgbt <{}, {}, {}, {t}>", c.x, c.y, c.z),
+        };
         let mut s = format!(
-            "texture {{ pigment {{ rgbt <{}, {}, {}, {t}> }} finish {{ ambient {} diffuse {diffuse} phong {} phong_size {}",
-            c.x,
-            c.y,
-            c.z,
+            "texture {{ pigment {{ {pigment} }} finish {{ ambient {} diffuse {diffuse} phong {} phong_size {}",
             rgb(ambient),
             m.specular.x,
             m.shininess
@@ -234,6 +251,62 @@ impl<'g> Twin<'g> {
             String::new()
         };
         (s, interior)
+    }
+
+    /// A pattern as a POV-Ray pigment's body (checker and gradient, with
+    /// colours for paints; anything else is written as its mean colour).
+    fn pigment(&mut self, p: &Pattern, t: f64) -> String {
+        let color = |c: Rgb| format!("rgbt <{}, {}, {}, {t}>", c.x, c.y, c.z);
+        let paint = |paint: &Paint| match paint {
+            Paint::Color(c) => Some(color(*c)),
+            Paint::Pattern(_) => None,
+        };
+        let body = match (&p.kind, &p.paints) {
+            (PatternKind::Field(FieldKind::Checker(_)), Paints::Pair(pair)) => {
+                match (paint(&pair[0]), paint(&pair[1])) {
+                    (Some(a), Some(b)) => Some(format!("checker color {a} color {b}")),
+                    _ => None,
+                }
+            }
+            (PatternKind::Field(FieldKind::Gradient(g)), Paints::Map(entries)) => {
+                let map: Option<Vec<String>> = entries
+                    .iter()
+                    .map(|(at, p)| paint(p).map(|c| format!("[{at} color {c}]")))
+                    .collect();
+                map.map(|m| {
+                    format!(
+                        "gradient {} color_map {{ {} }}",
+                        vec(g.direction),
+                        m.join(" ")
+                    )
+                })
+            }
+            _ => None,
+        };
+        let Some(mut body) = body else {
+            self.warnings
+                .push("a pattern POV-Ray's twin cannot draw is written as its mean colour".into());
+            return color(p.mean());
+        };
+        if p.turbulence > 0.0 {
+            self.warnings
+                .push("turbulence differs in POV-Ray: left out".into());
+        }
+        if let Some(t) = &p.transform {
+            // Stored as pattern from parent; POV-Ray takes the pattern's own.
+            let own = t.pattern_from_parent.inverse();
+            let m = own.matrix();
+            let c = |v: glam::DVec4| format!("{}, {}, {}", v.x, v.y, v.z);
+            let _ = write!(
+                body,
+                " matrix <{}, {}, {}, {}>",
+                c(m.x_axis),
+                c(m.y_axis),
+                c(m.z_axis),
+                c(m.w_axis)
+            );
+        }
+        body
     }
 
     fn node(&mut self, node: &Node, parent: &Transform, inherited: Option<MaterialId>) {
@@ -311,6 +384,7 @@ impl<'g> Twin<'g> {
     }
 
     fn shape(&mut self, shape: &Primitive, world: &Transform, material: MaterialId) {
+        let patterned = self.graph.materials[material.0 as usize].textures.is_some();
         let m = if self.csg_depth > 0 {
             format!("texture {{ T{} }}", material.0)
         } else {
@@ -319,7 +393,9 @@ impl<'g> Twin<'g> {
         let out = &mut self.out;
         match shape {
             // The common case, written compactly: a sphere placed directly.
-            Primitive::Sphere(s) if world.is_identity() => {
+            // (A patterned material is evaluated in the sphere's own
+            // space, not the mirrored world's: those take the long way.)
+            Primitive::Sphere(s) if world.is_identity() && !patterned => {
                 let _ = writeln!(
                     out,
                     "sphere {{ {}, {} {m} }}",

@@ -70,10 +70,10 @@ def scene_size(scene: str) -> tuple[int, int]:
     """The picture size a scene is benchmarked at."""
     return CSG_SIZE if scene in CSG_SCENES else (WIDTH, HEIGHT)
 ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES),
-              "csg", *CSG_SCENES)
+              "csg", *CSG_SCENES, "checker")
 QUICK_SCENES = ("seed", "spheres-1000", "spheres-10000", "sphereflake")
 REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml",
-               "csg": REPO / "scenes" / "csg.yaml"}
+               "csg": REPO / "scenes" / "csg.yaml", "checker": REPO / "bench" / "scenes" / "checker.yaml"}
 # The scenes on which strahl's 1-to-2-thread efficiency is measured.
 EFFICIENCY_SCENES = ("seed", "spheres-100000")
 
@@ -323,7 +323,9 @@ def write_resized_copy(source: Path, path: Path) -> None:
     text = source.read_text()
     image = (yaml.safe_load(text) or {}).get("image") or {}
     max_depth = image.get("max_depth", 5)
-    new = f"image: {{ width: {WIDTH}, height: {HEIGHT}, samples: {SAMPLES}, max_depth: {max_depth} }}"
+    # A twin that reads textures at the point (as POV-Ray does) keeps doing so.
+    filters = "" if image.get("filter_textures", True) else ", filter_textures: false"
+    new = f"image: {{ width: {WIDTH}, height: {HEIGHT}, samples: {SAMPLES}, max_depth: {max_depth}{filters} }}"
     lines = text.splitlines()
     start, end = image_block_span(lines)
     if start < 0:

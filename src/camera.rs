@@ -113,6 +113,13 @@ impl Camera {
         self.up
     }
 
+    /// Half the screen's height at distance 1 (perspective: the tangent of
+    /// half the field of view) or at any distance (orthographic).
+    #[must_use]
+    pub fn half_height(&self) -> f64 {
+        self.half_height
+    }
+
     /// The projection.
     #[must_use]
     pub fn projection(&self) -> Projection {

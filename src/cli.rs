@@ -75,6 +75,9 @@ struct LimitArgs {
     #[arg(long, value_name = "N", default_value_t = Limits::default().max_rays_per_sample,
           value_parser = clap::value_parser!(u32).range(1..))]
     max_rays_per_sample: u32,
+    /// The most pixels a texture picture (a scene's or a model's) may have.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_texture_pixels)]
+    max_texture_pixels: u64,
     /// A folder whose files model files (glTF, OBJ) may read besides those in
     /// their own folder tree; may be given several times.
     #[arg(long = "allow-path", value_name = "DIR")]
@@ -92,6 +95,7 @@ impl LimitArgs {
             max_overlap: self.max_overlap,
             max_frame_bytes: self.max_memory,
             max_rays_per_sample: self.max_rays_per_sample,
+            max_texture_pixels: self.max_texture_pixels,
         }
     }
 

@@ -58,6 +58,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod text;
+pub mod texture;
 
 pub use camera::{Camera, Projection};
 pub use geometry::Primitive;

@@ -31,6 +31,10 @@ pub struct Limits {
     /// The most reflected and refracted rays one camera sample may spawn
     /// (`--max-rays-per-sample`); a sample that reaches it traces no more.
     pub max_rays_per_sample: u32,
+    /// The most pixels a texture picture may have (`--max-texture-pixels`):
+    /// a decoded texture takes 1 to 16 bytes a pixel, and a third more for
+    /// its mip-maps.
+    pub max_texture_pixels: u64,
 }
 
 impl Default for Limits {
@@ -44,6 +48,7 @@ impl Default for Limits {
             max_overlap: 100_000,
             max_frame_bytes: 4 << 30,
             max_rays_per_sample: 1 << 16,
+            max_texture_pixels: 1 << 28,
         }
     }
 }

@@ -7,11 +7,12 @@
 //! equals one that was never interrupted.
 
 use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
+use crate::geometry::SurfaceCoords;
 use crate::image::{AovSet, Frame};
 use crate::integrator::{RayCounts, Whitted};
 use crate::math::DVec3;
 use crate::sampling::PixelSample;
-use crate::scene::Scene;
+use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -228,7 +229,12 @@ impl Job<'_> {
             return;
         }
         let mut counts = RayCounts::default();
-        let row = render_row(self.scene, self.options.aovs, y, &mut counts);
+        // Hits carry texture coordinates only where a material reads them.
+        let row = if self.scene.reads_uv() {
+            render_row::<SurfaceCoords>(self.scene, self.options.aovs, y, &mut counts)
+        } else {
+            render_row::<()>(self.scene, self.options.aovs, y, &mut counts)
+        };
         let _ = slot.set(row);
         for (total, n) in self.rays.iter().zip([
             counts.primary,
@@ -340,9 +346,14 @@ fn to_f32(v: DVec3) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
-fn render_row(scene: &Scene, aovs: AovSet, y: u32, counts: &mut RayCounts) -> RenderedRow {
+fn render_row<C: HitCoords>(
+    scene: &Scene,
+    aovs: AovSet,
+    y: u32,
+    counts: &mut RayCounts,
+) -> RenderedRow {
     let s = scene.settings;
-    let integrator = Whitted::new(scene);
+    let integrator = Whitted::<C>::new(scene);
     let mut row = RenderedRow {
         color: Vec::with_capacity(s.width as usize),
         ..RenderedRow::default()

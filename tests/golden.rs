@@ -137,6 +137,16 @@ fn heightfield_terrain() {
 }
 
 #[test]
+fn patterns_and_textures() {
+    compare("textures", "scenes/textures.yaml", 128, 72);
+}
+
+#[test]
+fn textured_models() {
+    compare("textured", "tests/data/textured.yaml", 128, 64);
+}
+
+#[test]
 fn the_comparison_catches_a_changed_picture() {
     // The golden test must be able to fail: a picture with one material changed
     // differs from the seed golden by far more than the tolerance.

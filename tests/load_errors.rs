@@ -827,3 +827,143 @@ fn a_shape_key_with_nothing_after_it_is_the_default_shape() {
     let e = format::load_str(&format!("{camera}objects:\n  - mesh:\n"), "mesh.yaml").unwrap_err();
     assert!(e.to_string().contains("file"), "{e}");
 }
+
+/// A material's line in a scene of one material `m`: line 4, from column 5.
+fn with_material(line: &str) -> String {
+    format!("{CAMERA}materials:\n  m:\n    {line}\nobjects: []\n")
+}
+
+error_kind!(
+    a_pattern_needs_a_kind,
+    with_material("color: { transform: [{ scale: 2 }] }"),
+    4,
+    12,
+    "materials.m.color",
+    "a pattern needs one of `checker`, `stripes`, `rings`, `gradient`, `noise`, `marble`, `wood`, `granite` or `image`",
+    None
+);
+error_kind!(
+    a_pattern_is_one_kind,
+    with_material("color: { checker: [1, 0], stripes: [1, 0] }"),
+    4,
+    12,
+    "materials.m.color",
+    "has both `checker` and `stripes`",
+    None
+);
+error_kind!(
+    a_checker_takes_two_paints,
+    with_material("color: { checker: [1] }"),
+    4,
+    23,
+    "materials.m.color.checker",
+    "expected two paints [A, B], found 1",
+    None
+);
+error_kind!(
+    a_colour_map_must_rise,
+    with_material("color: { gradient: [0, 1, 0], map: [[0.5, 1], [0.2, 0]] }"),
+    4,
+    51,
+    "materials.m.color.map[1]",
+    "a colour map's values must rise, and 0.2 comes after 0.5",
+    None
+);
+error_kind!(
+    a_misspelt_pattern_suggests_the_nearest,
+    with_material("color: { chekcer: [1, 0] }"),
+    4,
+    14,
+    "materials.m.color",
+    "unknown key `chekcer`",
+    Some("checker")
+);
+error_kind!(
+    a_missing_picture_names_the_path_tried,
+    with_material("color: { image: { file: tests/data/no_such.png } }"),
+    4,
+    29,
+    "materials.m.color.image.file",
+    "cannot use `tests/data/no_such.png`: tests/data/no_such.png: no such file",
+    None
+);
+error_kind!(
+    a_truncated_picture_is_an_error,
+    with_material("color: { image: { file: tests/data/corrupt.png } }"),
+    4,
+    29,
+    "materials.m.color.image.file",
+    "not a PNG picture that can be read",
+    None
+);
+error_kind!(
+    a_bump_needs_a_pattern,
+    with_material("bump: { pattern: 0.5 }"),
+    4,
+    22,
+    "materials.m.bump.pattern",
+    "a bump needs a pattern",
+    None
+);
+error_kind!(
+    an_axis_is_for_stripes,
+    with_material("color: { checker: [1, 0], axis: y }"),
+    4,
+    37,
+    "materials.m.color.axis",
+    "`axis` is for `stripes`, not for `checker`",
+    None
+);
+error_kind!(
+    a_gradient_needs_a_direction,
+    with_material("color: { gradient: [0, 0, 0] }"),
+    4,
+    24,
+    "materials.m.color.gradient",
+    "the gradient's direction must not be zero",
+    None
+);
+error_kind!(
+    a_colour_map_is_given_once,
+    with_material("color: { marble: { map: [[0, 1]] }, map: [[0, 1]] }"),
+    4,
+    46,
+    "materials.m.color.map",
+    "this `marble` has a `map` twice",
+    None
+);
+error_kind!(
+    a_misspelt_mapping_suggests_the_nearest,
+    with_material("color: { image: { file: tests/data/texels.png, mapping: spherica } }"),
+    4,
+    61,
+    "materials.m.color.image.mapping",
+    "unknown kind `spherica`",
+    Some("spherical")
+);
+error_kind!(
+    turbulence_is_not_negative,
+    with_material("color: { noise: {}, turbulence: -1 }"),
+    4,
+    37,
+    "materials.m.color.turbulence",
+    "turbulence must not be negative",
+    None
+);
+
+#[test]
+fn a_picture_larger_than_the_limit_is_refused_before_it_is_decoded() {
+    let limits = strahl::Limits {
+        max_texture_pixels: 15,
+        ..strahl::Limits::default()
+    };
+    let yaml = with_material("color: { image: { file: tests/data/texels.png } }");
+    let e = format::load_str_with(&yaml, "scene.yaml", &limits)
+        .map(|_| ())
+        .unwrap_err();
+    assert!(
+        e.message
+            .contains("the picture has 4 x 4 pixels, more than the 15 a texture may have (--max-texture-pixels)"),
+        "{e}"
+    );
+}

@@ -959,3 +959,588 @@ fn the_sample_nff_scene_renders() {
     let lit = frame.color.iter().filter(|c| c[0] > 0.3).count();
     assert!(lit > 100);
 }
+
+// Texture coordinates and textures from model files (issue 16), against the
+// files tests/data/make_textures.py writes.
+
+/// A texel of tests/data/texels.png (column `i`, row `j` from the top) in
+/// linear light.
+fn texel(i: u32, j: u32) -> Rgb {
+    let srgb = [40 + 60 * i, 40 + 60 * j, 200];
+    Rgb::from_array(srgb.map(|c| strahl::math::srgb_to_linear(f64::from(c) / 255.0)))
+}
+
+/// The texture coordinates at the centre of texel (i, j) of an `n` × `n`
+/// picture, v up.
+fn texel_centre(i: u32, j: u32, n: u32) -> (f64, f64) {
+    let n = f64::from(n);
+    ((f64::from(i) + 0.5) / n, 1.0 - (f64::from(j) + 0.5) / n)
+}
+
+fn close(a: Rgb, b: Rgb, tolerance: f64) -> bool {
+    (a - b).abs().max_element() <= tolerance
+}
+
+/// Where the ray from `origin` along `direction` meets `mesh`, as a
+/// material sees it (a point, no footprint).
+fn shading_point(mesh: &Mesh, origin: DVec3, direction: DVec3) -> strahl::material::ShadingPoint {
+    let ray = strahl::math::Ray::new(origin, direction);
+    let hit = mesh
+        .intersect(&ray, f64::INFINITY)
+        .unwrap_or_else(|| panic!("the ray from {origin} misses"));
+    let surface = mesh.surface(&ray, &hit);
+    let coords = mesh.coords(&ray, &hit, &surface);
+    let view = -direction.normalize();
+    let face = |n: DVec3| {
+        let n = n.normalize();
+        if n.dot(view) < 0.0 { -n } else { n }
+    };
+    strahl::material::ShadingPoint {
+        point: surface.point,
+        normal: face(surface.smooth.map_or(surface.normal, |s| s.normal)),
+        geometric: face(surface.normal),
+        from_inside: false,
+        view,
+        coords,
+        radius: 0.0,
+    }
+}
+
+/// The point of the unit quad in z = 0 at texture coordinates (u, v), seen
+/// from +z (the quads of make_textures.py have u along x and v along y).
+fn on_quad(mesh: &Mesh, (u, v): (f64, f64)) -> strahl::material::ShadingPoint {
+    shading_point(mesh, DVec3::new(u, v, 1.0), -DVec3::Z)
+}
+
+/// The only mesh of a glTF file and its material.
+fn gltf_quad(file: &str) -> (strahl::models::GltfScene, Arc<Mesh>, strahl::Material) {
+    let scene = load_gltf(&data(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let part = &scene.nodes[0].meshes[0];
+    let material = scene.materials[part.material.expect("a material")].clone();
+    let mesh = part.mesh.clone();
+    (scene, mesh, material)
+}
+
+/// The image of a material input's pattern.
+fn image_of(pattern: Option<&strahl::texture::Pattern>) -> &strahl::texture::ImageMap {
+    match pattern.map(|p| &p.kind) {
+        Some(strahl::texture::PatternKind::Image(map)) => map,
+        other => panic!("expected an image, found {other:?}"),
+    }
+}
+
+#[test]
+fn gltf_texture_coordinates_and_base_colour_texture() {
+    use strahl::texture::{Filter, Mapping, Wrap};
+    let (scene, mesh, material) = gltf_quad("textured_quad.gltf");
+    assert!(mesh.has_uvs());
+    // The quad's corner (0, 1, 0) has glTF's (0, 0), the picture's top
+    // left: v up, it is (0, 1).
+    let at = on_quad(&mesh, (0.01, 0.99));
+    assert!(
+        (at.coords.uv[0] - 0.01).abs() < 1e-6 && (at.coords.uv[1] - 0.99).abs() < 1e-6,
+        "{:?}",
+        at.coords.uv
+    );
+    let textures = material.textures.as_deref().expect("textures");
+    let map = image_of(textures.color.as_ref());
+    assert_eq!(map.mapping, Mapping::Uv);
+    // The sampler: NEAREST and CLAMP_TO_EDGE.
+    assert_eq!((map.filter, map.wrap), (Filter::Nearest, [Wrap::Clamp; 2]));
+    assert_eq!(map.factor, Rgb::ONE);
+    assert!(textures.specular.is_none() && textures.diffuse.is_none());
+    // The top-left texel at that corner, the bottom-right at the other.
+    assert!(close(material.at(&at).color, texel(0, 0), 1e-4));
+    let far = material.at(&on_quad(&mesh, (0.99, 0.01))).color;
+    assert!(close(far, texel(3, 3), 1e-4), "{far}");
+    // Outside the quad's coordinates the edge texel stays (clamped).
+    assert!(close(
+        material.color,
+        textures.color.as_ref().unwrap().mean(),
+        1e-12
+    ));
+    // An embedded picture is no file read.
+    assert!(scene.also_read.is_empty(), "{:?}", scene.also_read);
+    assert!(
+        scene.notes.iter().all(|n| !n.contains("not used")),
+        "{:?}",
+        scene.notes
+    );
+}
+
+#[test]
+fn a_glb_picture_in_a_buffer_view_is_tinted_by_its_factor_and_glows() {
+    use strahl::texture::{Filter, Wrap};
+    let (_, mesh, material) = gltf_quad("textured_quad.glb");
+    let textures = material.textures.as_deref().expect("textures");
+    let colour = image_of(textures.color.as_ref());
+    // No sampler: bilinear and repeated, as glTF's default.
+    assert_eq!(
+        (colour.filter, colour.wrap),
+        (Filter::Bilinear, [Wrap::Repeat; 2])
+    );
+    assert_eq!(colour.factor, Rgb::new(1.0, 0.5, 0.5));
+    for (i, j) in [(0, 0), (3, 1), (2, 3)] {
+        let shading = material.at(&on_quad(&mesh, texel_centre(i, j, 4)));
+        let expected = texel(i, j) * Rgb::new(1.0, 0.5, 0.5);
+        assert!(
+            close(shading.color, expected, 1e-4),
+            "{i} {j}: {}",
+            shading.color
+        );
+        // The same picture glows by the emissive factor.
+        assert!(close(shading.emission, 0.25 * texel(i, j), 1e-4), "{i} {j}");
+    }
+    // Both inputs share one decoded picture (both sRGB).
+    let glow = image_of(textures.emission.as_ref());
+    assert!(Arc::ptr_eq(&colour.texture, &glow.texture));
+    assert!(close(
+        material.emission,
+        textures.emission.as_ref().unwrap().mean(),
+        1e-12
+    ));
+}
+
+#[test]
+fn a_texture_transform_moves_the_lookup() {
+    let (scene, mesh, material) = gltf_quad("transform_quad.gltf");
+    let textures = material.textures.as_deref().expect("textures");
+    assert!(image_of(textures.color.as_ref()).uv_transform.is_some());
+    // offset 0.5 and scale 0.5 across: the left edge reads the picture's
+    // middle, and the quad shows its right half.
+    for (u, column) in [(0.05, 2), (0.45, 2), (0.55, 3), (0.95, 3)] {
+        for (v, row) in [(0.9, 0), (0.1, 3)] {
+            let color = material.at(&on_quad(&mesh, (u, v))).color;
+            assert!(close(color, texel(column, row), 1e-4), "{u} {v}: {color}");
+        }
+    }
+    // The picture is a file beside the model: read, and counted.
+    assert_eq!(scene.also_read.len(), 1, "{:?}", scene.also_read);
+    assert!(scene.also_read[0].ends_with("texels.png"));
+}
+
+/// The quad of tests/data/textured_quad.gltf as JSON, to edit.
+fn quad_json() -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(data("textured_quad.gltf")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_gltf_emissive_factor_alone_is_the_emission() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = quad_json();
+    gltf["materials"][0]["pbrMetallicRoughness"]
+        .as_object_mut()
+        .unwrap()
+        .remove("baseColorTexture");
+    gltf["materials"][0]["emissiveFactor"] = serde_json::json!([0.5, 0.25, 0]);
+    let file = write_in(dir.path(), "glow.gltf", serde_json::to_vec(&gltf).unwrap());
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    let material = &scene.materials[0];
+    assert_eq!(material.emission, Rgb::new(0.5, 0.25, 0.0));
+    assert!(material.textures.is_none());
+    gltf["materials"][0]["emissiveFactor"] = serde_json::json!([2, 0, 0]);
+    let file = write_in(
+        dir.path(),
+        "bright.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let e = load_gltf(&file).unwrap_err();
+    assert_eq!(
+        e.place,
+        Some(strahl::models::Place::Key(
+            "materials[0].emissiveFactor".into()
+        ))
+    );
+    assert!(e.message.contains("from 0 to 1"), "{e}");
+}
+
+#[test]
+fn normal_maps_tilt_alike_with_tangents_read_or_computed() {
+    let (_, computed, material) = gltf_quad("normal_cube.gltf");
+    let (_, read, material_read) = gltf_quad("normal_cube_tangents.gltf");
+    let textures = material.textures.as_deref().expect("textures");
+    let normal_map = textures.normal_map.as_ref().expect("a normal map");
+    assert_eq!(normal_map.scale, 1.0);
+    assert_eq!(
+        normal_map.map.texture.encoding(),
+        strahl::texture::Encoding::Linear
+    );
+    // On the +x face "right" in the picture is -z and "up" is +y; on the top
+    // face right is +x and up is -z. The point is 0.2 right of and 0.1 above
+    // the dome's centre, where the map leans the normal by 1.5 times that.
+    let cases = [
+        (
+            DVec3::new(2.0, 0.1, -0.2),
+            -DVec3::X,
+            DVec3::new(1.0, 0.15, -0.3),
+        ),
+        (
+            DVec3::new(0.2, 2.0, -0.1),
+            -DVec3::Y,
+            DVec3::new(0.3, 1.0, -0.15),
+        ),
+    ];
+    for (origin, direction, expected) in cases {
+        let at = [&computed, &read].map(|mesh| shading_point(mesh, origin, direction));
+        let tangents = at.map(|a| a.coords.tangent);
+        for k in 0..4 {
+            assert!(
+                (tangents[0][k] - tangents[1][k]).abs() < 1e-3,
+                "{origin}: {tangents:?}"
+            );
+        }
+        let computed_normal = material.at(&at[0]).normal;
+        let read_normal = material_read.at(&at[1]).normal;
+        assert!(
+            (computed_normal - read_normal).length() < 1e-3,
+            "{origin}: {computed_normal} against {read_normal}"
+        );
+        // The texels hold the tilt to 8 bits, at a texel's centre or not.
+        let expected = expected.normalize();
+        assert!(
+            (read_normal - expected).length() < 0.05,
+            "{origin}: {read_normal}, expected about {expected}"
+        );
+    }
+}
+
+#[test]
+fn the_metallic_roughness_texture_maps_to_phong_per_texel() {
+    let (_, mesh, material) = gltf_quad("metal_quad.gltf");
+    let textures = material.textures.as_deref().expect("textures");
+    assert!(textures.diffuse.is_some() && textures.specular.is_some());
+    assert!(textures.reflective.is_some() && textures.color.is_none());
+    let base = Rgb::new(0.9, 0.6, 0.2);
+    // Texel (i, j) of metal_rough.png: metallic i (blue), roughness 1 - j
+    // (green); the factors are 1.
+    let cases = [
+        ((0, 0), (Rgb::splat(0.9), Rgb::ZERO, 0.0)),
+        ((1, 0), (Rgb::ZERO, Rgb::ZERO, 0.0)),
+        ((0, 1), (Rgb::splat(0.9), Rgb::splat(0.5), 0.0)),
+        ((1, 1), (Rgb::ZERO, base, 1.0)),
+    ];
+    for ((i, j), (diffuse, specular, reflective)) in cases {
+        let shading = material.at(&on_quad(&mesh, texel_centre(i, j, 2)));
+        assert!(
+            close(shading.diffuse, diffuse, 1e-4),
+            "{i} {j}: {}",
+            shading.diffuse
+        );
+        assert!(
+            close(shading.specular, specular, 1e-4),
+            "{i} {j}: {}",
+            shading.specular
+        );
+        assert!((shading.reflective - reflective).abs() < 1e-4, "{i} {j}");
+        // The factor as the file's 32-bit float holds it.
+        assert!(close(shading.color, base, 1e-7));
+    }
+    // The constants are the rule at the texture's means (metallic and
+    // roughness 1/2, to the 8 bits of its coarsest level).
+    assert!(
+        close(material.diffuse, Rgb::splat(0.45), 5e-3),
+        "{}",
+        material.diffuse
+    );
+    assert!(
+        (material.reflective - 0.25).abs() < 5e-3,
+        "{}",
+        material.reflective
+    );
+}
+
+#[test]
+fn gltf_texture_errors_name_the_element_and_the_path_tried() {
+    use strahl::models::Place;
+    let e = load_gltf(&data("bad_texture_index.gltf")).unwrap_err();
+    assert_eq!(
+        e.place,
+        Some(Place::Key(
+            "materials[0].pbrMetallicRoughness.baseColorTexture.index".into()
+        ))
+    );
+    assert_eq!(e.message, "texture 7 does not exist, the file has 1");
+    for (file, picture, why) in [
+        ("missing_image.gltf", "no_such_picture.png", "cannot read"),
+        ("corrupt_image.gltf", "corrupt.png", "corrupt.png"),
+    ] {
+        let e = load_gltf(&data(file)).unwrap_err();
+        assert_eq!(e.place, Some(Place::Key("images[0]".into())), "{e}");
+        let tried = data(picture).display().to_string();
+        assert!(
+            e.message.contains(&format!("(tried {tried})")) && e.message.contains(why),
+            "{e}"
+        );
+        assert!(
+            e.message
+                .contains("the picture of materials[0].pbrMetallicRoughness.baseColorTexture"),
+            "{e}"
+        );
+    }
+    // Other references out of range name theirs.
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = quad_json();
+    gltf["textures"][0]["source"] = 3.into();
+    let file = write_in(
+        dir.path(),
+        "source.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let e = load_gltf(&file).unwrap_err();
+    assert_eq!(e.place, Some(Place::Key("textures[0].source".into())));
+    assert_eq!(e.message, "image 3 does not exist, the file has 1");
+    let mut gltf = quad_json();
+    gltf["materials"][0]["normalTexture"] = serde_json::json!({ "index": 2 });
+    let file = write_in(
+        dir.path(),
+        "normal.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let e = load_gltf(&file).unwrap_err();
+    assert_eq!(
+        e.place,
+        Some(Place::Key("materials[0].normalTexture.index".into()))
+    );
+}
+
+#[test]
+fn unused_gltf_texture_features_get_notes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = quad_json();
+    let material = &mut gltf["materials"][0];
+    material["occlusionTexture"] = serde_json::json!({ "index": 0 });
+    material["alphaMode"] = "MASK".into();
+    material["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 1.into();
+    let file = write_in(
+        dir.path(),
+        "unused.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    let notes = scene.notes.join("\n");
+    assert!(
+        notes.contains("occlusion texture and its alpha mask"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("baseColorTexture: reads texture coordinates 1; only TEXCOORD_0"),
+        "{notes}"
+    );
+    // A textured primitive without coordinates is said too.
+    let mut gltf = quad_json();
+    gltf["meshes"][0]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("TEXCOORD_0");
+    let file = write_in(dir.path(), "bare.gltf", serde_json::to_vec(&gltf).unwrap());
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!scene.nodes[0].meshes[0].mesh.has_uvs());
+    assert!(
+        scene.notes.iter().any(|n| n.contains("which it lacks")),
+        "{:?}",
+        scene.notes
+    );
+}
+
+#[test]
+fn gltf_texture_coordinates_may_be_normalized_integers() {
+    use base64::Engine as _;
+    // TEXCOORD_0 as normalized unsigned shorts, appended to the buffer.
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = quad_json();
+    let uri = gltf["buffers"][0]["uri"].as_str().unwrap().to_owned();
+    let (head, encoded) = uri.split_once(";base64,").unwrap();
+    let mut bytes = base64::engine::general_purpose::STANDARD
+        .decode(encoded)
+        .unwrap();
+    let offset = bytes.len();
+    for (s, t) in [(0u16, 65535u16), (65535, 65535), (65535, 0), (0, 0)] {
+        bytes.extend_from_slice(&s.to_le_bytes());
+        bytes.extend_from_slice(&t.to_le_bytes());
+    }
+    let encoded = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    gltf["buffers"][0]["uri"] = format!("{head};base64,{encoded}").into();
+    gltf["buffers"][0]["byteLength"] = bytes.len().into();
+    let views = gltf["bufferViews"].as_array_mut().unwrap();
+    views.push(serde_json::json!({ "buffer": 0, "byteOffset": offset, "byteLength": 16 }));
+    let view = views.len() - 1;
+    let accessors = gltf["accessors"].as_array_mut().unwrap();
+    let mut accessor = serde_json::json!({
+        "bufferView": view, "componentType": 5123, "count": 4, "type": "VEC2",
+        "normalized": true
+    });
+    accessors.push(accessor.clone());
+    let index = accessors.len() - 1;
+    gltf["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = index.into();
+    let file = write_in(
+        dir.path(),
+        "shorts.gltf",
+        serde_json::to_vec(&gltf).unwrap(),
+    );
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    let mesh = &scene.nodes[0].meshes[0].mesh;
+    let uv = on_quad(mesh, (0.25, 0.75)).coords.uv;
+    assert!(
+        (uv[0] - 0.25).abs() < 1e-4 && (uv[1] - 0.75).abs() < 1e-4,
+        "{uv:?}"
+    );
+    // Not normalized, they are not allowed (without KHR_mesh_quantization).
+    accessor["normalized"] = false.into();
+    gltf["accessors"][index] = accessor;
+    let file = write_in(dir.path(), "raw.gltf", serde_json::to_vec(&gltf).unwrap());
+    let e = load_gltf(&file).unwrap_err().to_string();
+    assert!(e.contains("(TEXCOORD_0) holds Vec2 U16 values"), "{e}");
+}
+
+/// The meshes of tests/data/textured.obj by their material's name in
+/// textured.mtl: texels, bumpy, mapped_normal (in that order).
+fn obj_quads(path: &Path) -> (strahl::models::MeshFile, Vec<Arc<Mesh>>) {
+    let file = load_meshes(path, Smoothing::AsInFile).unwrap_or_else(|e| panic!("{e}"));
+    let meshes = file.meshes.iter().map(|m| m.mesh.clone()).collect();
+    (file, meshes)
+}
+
+#[test]
+fn obj_pictures_give_colour_glow_bumps_and_normals() {
+    let (file, meshes) = obj_quads(&data("textured.obj"));
+    assert_eq!(meshes.len(), 3, "one mesh per material");
+    assert!(meshes.iter().all(|m| m.has_uvs()));
+    let material = |k: usize| file.meshes[k].material.clone().expect("a material");
+    // The first quad's corner (0, 1): vt 0 1, v up as the mesh keeps it.
+    let at = on_quad(&meshes[0], (0.01, 0.99));
+    assert!((at.coords.uv[0] - 0.01).abs() < 1e-6 && (at.coords.uv[1] - 0.99).abs() < 1e-6);
+    let texels = material(0);
+    let textures = texels.textures.as_deref().expect("textures");
+    assert!(textures.color.is_some() && textures.emission.is_some());
+    for (i, j) in [(0, 0), (3, 1)] {
+        let shading = texels.at(&on_quad(&meshes[0], texel_centre(i, j, 4)));
+        assert!(close(shading.color, texel(i, j), 1e-4), "{i} {j}");
+        // map_Ke times Ke 0.5.
+        assert!(close(shading.emission, 0.5 * texel(i, j), 1e-4), "{i} {j}");
+    }
+    // map_Kd and map_Ke read one picture, decoded once.
+    assert!(Arc::ptr_eq(
+        &image_of(textures.color.as_ref()).texture,
+        &image_of(textures.emission.as_ref()).texture
+    ));
+    let bumpy = material(1);
+    let bump = bumpy
+        .textures
+        .as_deref()
+        .and_then(|t| t.bump.as_ref())
+        .expect("a bump map");
+    assert_eq!(bump.amount, 0.5);
+    let heights = image_of(Some(&bump.pattern));
+    assert_eq!(
+        heights.texture.encoding(),
+        strahl::texture::Encoding::Linear
+    );
+    // The dome's slope right of its centre leans the normal to +x.
+    let tilted = bumpy.at(&shading_point(
+        &meshes[1],
+        DVec3::new(2.7, 0.5, 1.0),
+        -DVec3::Z,
+    ));
+    assert!(
+        tilted.normal.x > 0.05 && tilted.normal.z > 0.5,
+        "{}",
+        tilted.normal
+    );
+    let mapped = material(2);
+    let normal_map = mapped
+        .textures
+        .as_deref()
+        .and_then(|t| t.normal_map.as_ref())
+        .expect("a normal map");
+    assert_eq!(
+        normal_map.map.texture.encoding(),
+        strahl::texture::Encoding::Linear
+    );
+    let tilted = mapped.at(&shading_point(
+        &meshes[2],
+        DVec3::new(4.7, 0.5, 1.0),
+        -DVec3::Z,
+    ));
+    assert!(tilted.normal.x > 0.1, "{}", tilted.normal);
+    // The library and the three pictures are sources, each once.
+    let names: Vec<String> = file
+        .also_read
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "textured.mtl",
+            "texels.png",
+            "heights.png",
+            "bumps_normal.png"
+        ],
+        "{:?}",
+        file.also_read
+    );
+    assert!(file.notes.is_empty(), "{:?}", file.notes);
+}
+
+#[test]
+fn obj_emission_options_and_picture_failures() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = std::fs::read_to_string(data("textured.obj")).unwrap();
+    write_in(dir.path(), "textured.obj", &obj);
+    std::fs::copy(data("texels.png"), dir.path().join("texels.png")).unwrap();
+    std::fs::copy(data("corrupt.png"), dir.path().join("corrupt.png")).unwrap();
+    let path = dir.path().join("textured.obj");
+    // Ke alone glows; -clamp on clamps; other options and maps are noted.
+    write_in(
+        dir.path(),
+        "textured.mtl",
+        "newmtl texels\nKe 0.5 0.25 0\nmap_Kd -clamp on -s 2 2 texels.png\nmap_Ks texels.png\n\
+         newmtl bumpy\nbump missing.png\nnewmtl mapped_normal\n",
+    );
+    let file = load_meshes(&path, Smoothing::AsInFile).unwrap_or_else(|e| panic!("{e}"));
+    let texels = file.meshes[0].material.clone().unwrap();
+    assert_eq!(texels.emission, Rgb::new(0.5, 0.25, 0.0));
+    let textures = texels.textures.as_deref().expect("textures");
+    assert!(textures.emission.is_none());
+    let colour = image_of(textures.color.as_ref());
+    assert_eq!(colour.wrap, [strahl::texture::Wrap::Clamp; 2]);
+    let notes = file.notes.join("\n");
+    assert!(notes.contains("line 4: `map_Ks` is not used"), "{notes}");
+    assert!(
+        notes.contains("line 3: the texture option `-s` is not used"),
+        "{notes}"
+    );
+    // A picture that cannot be read leaves the material without it.
+    assert!(
+        notes.contains("line 6: `bump missing.png`: cannot read `missing.png`"),
+        "{notes}"
+    );
+    assert!(file.meshes[1].material.as_ref().unwrap().textures.is_none());
+    // One that is read but cannot be decoded is an error at its line.
+    write_in(
+        dir.path(),
+        "textured.mtl",
+        "newmtl texels\n\nmap_Kd corrupt.png\n",
+    );
+    let e = load_meshes(&path, Smoothing::AsInFile).unwrap_err();
+    assert_eq!(e.place, Some(strahl::models::Place::Line(3)), "{e}");
+    assert!(e.file.ends_with("textured.mtl"), "{e}");
+    assert!(e.message.starts_with("`map_Kd corrupt.png` (tried "), "{e}");
+}
+
+#[test]
+fn ply_texture_coordinates_as_u_v_or_s_t() {
+    for file in ["textured.ply", "textured_st.ply"] {
+        let mesh = only_mesh(file, Smoothing::AsInFile);
+        assert!(mesh.has_uvs(), "{file}");
+        for (u, v) in [(0.25, 0.75), (0.9, 0.2)] {
+            let uv = on_quad(&mesh, (u, v)).coords.uv;
+            assert!(
+                (f64::from(uv[0]) - u).abs() < 1e-6 && (f64::from(uv[1]) - v).abs() < 1e-6,
+                "{file}: {uv:?} at {u} {v}"
+            );
+        }
+    }
+    // Without texture coordinates, none.
+    assert!(!only_mesh("cube_ascii.ply", Smoothing::AsInFile).has_uvs());
+}

@@ -48,6 +48,7 @@ pub struct ImageDef {
     pub samples: Option<Count>,
     pub max_depth: Option<Count>,
     pub adc_bailout: Option<Number>,
+    pub filter_textures: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -109,15 +110,191 @@ pub struct DirectionalLightDef {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDef {
-    pub color: Option<ColorDef>,
-    pub ambient: Option<ColorDef>,
-    pub diffuse: Option<ColorDef>,
-    pub specular: Option<ColorDef>,
+    pub color: Option<PaintDef>,
+    pub ambient: Option<PaintDef>,
+    pub diffuse: Option<PaintDef>,
+    pub specular: Option<PaintDef>,
+    pub emission: Option<PaintDef>,
     pub shininess: Option<Number>,
-    pub reflective: Option<Number>,
-    pub transparency: Option<Number>,
+    pub reflective: Option<WeightDef>,
+    pub transparency: Option<WeightDef>,
     pub ior: Option<Number>,
     pub fresnel: Option<bool>,
+    pub bump: Option<BumpDef>,
+    pub normal_map: Option<NormalMapDef>,
+}
+
+/// A colour input: a colour, or a pattern (a mapping).
+#[derive(Debug)]
+pub enum PaintDef {
+    Color(ColorDef),
+    Pattern(Box<PatternDef>),
+}
+
+/// A weight input: a number, or a pattern (a mapping).
+#[derive(Debug)]
+pub enum WeightDef {
+    Number(f64),
+    Pattern(Box<PatternDef>),
+}
+
+impl<'de> Deserialize<'de> for PaintDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PaintDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "a colour ([r, g, b], a grey level or \"#rrggbb\") or a pattern \
+                     (`{ checker: [A, B] }`, ...)",
+                )
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PaintDef, E> {
+                Ok(PaintDef::Color(ColorDef([v; 3])))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PaintDef, E> {
+                Ok(PaintDef::Color(ColorDef([v as f64; 3])))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PaintDef, E> {
+                Ok(PaintDef::Color(ColorDef([v as f64; 3])))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<PaintDef, E> {
+                ColorDef::deserialize(de::value::StrDeserializer::<E>::new(v)).map(PaintDef::Color)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PaintDef, A::Error> {
+                NumbersVisitor::<3>
+                    .visit_seq(seq)
+                    .map(|n| PaintDef::Color(ColorDef(n.0)))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<PaintDef, A::Error> {
+                PatternDef::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|p| PaintDef::Pattern(Box::new(p)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for WeightDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = WeightDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or a pattern (`{ checker: [A, B] }`, ...)")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<WeightDef, E> {
+                Ok(WeightDef::Number(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<WeightDef, E> {
+                Ok(WeightDef::Number(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<WeightDef, E> {
+                Ok(WeightDef::Number(v as f64))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<WeightDef, A::Error> {
+                PatternDef::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|p| WeightDef::Pattern(Box::new(p)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A pattern: one kind key, and what modifies it.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatternDef {
+    pub checker: Option<Vec<PaintDef>>,
+    pub stripes: Option<Vec<PaintDef>>,
+    pub rings: Option<Vec<PaintDef>>,
+    pub gradient: Option<Numbers<3>>,
+    #[serde(default, deserialize_with = "present")]
+    pub noise: Option<NoiseDef>,
+    #[serde(default, deserialize_with = "present")]
+    pub marble: Option<NoiseDef>,
+    #[serde(default, deserialize_with = "present")]
+    pub wood: Option<NoiseDef>,
+    #[serde(default, deserialize_with = "present")]
+    pub granite: Option<NoiseDef>,
+    pub image: Option<ImageTextureDef>,
+    pub axis: Option<AxisDef>,
+    pub map: Option<Vec<MapEntryDef>>,
+    pub transform: Option<Vec<TransformDef>>,
+    pub turbulence: Option<Number>,
+}
+
+/// The keys that say a pattern's kind, in the order errors list them.
+pub const PATTERN_KINDS: &[&str] = &[
+    "checker", "stripes", "rings", "gradient", "noise", "marble", "wood", "granite", "image",
+];
+
+/// A noise-based pattern's own keys.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseDef {
+    pub map: Option<Vec<MapEntryDef>>,
+}
+
+/// A colour map's entry: `[value, paint]`.
+#[derive(Debug, Deserialize)]
+pub struct MapEntryDef(pub Number, pub PaintDef);
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisDef {
+    X,
+    Y,
+    Z,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageTextureDef {
+    pub file: String,
+    pub mapping: Option<MappingDef>,
+    pub filter: Option<FilterDef>,
+    pub wrap: Option<WrapDef>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MappingDef {
+    Planar,
+    Spherical,
+    Cylindrical,
+    Uv,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterDef {
+    Bilinear,
+    Nearest,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrapDef {
+    Repeat,
+    Clamp,
+    Mirror,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpDef {
+    pub amount: Option<Number>,
+    pub pattern: PaintDef,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalMapDef {
+    pub file: String,
+    pub scale: Option<Number>,
+    pub filter: Option<FilterDef>,
+    pub wrap: Option<WrapDef>,
 }
 
 /// A node's `material`: a name from `materials`, or a material written inline.

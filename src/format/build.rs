@@ -12,8 +12,9 @@ use super::de::decode;
 use super::error::NodeError;
 use super::model_files::{Models, Pictures};
 use super::names::{check_instance_cycles, lookup};
-use super::parts::{camera, light, material, settings, transform};
+use super::parts::{camera, light, settings, transform};
 use super::path::{Path, Segment};
+use super::patterns::material;
 use super::shapes::{NODE_KINDS, NodeDef, Placed, ShapeCache};
 use super::tree::{NodeRef, Value};
 use crate::input::AllowedPaths;
@@ -48,6 +49,7 @@ fn build_graph(
         base,
         ModelOptions {
             max_file_bytes: limits.max_scene_bytes,
+            max_texture_pixels: limits.max_texture_pixels,
             allowed: allowed.clone(),
         },
     );
@@ -91,6 +93,7 @@ fn build_graph(
             base,
             ModelOptions {
                 max_file_bytes: limits.max_scene_bytes,
+                max_texture_pixels: limits.max_texture_pixels,
                 allowed: allowed.clone(),
             },
         )),
@@ -98,7 +101,7 @@ fn build_graph(
     };
     let materials_path = top.key("materials");
     for (name, def) in &file.materials {
-        let m = material(def, &materials_path.key(name))?;
+        let m = material(def, &materials_path.key(name), &mut builder.shapes.pictures)?;
         let id = builder.graph.add_material(m);
         builder.material_names.insert(name.clone(), id);
     }
@@ -346,7 +349,10 @@ impl Builder {
     fn material_ref(&mut self, m: &ast::MaterialRef, path: &Path) -> Result<MaterialId> {
         match m {
             ast::MaterialRef::Named(name) => lookup(&self.material_names, name, "material", path),
-            ast::MaterialRef::Inline(def) => Ok(self.graph.add_material(material(def, path)?)),
+            ast::MaterialRef::Inline(def) => {
+                let m = material(def, path, &mut self.shapes.pictures)?;
+                Ok(self.graph.add_material(m))
+            }
         }
     }
 

@@ -17,6 +17,7 @@ mod model_files;
 mod names;
 mod parts;
 mod path;
+mod patterns;
 mod place;
 mod shapes;
 mod tree;

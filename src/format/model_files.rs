@@ -9,9 +9,10 @@ use crate::geometry::{Heightfield, Primitive};
 use crate::input::FileId;
 use crate::models::{
     GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_heights_with,
-    load_meshes_with, report_note,
+    load_meshes_with, load_texture, report_note,
 };
 use crate::scene::{Node, SceneGraph};
+use crate::texture::{Encoding, Texture};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -177,6 +178,8 @@ pub(super) struct Pictures {
     base: std::path::PathBuf,
     options: ModelOptions,
     fields: HashMap<FileId, Arc<Heightfield>>,
+    /// Textures by file and by how their values are read.
+    textures: HashMap<(FileId, bool), Arc<Texture>>,
     /// Every picture read, once, in order (for [`SceneGraph::sources`]).
     pub(super) sources: Vec<std::path::PathBuf>,
 }
@@ -187,6 +190,7 @@ impl Pictures {
             base: base.to_path_buf(),
             options,
             fields: HashMap::new(),
+            textures: HashMap::new(),
             sources: Vec::new(),
         }
     }
@@ -214,6 +218,37 @@ impl Pictures {
             self.fields.insert(id, field.clone());
         }
         Ok(field)
+    }
+}
+
+impl Pictures {
+    /// The texture of the picture `file` (PNG, JPEG or OpenEXR), named by
+    /// the scene at `path`, decoded once however often it is used.
+    pub(super) fn texture(
+        &mut self,
+        file: &str,
+        encoding: Encoding,
+        path: &Path,
+    ) -> Result<Arc<Texture>> {
+        let resolved = self.base.join(file);
+        let id = FileId::of(&resolved).ok();
+        let srgb = matches!(encoding, Encoding::Srgb);
+        if let Some(t) = id
+            .as_ref()
+            .and_then(|id| self.textures.get(&(id.clone(), srgb)))
+        {
+            return Ok(t.clone());
+        }
+        let texture = load_texture(&resolved, encoding, &self.options)
+            .map(Arc::new)
+            .map_err(|e| model_error(path, file, &e))?;
+        if !self.sources.contains(&resolved) {
+            self.sources.push(resolved);
+        }
+        if let Some(id) = id {
+            self.textures.insert((id, srgb), texture.clone());
+        }
+        Ok(texture)
     }
 }
 

@@ -1,7 +1,7 @@
 //! The parts of the file that are not nodes: image settings, the camera,
 //! lights, materials and transforms, each checked and built.
 
-use super::ast::{self, Number};
+use super::ast;
 use super::checks::{
     BuildError, Result, count, fail, optional_color, positive, unit_interval, vec3,
 };
@@ -10,9 +10,8 @@ use super::path::Path;
 use crate::camera::{Camera, Projection};
 use crate::light::{Light, LightKind};
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
-use crate::material::Material;
+
 use crate::math::{DMat4, DVec3, Rgb, Transform};
-use crate::models::values;
 use crate::scene::RenderSettings;
 use crate::text::closest;
 
@@ -37,6 +36,7 @@ pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSetti
         )?,
         adc_bailout: unit_interval(image.adc_bailout, d.adc_bailout, &path.key("adc_bailout"))?,
         max_rays_per_sample: d.max_rays_per_sample,
+        filter_textures: image.filter_textures.unwrap_or(d.filter_textures),
     })
 }
 
@@ -182,31 +182,6 @@ pub(super) fn light(def: &ast::LightDef, path: &Path) -> Result<Light> {
         kind,
         diffuse: optional_color(diffuse, base, &path.key("diffuse"))?,
         specular: optional_color(specular, base, &path.key("specular"))?,
-    })
-}
-
-pub(super) fn material(def: &ast::MaterialDef, path: &Path) -> Result<Material> {
-    let d = Material::default();
-    let shininess = match def.shininess {
-        None => d.shininess,
-        Some(Number(s)) => {
-            values::non_negative(s, "shininess").or_else(|m| fail(&path.key("shininess"), m))?
-        }
-    };
-    let ior = match def.ior {
-        None => d.ior,
-        Some(n) => positive(n, &path.key("ior"), "the index of refraction")?,
-    };
-    Ok(Material {
-        color: optional_color(&def.color, d.color, &path.key("color"))?,
-        ambient: optional_color(&def.ambient, d.ambient, &path.key("ambient"))?,
-        diffuse: optional_color(&def.diffuse, d.diffuse, &path.key("diffuse"))?,
-        specular: optional_color(&def.specular, d.specular, &path.key("specular"))?,
-        shininess,
-        reflective: unit_interval(def.reflective, d.reflective, &path.key("reflective"))?,
-        transparency: unit_interval(def.transparency, d.transparency, &path.key("transparency"))?,
-        ior,
-        fresnel: def.fresnel.unwrap_or(d.fresnel),
     })
 }
 

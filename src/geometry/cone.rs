@@ -1,6 +1,8 @@
+use super::SurfaceCoords;
+use super::coords::planar;
 use super::solid::push_span;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DVec2, DVec3, Ray};
 
 /// A cone or cylinder in its canonical space: around the z axis from `z = 0`
 /// (radius `base_radius`) to `z = 1` (radius `apex_radius`), optionally closed
@@ -162,6 +164,21 @@ impl Shape for Cone {
             }
         };
         SurfacePoint::flat(p, normal)
+    }
+
+    fn coords(&self, _ray: &Ray, hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        let p = at.point;
+        match hit.face {
+            // The caps: planar over x and y.
+            BASE_CAP | APEX_CAP => planar(p, at.normal.normalize()),
+            _ => {
+                // Around the axis from +x towards +y, and along it.
+                let uv = DVec2::new(0.5 + p.y.atan2(p.x) / std::f64::consts::TAU, p.z);
+                let r = self.radius(p.z).max(f64::MIN_POSITIVE);
+                let density = 1.0 / (std::f64::consts::TAU * r).sqrt();
+                SurfaceCoords::new(uv, DVec3::new(-p.y, p.x, 0.0), 1.0, density)
+            }
+        }
     }
 
     fn bounds(&self) -> Option<Aabb> {

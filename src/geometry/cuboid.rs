@@ -1,6 +1,7 @@
+use super::SurfaceCoords;
 use super::solid::push_span;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
-use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
+use crate::math::{Aabb, DMat3, DVec2, DVec3, Ray, Transform};
 
 /// A box, axis-aligned in its own space (seed §3.3.4), intersected by the slab test.
 ///
@@ -58,6 +59,42 @@ impl Cuboid {
     }
 }
 
+impl Cuboid {
+    /// Each face carries the whole texture, upright and read correctly from
+    /// outside: the sides with v up the y axis, the top and bottom with v
+    /// along z (as a floor's).
+    fn face_coords(&self, p: DVec3, axis: usize, on_max: bool) -> SurfaceCoords {
+        // (axis of u, whether u runs down it, axis of v, whether v runs down it)
+        let (ua, u_down, va, v_down) = match (axis, on_max) {
+            (2, true) => (0, false, 1, false),
+            (2, false) => (0, true, 1, false),
+            (0, true) => (2, true, 1, false),
+            (0, false) => (2, false, 1, false),
+            (_, true) => (0, false, 2, false),
+            (_, false) => (0, false, 2, true),
+        };
+        let size = self.max - self.min;
+        let along = |a: usize, down: bool| {
+            let f = (p[a] - self.min[a]) / size[a];
+            if down { 1.0 - f } else { f }
+        };
+        let mut dpdu = DVec3::ZERO;
+        dpdu[ua] = if u_down { -1.0 } else { 1.0 };
+        let mut dpdv = DVec3::ZERO;
+        dpdv[va] = if v_down { -1.0 } else { 1.0 };
+        let mut normal = DVec3::ZERO;
+        normal[axis] = if on_max { 1.0 } else { -1.0 };
+        let sign = normal.cross(dpdu).dot(dpdv).signum();
+        let density = 1.0 / (size[ua] * size[va]).sqrt();
+        SurfaceCoords::new(
+            DVec2::new(along(ua, u_down), along(va, v_down)),
+            dpdu,
+            sign,
+            density,
+        )
+    }
+}
+
 impl Shape for Cuboid {
     /// A box stays a box under an axis-aligned scale and a translation.
     fn transformed(&self, t: &Transform) -> Option<Cuboid> {
@@ -97,6 +134,10 @@ impl Shape for Cuboid {
         let mut normal = DVec3::ZERO;
         normal[axis] = if on_max { 1.0 } else { -1.0 };
         SurfacePoint::flat(point, normal)
+    }
+
+    fn coords(&self, _ray: &Ray, hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        self.face_coords(at.point, (hit.face / 2) as usize, hit.face % 2 == 1)
     }
 
     fn bounds(&self) -> Option<Aabb> {

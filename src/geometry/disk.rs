@@ -1,3 +1,5 @@
+use super::SurfaceCoords;
+use super::coords::planar;
 use super::{Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DMat3, DMat4, DVec3, Ray, Transform};
 
@@ -91,6 +93,10 @@ impl Shape for Disk {
         let p = ray.at(hit.t);
         // Exactly in the disk's plane.
         SurfacePoint::flat(DVec3::new(p.x, self.center.y, p.z), DVec3::Y)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        planar(at.point, DVec3::Y)
     }
 
     fn bounds(&self) -> Option<Aabb> {

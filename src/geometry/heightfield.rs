@@ -1,5 +1,6 @@
+use super::SurfaceCoords;
 use super::{Mesh, Shape, ShapeHit, Solidity, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DVec2, DVec3, Ray};
 
 /// A surface of heights over the unit square: a grid of `columns` × `rows`
 /// samples, sample `(i, j)` standing at `x = i / (columns - 1)`,
@@ -101,6 +102,12 @@ impl Shape for Heightfield {
     #[inline]
     fn surface(&self, ray: &Ray, hit: &ShapeHit) -> SurfacePoint {
         self.mesh.surface(ray, hit)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        // The picture as it lies: its top row at z = 0, its left column at x = 0.
+        let p = at.point;
+        SurfaceCoords::new(DVec2::new(p.x, 1.0 - p.z), DVec3::X, 1.0, 1.0)
     }
 
     #[inline]

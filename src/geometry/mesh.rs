@@ -1,9 +1,10 @@
+use super::SurfaceCoords;
 use super::smooth::{SmoothTriangle, smooth_surface};
 use super::solid::push_winding;
 use super::triangle::{Projected, ShearedRay, TriangleTest};
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::bvh::{Bvh, RayBoxTest};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DVec2, DVec3, Ray};
 use std::ops::Range;
 
 /// A triangle mesh with its own BVH, shared by every instance that places it.
@@ -22,6 +23,11 @@ pub struct Mesh {
     vertices: Vec<DVec3>,
     /// One per vertex, for smooth shading.
     normals: Option<Vec<DVec3>>,
+    /// One per vertex, for textures.
+    uvs: Option<Vec<[f32; 2]>>,
+    /// One per vertex with `uvs`: the direction u grows in and the frame's
+    /// handedness (as glTF's `TANGENT`), read or computed.
+    tangents: Option<Vec<[f32; 4]>>,
     /// In BVH order.
     triangles: Vec<[u32; 3]>,
     bvh: Bvh,
@@ -190,8 +196,27 @@ impl Mesh {
         normals: Option<Vec<DVec3>>,
         triangles: Vec<[u32; 3]>,
     ) -> (Mesh, MeshReport) {
+        Mesh::textured(vertices, normals, None, None, triangles)
+    }
+
+    /// A mesh as [`Mesh::new`] makes, with per-vertex texture coordinates
+    /// and, optionally, tangents (`[x, y, z, handedness]`); without them and
+    /// with normals, tangents are computed from the coordinates (summed
+    /// over the triangles at each vertex by their corner angles, then made
+    /// perpendicular to the vertex normal, as MikkTSpace does). Attribute
+    /// lists of another length than the vertices' are dropped.
+    #[must_use]
+    pub fn textured(
+        vertices: Vec<DVec3>,
+        normals: Option<Vec<DVec3>>,
+        uvs: Option<Vec<DVec2>>,
+        tangents: Option<Vec<[f64; 4]>>,
+        triangles: Vec<[u32; 3]>,
+    ) -> (Mesh, MeshReport) {
         let mut report = MeshReport::default();
         let normals = normals.filter(|n| n.len() == vertices.len());
+        let uvs = uvs.filter(|u| u.len() == vertices.len());
+        let tangents = tangents.filter(|t| uvs.is_some() && t.len() == vertices.len());
         let valid: Vec<[u32; 3]> = triangles
             .into_iter()
             .filter(|tri| {
@@ -219,12 +244,34 @@ impl Mesh {
             let [a, b, c] = tri.map(|i| vertices[i as usize]);
             Aabb::new(a.min(b).min(c), a.max(b).max(c))
         }));
-        let triangles = order.iter().map(|&i| valid[i as usize]).collect();
-        let (vertices, normals, triangles) = in_order_of_use(vertices, normals, triangles);
+        let triangles: Vec<[u32; 3]> = order.iter().map(|&i| valid[i as usize]).collect();
+        let tangents = match (&uvs, &normals, tangents) {
+            (_, _, Some(t)) => Some(t),
+            (Some(uvs), Some(normals), None) => {
+                Some(vertex_tangents(&vertices, normals, uvs, &triangles))
+            }
+            _ => None,
+        };
+        let (old_index, triangles) = in_order_of_use(vertices.len(), triangles);
+        let pick = |values: &[DVec3]| old_index.iter().map(|&i| values[i as usize]).collect();
+        let uvs = uvs.map(|uvs| {
+            old_index
+                .iter()
+                .map(|&i| uvs[i as usize].as_vec2().to_array())
+                .collect()
+        });
+        let tangents = tangents.map(|t| {
+            old_index
+                .iter()
+                .map(|&i| t[i as usize].map(|x| x as f32))
+                .collect()
+        });
         (
             Mesh {
-                vertices,
-                normals,
+                vertices: pick(&vertices),
+                normals: normals.as_deref().map(pick),
+                uvs,
+                tangents,
                 triangles,
                 bvh,
             },
@@ -354,6 +401,54 @@ impl Mesh {
     }
 }
 
+impl Mesh {
+    /// The texture coordinates at a point of triangle `face` (corners
+    /// `corners`, barycentric `weights`, geometric normal `geometric`).
+    fn face_coords(
+        &self,
+        face: u32,
+        corners: [DVec3; 3],
+        weights: [f64; 3],
+        geometric: DVec3,
+    ) -> SurfaceCoords {
+        let Some(uvs) = &self.uvs else {
+            return SurfaceCoords::default();
+        };
+        let tri = self.triangles[face as usize];
+        let corner_uvs = tri.map(|i| DVec2::from(uvs[i as usize].map(f64::from)));
+        let uv =
+            weights[0] * corner_uvs[0] + weights[1] * corner_uvs[1] + weights[2] * corner_uvs[2];
+        let Some((dpdu, dpdv, area_ratio)) = uv_frame(corners, corner_uvs) else {
+            return SurfaceCoords::new(uv, DVec3::ZERO, 1.0, 0.0);
+        };
+        let density = area_ratio.sqrt();
+        match &self.tangents {
+            Some(tangents) => {
+                let t = tri.map(|i| tangents[i as usize]);
+                let tangent = (0..3).fold(DVec3::ZERO, |sum, k| {
+                    sum + weights[k]
+                        * DVec3::new(f64::from(t[k][0]), f64::from(t[k][1]), f64::from(t[k][2]))
+                });
+                SurfaceCoords::new(uv, tangent, f64::from(t[0][3]), density)
+            }
+            None => {
+                let sign = if geometric.cross(dpdu).dot(dpdv) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                SurfaceCoords::new(uv, dpdu, sign, density)
+            }
+        }
+    }
+
+    /// Whether the mesh has texture coordinates.
+    #[must_use]
+    pub fn has_uvs(&self) -> bool {
+        self.uvs.is_some()
+    }
+}
+
 impl Shape for Mesh {
     fn intersect(&self, ray: &Ray, t_max: f64) -> Option<ShapeHit> {
         along_z!(self, nearest_along, &ShearedRay::new(ray), ray, t_max)
@@ -383,6 +478,11 @@ impl Shape for Mesh {
             },
             ray.direction,
         )
+    }
+
+    fn coords(&self, _ray: &Ray, hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        let corners = self.corners(hit.face);
+        self.face_coords(hit.face, corners, hit.params, at.normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {
@@ -431,14 +531,10 @@ fn keep_nearer(best: &mut Option<ShapeHit>, t_best: &mut f64, face: usize, test:
 /// end up side by side in memory, where a file may have them anywhere (a
 /// grid's rows apart, a scanned model's scattered). A leaf's test then reads
 /// fewer cache lines.
-fn in_order_of_use(
-    vertices: Vec<DVec3>,
-    normals: Option<Vec<DVec3>>,
-    mut triangles: Vec<[u32; 3]>,
-) -> (Vec<DVec3>, Option<Vec<DVec3>>, Vec<[u32; 3]>) {
+fn in_order_of_use(vertices: usize, mut triangles: Vec<[u32; 3]>) -> (Vec<u32>, Vec<[u32; 3]>) {
     const UNUSED: u32 = u32::MAX;
-    let mut new_index = vec![UNUSED; vertices.len()];
-    let mut old_index = Vec::with_capacity(vertices.len());
+    let mut new_index = vec![UNUSED; vertices];
+    let mut old_index = Vec::with_capacity(vertices);
     for index in triangles.iter_mut().flatten() {
         let new = &mut new_index[*index as usize];
         if *new == UNUSED {
@@ -447,8 +543,57 @@ fn in_order_of_use(
         }
         *index = *new;
     }
-    let pick = |values: Vec<DVec3>| old_index.iter().map(|&i| values[i as usize]).collect();
-    (pick(vertices), normals.map(pick), triangles)
+    (old_index, triangles)
+}
+
+/// A triangle's tangent and bitangent from its texture coordinates: the
+/// directions in which u and v grow, and the texture's area per unit area.
+/// `None` where the coordinates span no area.
+pub(super) fn uv_frame(corners: [DVec3; 3], uvs: [DVec2; 3]) -> Option<(DVec3, DVec3, f64)> {
+    let (e1, e2) = (corners[1] - corners[0], corners[2] - corners[0]);
+    let (d1, d2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+    let det = d1.x * d2.y - d2.x * d1.y;
+    let area = e1.cross(e2).length();
+    if det == 0.0 || !det.is_finite() || area == 0.0 {
+        return None;
+    }
+    let dpdu = (d2.y * e1 - d1.y * e2) / det;
+    let dpdv = (d1.x * e2 - d2.x * e1) / det;
+    Some((dpdu, dpdv, det.abs() / area))
+}
+
+/// Per-vertex tangents of a textured smooth mesh (see [`Mesh::textured`]).
+fn vertex_tangents(
+    vertices: &[DVec3],
+    normals: &[DVec3],
+    uvs: &[DVec2],
+    triangles: &[[u32; 3]],
+) -> Vec<[f64; 4]> {
+    let mut sums = vec![(DVec3::ZERO, DVec3::ZERO); vertices.len()];
+    for tri in triangles {
+        let corners = tri.map(|i| vertices[i as usize]);
+        let Some((dpdu, dpdv, _)) = uv_frame(corners, tri.map(|i| uvs[i as usize])) else {
+            continue;
+        };
+        let (dpdu, dpdv) = (dpdu.normalize_or_zero(), dpdv.normalize_or_zero());
+        for k in 0..3 {
+            let a = corners[(k + 1) % 3] - corners[k];
+            let b = corners[(k + 2) % 3] - corners[k];
+            let angle = a.angle_between(b);
+            let angle = if angle.is_finite() { angle } else { 0.0 };
+            let sum = &mut sums[tri[k] as usize];
+            sum.0 += angle * dpdu;
+            sum.1 += angle * dpdv;
+        }
+    }
+    sums.iter()
+        .zip(normals)
+        .map(|((t, b), n)| {
+            let t = (*t - t.dot(*n) * *n).normalize_or_zero();
+            let sign = if n.cross(t).dot(*b) < 0.0 { -1.0 } else { 1.0 };
+            [t.x, t.y, t.z, sign]
+        })
+        .collect()
 }
 
 #[cfg(test)]

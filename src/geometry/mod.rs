@@ -10,6 +10,7 @@
 //! (`crossings`, see `solid.rs`), which CSG combines.
 
 mod cone;
+mod coords;
 mod cuboid;
 mod disk;
 mod heightfield;
@@ -23,6 +24,7 @@ mod torus;
 mod triangle;
 
 pub use cone::Cone;
+pub use coords::SurfaceCoords;
 pub use cuboid::Cuboid;
 pub use disk::Disk;
 pub use heightfield::Heightfield;
@@ -71,6 +73,8 @@ pub struct SurfacePoint {
     pub normal: DVec3,
     /// For surfaces shaded with interpolated normals (smooth meshes).
     pub smooth: Option<SmoothShading>,
+    /// The point's texture coordinates.
+    pub coords: SurfaceCoords,
 }
 
 /// How a smooth surface is shaded at a point, beside its true geometry.
@@ -93,7 +97,16 @@ impl SurfacePoint {
             point,
             normal,
             smooth: None,
+            coords: SurfaceCoords::default(),
         }
+    }
+
+    /// The point with texture coordinates `coords`.
+    #[must_use]
+    #[inline]
+    pub fn with_coords(mut self, coords: SurfaceCoords) -> Self {
+        self.coords = coords;
+        self
     }
 }
 
@@ -108,6 +121,13 @@ pub trait Shape {
     /// Whether the ray meets the shape anywhere in `(0, t_max)`.
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         self.intersect(ray, t_max).is_some()
+    }
+
+    /// The texture coordinates of a hit whose surface is `at` (asked only
+    /// where a material reads them: they cost trigonometry on curved
+    /// shapes). Zero for shapes without any.
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, _at: &SurfacePoint) -> SurfaceCoords {
+        SurfaceCoords::default()
     }
 
     /// An object-space box around the shape; `None` if it is unbounded.
@@ -241,6 +261,10 @@ impl Shape for Primitive {
     #[inline(always)]
     fn occludes(&self, ray: &Ray, t_max: f64) -> bool {
         dispatch!(self, s => s.occludes(ray, t_max))
+    }
+
+    fn coords(&self, ray: &Ray, hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        dispatch!(self, s => s.coords(ray, hit, at))
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -1,3 +1,5 @@
+use super::SurfaceCoords;
+use super::coords::planar;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray, Transform};
 
@@ -78,6 +80,10 @@ impl Shape for Plane {
         // Project back onto the plane to remove the error along the normal.
         let point = p - (self.normal.dot(p) + self.offset) * self.normal;
         SurfacePoint::flat(point, self.normal)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        planar(at.point, self.normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -1,3 +1,5 @@
+use super::SurfaceCoords;
+use super::coords::planar;
 use super::solid::push_span;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
 use crate::math::{Aabb, DVec3, Ray};
@@ -232,6 +234,10 @@ impl Shape for Polyhedron {
         // Project onto the face's plane to remove the error along the normal.
         let point = p - (n.dot(p) + self.faces.offsets[hit.face as usize]) * n;
         SurfacePoint::flat(point, n)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        planar(at.point, at.normal)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -64,5 +64,6 @@ pub(super) fn smooth_surface(t: SmoothTriangle, direction: DVec3) -> SurfacePoin
             normal: shading,
             shadow_origin: point + lift,
         }),
+        coords: super::SurfaceCoords::default(),
     }
 }

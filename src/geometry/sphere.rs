@@ -1,6 +1,8 @@
+use super::SurfaceCoords;
+use super::coords::longitude;
 use super::solid::push_span;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
-use crate::math::{Aabb, DMat3, DVec3, Ray, Transform};
+use crate::math::{Aabb, DMat3, DVec2, DVec3, Ray, Transform};
 
 /// A sphere `|p - center| = radius` (seed §3.3.3).
 ///
@@ -75,6 +77,18 @@ impl Shape for Sphere {
         // Reproject onto the sphere: the point is then as exact as its coordinates.
         let normal = offset / offset.length();
         SurfacePoint::flat(self.center + self.radius * normal, normal)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        // Longitude and latitude (the contract's spherical mapping), the
+        // tangent along the parallel, v measured along the meridian.
+        let n = at.normal;
+        let uv = DVec2::new(
+            longitude(n.x, n.z),
+            0.5 + n.y.clamp(-1.0, 1.0).asin() / std::f64::consts::PI,
+        );
+        let density = 1.0 / (std::f64::consts::PI * self.radius);
+        SurfaceCoords::new(uv, DVec3::new(n.z, 0.0, -n.x), 1.0, density)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -1,5 +1,7 @@
+use super::SurfaceCoords;
+use super::coords::longitude;
 use super::{Crossing, Shape, ShapeHit, Solidity, SurfacePoint};
-use crate::math::{Aabb, DVec3, Ray};
+use crate::math::{Aabb, DVec2, DVec3, Ray};
 
 /// A torus around the y axis: the points at distance `minor_radius` from the
 /// circle of radius `major_radius` in the xz plane, centred at the origin (as
@@ -273,6 +275,19 @@ impl Shape for Torus {
         }
         let normal = out / length;
         SurfacePoint::flat(centre + self.minor_radius * normal, normal)
+    }
+
+    fn coords(&self, _ray: &Ray, _hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
+        // Around the y axis, and around the tube from its outer equator.
+        let (p, n) = (at.point, at.normal);
+        let outward = DVec3::new(p.x, 0.0, p.z).normalize_or_zero().dot(n);
+        let uv = DVec2::new(
+            longitude(p.x, p.z),
+            0.5 + n.y.atan2(outward) / std::f64::consts::TAU,
+        );
+        let density =
+            1.0 / (std::f64::consts::TAU * (self.major_radius * self.minor_radius).sqrt());
+        SurfaceCoords::new(uv, DVec3::new(p.z, 0.0, -p.x), 1.0, density)
     }
 
     fn bounds(&self) -> Option<Aabb> {

@@ -2,10 +2,12 @@
 //! scene format: local shading from every light the point sees, shadows filtered
 //! by transparent objects, mirror reflection and Snell refraction.
 
+use crate::camera::{Camera, Projection};
 use crate::material::{Shading, ShadingPoint};
 use crate::math::{DVec3, Ray, Rgb, fresnel_dielectric, reflect, refract, spawn_ray, spawn_ray_to};
 use crate::sampling::PixelSample;
-use crate::scene::{Intersection, Scene};
+use crate::scene::{HitCoords, Intersection, Scene};
+use std::marker::PhantomData;
 
 /// How many rays of each kind were traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -94,17 +96,32 @@ impl Sample<'_> {
     }
 }
 
-/// The Whitted integrator over one scene.
+/// The Whitted integrator over one scene; its hits carry texture
+/// coordinates where `C` does (see [`HitCoords`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Whitted<'s> {
+pub struct Whitted<'s, C: HitCoords = ()> {
     scene: &'s Scene,
+    /// The ray cone of a camera sample, for filtering textures.
+    cone: Cone,
+    coords: PhantomData<C>,
 }
 
-impl<'s> Whitted<'s> {
+impl<'s, C: HitCoords> Whitted<'s, C> {
     /// An integrator for `scene`.
     #[must_use]
     pub fn new(scene: &'s Scene) -> Self {
-        Self { scene }
+        let s = &scene.settings;
+        Self {
+            scene,
+            cone: match s.filter_textures {
+                true => Cone::of_camera(&scene.camera, s.height, s.samples),
+                false => Cone {
+                    radius: 0.0,
+                    spread: 0.0,
+                },
+            },
+            coords: PhantomData,
+        }
     }
 
     /// The colour seen along the camera ray (unit direction) of camera sample
@@ -116,12 +133,12 @@ impl<'s> Whitted<'s> {
         counts: &mut RayCounts,
     ) -> (Rgb, Option<FirstHit>) {
         counts.primary += 1;
-        let Some(hit) = self.scene.intersect(ray, f64::INFINITY) else {
+        let Some(hit) = self.scene.intersect_with::<C>(ray, f64::INFINITY) else {
             return (self.scene.background, None);
         };
-        let surface = self.shading(&hit);
+        let surface = self.shading(&hit, ray, 0.0);
         let first = FirstHit {
-            normal: shading_normal(&hit, ray.direction),
+            normal: surface.normal,
             depth: hit.t,
             albedo: surface.color,
         };
@@ -133,55 +150,58 @@ impl<'s> Whitted<'s> {
             exhausted: false,
             counts,
         };
-        let color = self.shade(ray, &hit, &surface, 0, 1.0, &Medium::AIR, &mut sample);
+        let path = Path {
+            depth: 0,
+            weight: 1.0,
+            travelled: 0.0,
+        };
+        let color = self.shade(ray, &hit, &surface, path, &Medium::AIR, &mut sample);
         sample.counts.over_budget += u64::from(sample.exhausted);
         (color, Some(first))
     }
 
-    /// The colour seen along a secondary ray at recursion `depth`, whose
-    /// share of the pixel is `weight`.
-    fn trace(
-        &self,
-        ray: &Ray,
-        depth: u32,
-        weight: f64,
-        medium: &Medium,
-        sample: &mut Sample,
-    ) -> Rgb {
+    /// The colour seen along a secondary ray at `path`'s place in the tree.
+    fn trace(&self, ray: &Ray, path: Path, medium: &Medium, sample: &mut Sample) -> Rgb {
         sample.counts.secondary += 1;
-        match self.scene.intersect(ray, f64::INFINITY) {
+        match self.scene.intersect_with::<C>(ray, f64::INFINITY) {
             Some(hit) => {
-                let surface = self.shading(&hit);
-                self.shade(ray, &hit, &surface, depth, weight, medium, sample)
+                let surface = self.shading(&hit, ray, path.travelled);
+                self.shade(ray, &hit, &surface, path, medium, sample)
             }
             None => self.scene.background,
         }
     }
 
-    /// The material's inputs at the hit.
+    /// The material's inputs at the hit of `ray`, which started `travelled`
+    /// from the camera along its path.
     #[inline]
-    fn shading(&self, hit: &Intersection) -> Shading {
-        self.scene
-            .material(hit.material)
-            .at(&ShadingPoint { point: hit.point })
+    fn shading(&self, hit: &Intersection<C>, ray: &Ray, travelled: f64) -> Shading {
+        let from_inside = hit.normal.dot(ray.direction) > 0.0;
+        let side = if from_inside { -1.0 } else { 1.0 };
+        self.scene.material(hit.material).at(&ShadingPoint {
+            point: hit.point,
+            normal: side * hit.shading_normal,
+            geometric: side * hit.normal,
+            from_inside,
+            view: -ray.direction,
+            coords: hit.coords.coords(),
+            radius: self.cone.radius(travelled + hit.t),
+        })
     }
 
     /// The colour leaving the hit, whose material's inputs there are `m`,
-    /// towards the ray's origin; `weight` is the ray's share of the pixel.
-    // The hit, its inputs, the ray's place in the tree (depth, weight,
-    // medium) and the sample's budget: one frame of the recursion each.
-    #[allow(clippy::too_many_arguments)]
+    /// towards the ray's origin, the ray being at `path`'s place in the tree.
     fn shade(
         &self,
         ray: &Ray,
-        hit: &Intersection,
+        hit: &Intersection<C>,
         m: &Shading,
-        depth: u32,
-        weight: f64,
+        path: Path,
         medium: &Medium,
         sample: &mut Sample,
     ) -> Rgb {
-        let n = shading_normal(hit, ray.direction);
+        let Path { depth, weight, .. } = path;
+        let n = m.normal;
         let view = -ray.direction;
         let mut color = self.local(hit, n, view, m, sample);
         if depth >= self.scene.settings.max_depth {
@@ -222,12 +242,29 @@ impl<'s> Whitted<'s> {
             None
         };
 
+        let next = |share: f64| Path {
+            depth: depth + 1,
+            weight: weight * share,
+            travelled: path.travelled + hit.t,
+        };
         if wants_reflection {
-            let dir = reflect(ray.direction, n);
+            let mut dir = reflect(ray.direction, n);
+            // A normal tilted by a bump or normal map may mirror the ray
+            // into the surface: it is mirrored again, out of it, about the
+            // true surface. (Smooth meshes' own normals keep their rays.)
+            let facing = if entering { hit.normal } else { -hit.normal };
+            let own = if entering {
+                hit.shading_normal
+            } else {
+                -hit.shading_normal
+            };
+            if n != own && dir.dot(facing) < 0.0 {
+                dir -= 2.0 * dir.dot(facing) * facing;
+            }
             let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
             let share = m.reflective * fresnel.unwrap_or(1.0);
             if sample.spend(weight * share) {
-                let seen = self.trace(&reflected, depth + 1, weight * share, medium, sample);
+                let seen = self.trace(&reflected, next(share), medium, sample);
                 color += share * seen;
             }
         }
@@ -238,7 +275,7 @@ impl<'s> Whitted<'s> {
                 && sample.spend(weight * share)
             {
                 let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
-                let seen = self.trace(&refracted, depth + 1, weight * share, &beyond, sample);
+                let seen = self.trace(&refracted, next(share), &beyond, sample);
                 color += share * seen;
             }
         }
@@ -250,14 +287,14 @@ impl<'s> Whitted<'s> {
     /// points to the viewer).
     fn local(
         &self,
-        hit: &Intersection,
+        hit: &Intersection<C>,
         n: DVec3,
         view: DVec3,
         m: &Shading,
         sample: &mut Sample,
     ) -> Rgb {
         let scene = self.scene;
-        let mut color = m.color * m.ambient * scene.ambient;
+        let mut color = m.color * m.ambient * scene.ambient + m.emission;
         let counts = &mut *sample.counts;
         for light in &scene.lights {
             light.for_each_sample(hit.point, &sample.pixel, |light| {
@@ -292,14 +329,46 @@ impl<'s> Whitted<'s> {
     }
 }
 
-/// The shading normal turned to the side the ray comes from: the side of the
-/// geometric surface facing the ray's origin decides (a smooth normal follows
-/// its surface).
-#[inline]
-fn shading_normal(hit: &Intersection, direction: DVec3) -> DVec3 {
-    if hit.normal.dot(direction) > 0.0 {
-        -hit.shading_normal
-    } else {
-        hit.shading_normal
+/// A ray's place in a camera sample's tree: its recursion depth, its share
+/// of the pixel, and how far its path has come from the camera to its origin.
+#[derive(Clone, Copy, Debug)]
+struct Path {
+    depth: u32,
+    weight: f64,
+    travelled: f64,
+}
+
+/// The cone around a camera sample's ray, for filtering textures by the
+/// ray's footprint (after Akenine-Möller et al. 2019, "Texture Level of
+/// Detail Strategies for Real-Time Ray Tracing"): its radius at the camera
+/// and its growth per unit of distance along the path. Reflections and
+/// refractions keep the spread (curvature is not followed).
+#[derive(Clone, Copy, Debug)]
+struct Cone {
+    radius: f64,
+    spread: f64,
+}
+
+impl Cone {
+    /// The cone of one of `samples` samples per pixel of a picture `height`
+    /// pixels high: a pixel's half-size, shared among its samples.
+    fn of_camera(camera: &Camera, height: u32, samples: u32) -> Cone {
+        let share = 1.0 / f64::from(samples.max(1)).sqrt();
+        let half_pixel = camera.half_height() / f64::from(height.max(1)) * share;
+        match camera.projection() {
+            Projection::Perspective { .. } => Cone {
+                radius: 0.0,
+                spread: half_pixel,
+            },
+            Projection::Orthographic { .. } => Cone {
+                radius: half_pixel,
+                spread: 0.0,
+            },
+        }
+    }
+
+    #[inline]
+    fn radius(&self, distance: f64) -> f64 {
+        self.radius + self.spread * distance
     }
 }

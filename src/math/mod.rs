@@ -14,7 +14,7 @@ mod transform;
 
 pub use aabb::Aabb;
 pub use color::{linear_to_srgb, srgb_to_linear};
-pub use glam::{DMat3, DMat4, DVec3};
+pub use glam::{DMat3, DMat4, DVec2, DVec3};
 pub use offset::{RELATIVE_HIT_ERROR, hit_error, spawn_origin, spawn_ray, spawn_ray_to};
 pub use optics::{fresnel_dielectric, reflect, refract};
 pub use ray::Ray;
@@ -23,6 +23,24 @@ pub use transform::{Transform, TransformError};
 /// A linear RGB colour. Components are usually in 0..1 but may be larger (lights,
 /// HDR output); arithmetic is component-wise.
 pub type Rgb = DVec3;
+
+/// `x.floor()`, without the library call that `floor` is on targets without
+/// SSE4.1: patterns and texture lookups make several per point.
+#[must_use]
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    // From 2^52 on every f64 is an integer already (and NaN stays NaN).
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let truncated = x as i64 as f64;
+        if truncated > x {
+            truncated - 1.0
+        } else {
+            truncated
+        }
+    } else {
+        x
+    }
+}
 
 /// The largest absolute component of `v`: a cheap measure of a point's magnitude
 /// that bounds the rounding error of arithmetic on it.

@@ -3,9 +3,11 @@
 //! malformed file breaks them: an accessor index out of range inside its own
 //! validation, a buffer view's stride shorter than the elements read through
 //! it, index types the format does not allow. Each check here turns such a
-//! file into an error that names the element, before the crate looks.
+//! file into an error that names the element, before the crate looks; the
+//! references to textures, samplers and images are checked here too, so
+//! that an index out of range is named by its key.
 
-use super::ModelError;
+use super::{ModelError, Place};
 use crate::text::for_terminal;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::json::validation::Validate;
@@ -53,6 +55,8 @@ pub(super) fn open(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, ModelError> 
         )));
     }
     check_attribute_accessors_exist(root).map_err(invalid)?;
+    check_texture_references(root)
+        .map_err(|(key, message)| ModelError::new(path, Some(Place::Key(key)), message))?;
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |at, error| {
         let at = at().to_string();
@@ -139,6 +143,97 @@ fn check_attribute_accessors_exist(root: &gltf::json::Root) -> Result<(), String
     Ok(())
 }
 
+/// Checks that every texture a material names exists, and every sampler
+/// and image a texture names, and every buffer view an image is in; the
+/// first that does not is returned as its key and what is wrong.
+fn check_texture_references(root: &gltf::json::Root) -> Result<(), (String, String)> {
+    let missing = |key: String, what: &str, index: usize, count: usize| {
+        Err((
+            key,
+            format!("{what} {index} does not exist, the file has {count}"),
+        ))
+    };
+    for (m, material) in root.materials.iter().enumerate() {
+        for (key, index) in material_textures(material) {
+            if index >= root.textures.len() {
+                let key = format!("materials[{m}].{key}.index");
+                return missing(key, "texture", index, root.textures.len());
+            }
+        }
+    }
+    for (t, texture) in root.textures.iter().enumerate() {
+        if let Some(sampler) = texture.sampler.map(|s| s.value())
+            && sampler >= root.samplers.len()
+        {
+            let key = format!("textures[{t}].sampler");
+            return missing(key, "sampler", sampler, root.samplers.len());
+        }
+        let source = texture.source.value();
+        // The crate stands for a missing `source` by the largest index.
+        if source == u32::MAX as usize {
+            return Err((
+                format!("textures[{t}]"),
+                "the texture names no image (`source`)".into(),
+            ));
+        }
+        if source >= root.images.len() {
+            let key = format!("textures[{t}].source");
+            return missing(key, "image", source, root.images.len());
+        }
+    }
+    for (i, image) in root.images.iter().enumerate() {
+        if let Some(view) = image.buffer_view.map(|v| v.value())
+            && view >= root.buffer_views.len()
+        {
+            let key = format!("images[{i}].bufferView");
+            return missing(key, "buffer view", view, root.buffer_views.len());
+        }
+    }
+    Ok(())
+}
+
+/// The textures a material names, each with its key below the material and
+/// the texture's index.
+pub(super) fn material_textures(material: &gltf::json::Material) -> Vec<(&'static str, usize)> {
+    let pbr = &material.pbr_metallic_roughness;
+    let transmission = material
+        .extensions
+        .as_ref()
+        .and_then(|e| e.transmission.as_ref())
+        .and_then(|t| t.transmission_texture.as_ref());
+    [
+        (
+            "pbrMetallicRoughness.baseColorTexture",
+            pbr.base_color_texture.as_ref().map(|i| i.index.value()),
+        ),
+        (
+            "pbrMetallicRoughness.metallicRoughnessTexture",
+            pbr.metallic_roughness_texture
+                .as_ref()
+                .map(|i| i.index.value()),
+        ),
+        (
+            "normalTexture",
+            material.normal_texture.as_ref().map(|i| i.index.value()),
+        ),
+        (
+            "occlusionTexture",
+            material.occlusion_texture.as_ref().map(|i| i.index.value()),
+        ),
+        (
+            "emissiveTexture",
+            material.emissive_texture.as_ref().map(|i| i.index.value()),
+        ),
+        (
+            "extensions.KHR_materials_transmission.transmissionTexture",
+            transmission.map(|i| i.index.value()),
+        ),
+    ]
+    .into_iter()
+    .filter_map(|(key, index)| Some((key, index?)))
+    .collect()
+}
+
 /// The bytes of one of a file's buffers, shared: buffers may name the same
 /// file or binary chunk.
 pub(super) type Buffer = std::sync::Arc<Vec<u8>>;
@@ -150,6 +245,8 @@ pub(super) enum Use {
     Positions,
     Normals,
     Indices,
+    TexCoords,
+    Tangents,
 }
 
 impl Use {
@@ -158,6 +255,8 @@ impl Use {
             Use::Positions => "POSITION",
             Use::Normals => "NORMAL",
             Use::Indices => "indices",
+            Use::TexCoords => "TEXCOORD_0",
+            Use::Tangents => "TANGENT",
         }
     }
 
@@ -179,6 +278,19 @@ impl Use {
             }
             Use::Indices => {
                 accessor.dimensions() == Dimensions::Scalar && matches!(data, U8 | U16 | U32)
+            }
+            // Floats or normalized unsigned bytes and shorts; quantized,
+            // also signed ones and integers as they are.
+            Use::TexCoords => {
+                accessor.dimensions() == Dimensions::Vec2
+                    && (data == F32
+                        || accessor.normalized() && matches!(data, U8 | U16)
+                        || quantized && matches!(data, I8 | U8 | I16 | U16))
+            }
+            Use::Tangents => {
+                accessor.dimensions() == Dimensions::Vec4
+                    && (data == F32
+                        || quantized && accessor.normalized() && matches!(data, I8 | I16))
             }
         }
     }

@@ -4,17 +4,31 @@
 //! every glTF node with its transform (matrix or translation, rotation and
 //! scale), every mesh primitive a triangle mesh, shared by all the nodes that
 //! use it (see `gltf_meshes`); the scene format places the tree in a scene.
-//! Materials map to Phong by this rule (textures are not used):
+//! Materials map to Phong by this rule:
 //!
-//! - `color` = base colour factor; `diffuse` = 0.9 × (1 − metallic);
+//! - `color` = base colour factor × the base colour texture;
+//!   `diffuse` = 0.9 × (1 − metallic);
 //! - `specular` = a mix of 0.5 grey and the base colour by metallic, times
 //!   (1 − roughness); `shininess` = 2 / roughness⁴ − 2 (the Phong exponent whose
-//!   highlight matches a microfacet lobe of that roughness), from 2 to 2000;
+//!   highlight matches a microfacet lobe of that roughness), from 2 to 2000,
+//!   from the roughness factor alone (an exponent cannot vary per texel);
 //! - `reflective` = metallic × (1 − roughness);
+//! - metallic and roughness are the factors times the metallic-roughness
+//!   texture's blue and green: with that texture, diffuse, specular and
+//!   reflective follow the rule texel by texel (`texture::MetalRough`), and
+//!   so does specular where a base colour texture tints a metallic surface;
+//! - `emission` = emissive factor × the emissive texture;
+//! - the normal texture tilts the shading normal (tangent space as glTF's,
+//!   its `scale` on red and green);
 //! - `transparency` = the transmission factor (KHR_materials_transmission), or
-//!   1 − alpha for blended materials; `ior` from KHR_materials_ior (1.5 if the
-//!   material is transmissive and gives none);
-//! - emission is not used.
+//!   1 − alpha for blended materials (the base colour texture's alpha is
+//!   not used); `ior` from KHR_materials_ior (1.5 if the material is
+//!   transmissive and gives none);
+//! - occlusion and transmission textures, alpha masks and texture
+//!   coordinate sets other than `TEXCOORD_0` get a note. Textures are read
+//!   with their samplers and `KHR_texture_transform` (see `gltf_textures`).
+//!
+//! Where an input has a texture, the material's constant holds its mean.
 //!
 //! Cameras and KHR_lights_punctual lights are read with their world placement.
 //! A scene uses them through `camera: { file: ... }` and `lights: [ { import:
@@ -26,22 +40,28 @@
 //! ranges (factors and light colours from 0 to 1, intensities from 0, an
 //! index of refraction of at least 1; 0, which KHR_materials_ior allows for
 //! a surface that only reflects, is noted and not used); an error names the
-//! element, as `materials[2].pbrMetallicRoughness.baseColorFactor`. Buffers
-//! are the binary chunk, `data:` URIs or files in the model's folder tree
-//! (percent-decoded first), each file read once. Each accessor is decoded
-//! once and primitives of the same accessors share one mesh.
+//! element, as `materials[2].pbrMetallicRoughness.baseColorFactor`, and a
+//! texture index out of range (`materials[0].emissiveTexture.index`) or an
+//! image that is missing or corrupt (`images[1]`, with the path tried) is
+//! an error too. Buffers and images are the binary chunk, `data:` URIs or
+//! files in the model's folder tree (percent-decoded first), each file read
+//! once. Each accessor is decoded once and primitives of the same accessors
+//! share one mesh.
 
 use super::gltf_checks;
 pub use super::gltf_meshes::GltfMesh;
 use super::gltf_meshes::{load_buffers, read_meshes};
+use super::gltf_textures::{Factors, Fault, Images, material_textures};
 use super::{ModelError, ModelOptions, Place, values};
 use crate::camera::Projection;
 use crate::light::{Light, LightKind};
-use crate::material::Material;
+use crate::material::{Material, Textures, mean_channel};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::text::{NAME_CHARS, for_terminal};
+use crate::texture::PhongInput;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A camera found in a glTF file, placed in the file's world space.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,8 +91,8 @@ pub struct GltfScene {
     pub lights: Vec<Light>,
     /// What was skipped or changed.
     pub notes: Vec<String>,
-    /// The buffer files beside it that were read (once per buffer), which a
-    /// checkpoint's fingerprint covers too.
+    /// The buffer and image files beside it that were read (each once),
+    /// which a checkpoint's fingerprint covers too.
     pub also_read: Vec<PathBuf>,
 }
 
@@ -94,9 +114,10 @@ pub fn load_gltf(path: &Path) -> Result<GltfScene, ModelError> {
     load_gltf_with(path, &ModelOptions::default())
 }
 
-/// Reads the glTF file at `path` as `options` say: its buffer files only
-/// from its own folder tree (or the folders `options` allow), each file at
-/// most `options.max_file_bytes`.
+/// Reads the glTF file at `path` as `options` say: its buffer and image
+/// files only from its own folder tree (or the folders `options` allow),
+/// each file at most `options.max_file_bytes`, each image at most
+/// `options.max_texture_pixels`.
 pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, ModelError> {
     let bytes = super::read_model(path, options)?;
     let mut gltf = gltf_checks::open(path, &bytes)?;
@@ -127,15 +148,20 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
             unused.join(", ")
         ));
     }
+    let mut images = Images::new(path, &gltf, &buffers.data, options);
     let materials: Vec<Material> = gltf
         .materials()
         .map(|m| {
-            phong(&m, &shown, &mut notes)
+            phong(&m, &shown, &mut notes, &mut images)
                 .map_err(|(place, m)| ModelError::new(path, Some(Place::Key(place)), m))
         })
         .collect::<Result<_, _>>()?;
+    let mut also_read = buffers.files.clone();
+    also_read.append(&mut images.files);
+    drop(images);
+    let reads_uv: Vec<bool> = materials.iter().map(Material::reads_uv).collect();
 
-    let meshes = read_meshes(path, &gltf, &buffers, file_bytes, &mut notes)?;
+    let meshes = read_meshes(path, &gltf, &buffers, file_bytes, &reads_uv, &mut notes)?;
 
     let scene = gltf
         .default_scene()
@@ -159,7 +185,7 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
         cameras: import.cameras,
         lights: import.lights,
         notes: import.notes,
-        also_read: buffers.files,
+        also_read,
     })
 }
 
@@ -330,10 +356,14 @@ impl Import<'_> {
     }
 }
 
-/// Where a material's value is, for messages.
-type Fault = (String, String);
-
-fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Result<Material, Fault> {
+/// The Phong material of glTF material `m` (by the rule in the module's
+/// comment), its textures read through `images`.
+fn phong(
+    m: &gltf::Material,
+    file: &str,
+    notes: &mut Vec<String>,
+    images: &mut Images,
+) -> Result<Material, Fault> {
     let at = m.index().map_or_else(
         || "the default material".to_owned(),
         |i| format!("materials[{i}]"),
@@ -356,12 +386,19 @@ fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Result<Mate
     let roughness = values::fraction(f64::from(pbr.roughness_factor()))
         .map_err(fault("pbrMetallicRoughness.roughnessFactor"))?;
     let name = || for_terminal(m.name().unwrap_or("unnamed"), NAME_CHARS);
-    if pbr.base_color_texture().is_some() {
-        notes.push(format!(
-            "{file}: material {}: textures are not used, only the base colour factor",
-            name()
-        ));
+    let emission = m.emissive_factor().map(f64::from);
+    if !emission.iter().all(|c| (0.0..=1.0).contains(c)) {
+        return Err(fault("emissiveFactor")(format!(
+            "expected 3 numbers from 0 to 1, found {emission:?}"
+        )));
     }
+    let factors = Factors {
+        base,
+        metallic,
+        roughness,
+        emission: Rgb::from_array(emission),
+    };
+    let textures = material_textures(m, &at, &factors, images, file, notes)?;
     let transmission = match m.transmission() {
         Some(t) => values::fraction(f64::from(t.transmission_factor())).map_err(fault(
             "extensions.KHR_materials_transmission.transmissionFactor",
@@ -376,7 +413,7 @@ fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Result<Mate
     } else {
         0.0
     };
-    let specular = Rgb::splat(0.5).lerp(base, metallic) * (1.0 - roughness);
+    let rule = |input: PhongInput| input.value(base, metallic, roughness);
     let shininess = (2.0 / roughness.max(1e-3).powi(4) - 2.0).clamp(2.0, 2000.0);
     let default_ior = if transparency > 0.0 { 1.5 } else { 1.0 };
     let ior = match m.ior().map(f64::from) {
@@ -399,17 +436,23 @@ fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Result<Mate
             )));
         }
     };
-    let material = Material {
+    let mut material = Material {
         color: base,
         ambient: Rgb::splat(0.1),
-        diffuse: Rgb::splat(0.9 * (1.0 - metallic)),
-        specular,
+        diffuse: rule(PhongInput::Diffuse),
+        specular: rule(PhongInput::Specular),
         shininess,
-        reflective: metallic * (1.0 - roughness),
+        reflective: rule(PhongInput::Reflective).x,
         transparency,
         ior,
         fresnel: false,
+        emission: factors.emission,
+        ..Material::default()
     };
+    if let Some(textures) = textures {
+        set_means(&mut material, &textures);
+        material.textures = Some(Arc::new(textures));
+    }
     values::check_material(&material).map_err(|f| {
         (
             at.clone(),
@@ -417,4 +460,23 @@ fn phong(m: &gltf::Material, file: &str, notes: &mut Vec<String>) -> Result<Mate
         )
     })?;
     Ok(material)
+}
+
+/// The constants of `material` where `textures` has a pattern: the
+/// pattern's mean, for what reads the material without a point.
+fn set_means(material: &mut Material, textures: &Textures) {
+    let colours = [
+        (&textures.color, &mut material.color),
+        (&textures.diffuse, &mut material.diffuse),
+        (&textures.specular, &mut material.specular),
+        (&textures.emission, &mut material.emission),
+    ];
+    for (pattern, constant) in colours {
+        if let Some(p) = pattern {
+            *constant = p.mean();
+        }
+    }
+    if let Some(p) = &textures.reflective {
+        material.reflective = mean_channel(p.mean()).clamp(0.0, 1.0);
+    }
 }

@@ -1,13 +1,18 @@
 //! The meshes of a glTF file: its buffers read, its accessors checked and
 //! decoded (each once, within a budget), its primitives made triangle meshes
-//! (primitives of the same accessors sharing one).
+//! (primitives of the same accessors sharing one) with their texture
+//! coordinates (`TEXCOORD_0`, turned to v up: v = 1 − the file's v) and
+//! tangents (`TANGENT`; computed from the coordinates where the file has
+//! none).
 
 use super::gltf_checks::{self, Buffer, Use};
-use super::{ModelError, ModelOptions, Place, Smoothing, build_mesh, report_note};
+use super::{
+    ModelError, ModelOptions, Place, Smoothing, VertexAttributes, build_textured_mesh, report_note,
+};
 use crate::geometry::Mesh;
 use crate::input::FileId;
 use crate::limits::{GLTF_DECODED_PER_BYTE, GLTF_MIN_DECODED};
-use crate::math::DVec3;
+use crate::math::{DVec2, DVec3};
 use base64::Engine as _;
 use gltf::accessor::{DataType, Iter};
 use std::collections::{HashMap, HashSet};
@@ -25,12 +30,14 @@ pub struct GltfMesh {
 
 /// The meshes of every mesh of `gltf` by the mesh's index, each primitive
 /// with the index of its material; `file_bytes` is the size of the model
-/// file, which with its buffers' bounds what may be decoded.
+/// file, which with its buffers' bounds what may be decoded. `reads_uv`
+/// says, by material, whether its textures need texture coordinates.
 pub(super) fn read_meshes(
     path: &Path,
     gltf: &gltf::Gltf,
     buffers: &Buffers,
     file_bytes: usize,
+    reads_uv: &[bool],
     notes: &mut Vec<String>,
 ) -> Result<HashMap<usize, Vec<GltfMesh>>, ModelError> {
     let shown = path.display().to_string();
@@ -45,6 +52,8 @@ pub(super) fn read_meshes(
         quantized: gltf_checks::quantized(gltf),
         checked: HashSet::new(),
         vec3: HashMap::new(),
+        uvs: HashMap::new(),
+        tangents: HashMap::new(),
         indices: HashMap::new(),
         meshes: HashMap::new(),
         budget: allowed,
@@ -66,11 +75,18 @@ pub(super) fn read_meshes(
             );
             let built = decoded
                 .primitive(&primitive, &place, name, &shown, notes)
-                .map_err(|m| ModelError::new(path, Some(place), m))?;
+                .map_err(|m| ModelError::new(path, Some(place.clone()), m))?;
             let Some(mesh) = built else {
                 continue;
             };
             let material = primitive.material().index();
+            let textured = material.is_some_and(|i| reads_uv.get(i).copied().unwrap_or(false));
+            if textured && primitive.get(&gltf::Semantic::TexCoords(0)).is_none() {
+                notes.push(format!(
+                    "{shown}: {place}: its material's textures are placed by texture \
+                     coordinates (TEXCOORD_0), which it lacks; each shows one texel there"
+                ));
+            }
             parts.push(GltfMesh { mesh, material });
         }
         meshes.insert(mesh.index(), parts);
@@ -78,8 +94,20 @@ pub(super) fn read_meshes(
     Ok(meshes)
 }
 
-/// A primitive's accessors and mode: primitives alike share a mesh.
-type PrimitiveKey = (usize, Option<usize>, Option<usize>, u32);
+/// A primitive's accessors (positions, normals, texture coordinates,
+/// tangents, indices) and mode: primitives alike share a mesh.
+type PrimitiveKey = (
+    usize,
+    Option<usize>,
+    Option<usize>,
+    Option<usize>,
+    Option<usize>,
+    u32,
+);
+
+/// A decoded accessor, shared by the primitives that use it (`None`: its
+/// type cannot be read).
+type Values<T> = Option<Arc<Vec<T>>>;
 
 /// The accessors decoded so far, each once, and the meshes built of them.
 struct Decoded<'a> {
@@ -87,7 +115,10 @@ struct Decoded<'a> {
     quantized: bool,
     /// The accessors checked, with what they were checked for.
     checked: HashSet<(usize, u8)>,
-    vec3: HashMap<usize, Option<Arc<Vec<DVec3>>>>,
+    vec3: HashMap<usize, Values<DVec3>>,
+    /// Texture coordinates, v up.
+    uvs: HashMap<usize, Values<DVec2>>,
+    tangents: HashMap<usize, Values<[f64; 4]>>,
     indices: HashMap<usize, Arc<Vec<u32>>>,
     meshes: HashMap<PrimitiveKey, Arc<Mesh>>,
     /// How many more vertices and corners the meshes may take.
@@ -113,12 +144,17 @@ impl Decoded<'_> {
             return Ok(None);
         };
         let normal_accessor = primitive.get(&gltf::Semantic::Normals);
+        let uv_accessor = primitive.get(&gltf::Semantic::TexCoords(0));
+        let tangent_accessor = primitive.get(&gltf::Semantic::Tangents);
         let index_accessor = primitive.indices();
         let mode = primitive.mode();
+        let index = |a: &Option<gltf::Accessor>| a.as_ref().map(gltf::Accessor::index);
         let key = (
             position_accessor.index(),
-            normal_accessor.as_ref().map(gltf::Accessor::index),
-            index_accessor.as_ref().map(gltf::Accessor::index),
+            index(&normal_accessor),
+            index(&uv_accessor),
+            index(&tangent_accessor),
+            index(&index_accessor),
             mode.as_gl_enum(),
         );
         if let Some(mesh) = self.meshes.get(&key) {
@@ -128,6 +164,8 @@ impl Decoded<'_> {
         let accessors = [
             Some((&position_accessor, Use::Positions)),
             normal_accessor.as_ref().map(|a| (a, Use::Normals)),
+            uv_accessor.as_ref().map(|a| (a, Use::TexCoords)),
+            tangent_accessor.as_ref().map(|a| (a, Use::Tangents)),
             index_accessor.as_ref().map(|a| (a, Use::Indices)),
         ];
         for (accessor, what) in accessors.into_iter().flatten() {
@@ -151,6 +189,14 @@ impl Decoded<'_> {
         };
         let normals = match &normal_accessor {
             Some(a) => self.vec3(a)?,
+            None => None,
+        };
+        let uvs = match &uv_accessor {
+            Some(a) => self.uvs(a)?,
+            None => None,
+        };
+        let tangents = match &tangent_accessor {
+            Some(a) => self.tangents(a)?,
             None => None,
         };
         let indices = match &index_accessor {
@@ -196,16 +242,18 @@ impl Decoded<'_> {
             }
             _ => triangles.extend((2..corners).map(|i| [corner(0), corner(i - 1), corner(i)])),
         }
-        let (vertices, normals, triangles) = gather(
-            &positions,
-            normals.as_ref().map(|n| n.as_slice()),
-            triangles,
-        )?;
+        let sources = Sources {
+            positions: &positions,
+            normals: normals.as_deref().map(Vec::as_slice),
+            uvs: uvs.as_deref().map(Vec::as_slice),
+            tangents: tangents.as_deref().map(Vec::as_slice),
+        };
+        let (vertices, attributes, triangles) = gather(&sources, triangles)?;
         self.spend(vertices.len())?;
-        let loaded = build_mesh(
+        let loaded = build_textured_mesh(
             name,
             vertices,
-            normals,
+            attributes,
             triangles,
             Smoothing::AsInFile,
             None,
@@ -232,14 +280,40 @@ impl Decoded<'_> {
     }
 
     /// The values of a checked position or normal accessor, decoded once.
-    fn vec3(&mut self, accessor: &gltf::Accessor) -> Result<Option<Arc<Vec<DVec3>>>, String> {
+    fn vec3(&mut self, accessor: &gltf::Accessor) -> Result<Values<DVec3>, String> {
         if let Some(values) = self.vec3.get(&accessor.index()) {
             return Ok(values.clone());
         }
         // Charged before decoding: the cache keeps what it decodes.
         self.spend(accessor.count())?;
-        let values = read_vec3(accessor, self.buffers)?.map(Arc::new);
+        let values = read_values::<3>(accessor, self.buffers)?
+            .map(|v| Arc::new(v.into_iter().map(DVec3::from_array).collect()));
         self.vec3.insert(accessor.index(), values.clone());
+        Ok(values)
+    }
+
+    /// The texture coordinates of a checked accessor, v turned up, decoded
+    /// once.
+    fn uvs(&mut self, accessor: &gltf::Accessor) -> Result<Values<DVec2>, String> {
+        if let Some(values) = self.uvs.get(&accessor.index()) {
+            return Ok(values.clone());
+        }
+        self.spend(accessor.count())?;
+        // glTF's v runs down the picture from its top; the mesh's runs up.
+        let values = read_values::<2>(accessor, self.buffers)?
+            .map(|v| Arc::new(v.into_iter().map(|[s, t]| DVec2::new(s, 1.0 - t)).collect()));
+        self.uvs.insert(accessor.index(), values.clone());
+        Ok(values)
+    }
+
+    /// The tangents of a checked accessor, decoded once.
+    fn tangents(&mut self, accessor: &gltf::Accessor) -> Result<Values<[f64; 4]>, String> {
+        if let Some(values) = self.tangents.get(&accessor.index()) {
+            return Ok(values.clone());
+        }
+        self.spend(accessor.count())?;
+        let values = read_values::<4>(accessor, self.buffers)?.map(Arc::new);
+        self.tangents.insert(accessor.index(), values.clone());
         Ok(values)
     }
 
@@ -279,36 +353,35 @@ impl Decoded<'_> {
     }
 }
 
-/// The vertices that `triangles` use and the triangles renumbered to them,
-/// when they use few of an accessor's vertices (which may be shared by many
-/// primitives: copying them all for each would multiply); else all of them.
-/// The mesh renumbers its vertices by first use anyway, so it is the same
-/// either way.
-type Gathered = (Vec<DVec3>, Option<Vec<DVec3>>, Vec<[u32; 3]>);
+/// A primitive's vertex attributes as decoded (shared with the primitives
+/// that use the same accessors).
+struct Sources<'a> {
+    positions: &'a [DVec3],
+    normals: Option<&'a [DVec3]>,
+    uvs: Option<&'a [DVec2]>,
+    tangents: Option<&'a [[f64; 4]]>,
+}
 
-fn gather(
-    positions: &[DVec3],
-    normals: Option<&[DVec3]>,
-    mut triangles: Vec<[u32; 3]>,
-) -> Result<Gathered, String> {
-    let memory = |_| "not enough memory for its vertices".to_owned();
-    let copy = |values: &[DVec3]| -> Result<Vec<DVec3>, String> {
-        let mut out = Vec::new();
-        out.try_reserve_exact(values.len()).map_err(memory)?;
-        out.extend_from_slice(values);
-        Ok(out)
-    };
+/// The vertices that `triangles` use, their attributes and the triangles
+/// renumbered to them, when they use few of an accessor's vertices (which
+/// may be shared by many primitives: copying them all for each would
+/// multiply); else all of them. The mesh renumbers its vertices by first
+/// use anyway, so it is the same either way.
+type Gathered = (Vec<DVec3>, VertexAttributes, Vec<[u32; 3]>);
+
+fn gather(sources: &Sources, mut triangles: Vec<[u32; 3]>) -> Result<Gathered, String> {
+    let positions = sources.positions;
     if triangles.len().saturating_mul(3) >= positions.len() / 4 {
-        let normals = match normals {
-            Some(n) => Some(copy(n)?),
-            None => None,
+        let attributes = VertexAttributes {
+            normals: sources.normals.map(copy).transpose()?,
+            uvs: sources.uvs.map(copy).transpose()?,
+            tangents: sources.tangents.map(copy).transpose()?,
         };
-        return Ok((copy(positions)?, normals, triangles));
+        return Ok((copy(positions)?, attributes, triangles));
     }
-    // Normals that do not match the positions one for one are not used.
-    let normals = normals.filter(|n| n.len() == positions.len());
+    // The old index of each vertex kept, in the new order.
     let mut renumbered: HashMap<u32, u32> = HashMap::new();
-    let (mut vertices, mut kept) = (Vec::new(), Vec::new());
+    let mut order = Vec::new();
     for index in triangles.iter_mut().flatten() {
         let i = *index as usize;
         // An index out of range stays so: the mesh counts its triangle.
@@ -317,14 +390,51 @@ fn gather(
             continue;
         }
         *index = *renumbered.entry(*index).or_insert_with(|| {
-            vertices.push(positions[i]);
-            if let Some(n) = normals {
-                kept.push(n[i]);
-            }
-            (vertices.len() - 1) as u32
+            order.push(i);
+            (order.len() - 1) as u32
         });
     }
-    Ok((vertices, normals.map(|_| kept), triangles))
+    // Attributes that do not match the positions one for one are not used.
+    let count = positions.len();
+    let attributes = VertexAttributes {
+        normals: sources
+            .normals
+            .and_then(|v| pick(v, count, &order))
+            .transpose()?,
+        uvs: sources
+            .uvs
+            .and_then(|v| pick(v, count, &order))
+            .transpose()?,
+        tangents: sources
+            .tangents
+            .and_then(|v| pick(v, count, &order))
+            .transpose()?,
+    };
+    let vertices = pick(positions, count, &order)
+        .transpose()?
+        .unwrap_or_default();
+    Ok((vertices, attributes, triangles))
+}
+
+/// A copy of `values`, or an error if memory runs out.
+fn copy<T: Copy>(values: &[T]) -> Result<Vec<T>, String> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(values.len())
+        .map_err(|_| "not enough memory for its vertices".to_owned())?;
+    out.extend_from_slice(values);
+    Ok(out)
+}
+
+/// The values at the indices `order`, if there are `count` of them (one
+/// per position).
+fn pick<T: Copy>(values: &[T], count: usize, order: &[usize]) -> Option<Result<Vec<T>, String>> {
+    (values.len() == count).then(|| {
+        let mut out = Vec::new();
+        out.try_reserve_exact(order.len())
+            .map_err(|_| "not enough memory for its vertices".to_owned())?;
+        out.extend(order.iter().map(|&i| values[i]));
+        Ok(out)
+    })
 }
 
 /// A file's buffers and where they came from.
@@ -413,28 +523,22 @@ pub(super) fn load_buffers(
     Ok(out)
 }
 
-/// The three-component values of a checked position or normal accessor, as
-/// `f64`: floats as they are, integers (`KHR_mesh_quantization`) as they are
-/// or, for a normalized accessor, mapped to 0..1 (unsigned) or -1..1 (signed)
-/// as the glTF specification says.
-fn read_vec3(accessor: &gltf::Accessor, buffers: &[Buffer]) -> Result<Option<Vec<DVec3>>, String> {
-    use gltf::accessor::Item;
-    fn read<T: Item + Copy>(
-        accessor: &gltf::Accessor,
-        buffers: &[Buffer],
-        value: impl Fn(T) -> f64,
-    ) -> Result<Option<Vec<DVec3>>, String> {
-        let Some(items) = Iter::<[T; 3]>::new(accessor.clone(), |b| {
-            buffers.get(b.index()).map(|d| d.as_slice())
-        }) else {
-            return Ok(None);
-        };
-        let mut out = Vec::new();
-        out.try_reserve_exact(accessor.count())
-            .map_err(|_| format!("not enough memory for accessor {}", accessor.index()))?;
-        out.extend(items.map(|v| DVec3::from_array(v.map(&value))));
-        Ok(Some(out))
-    }
+/// The `N`-component values of a checked accessor, as `f64`: floats as
+/// they are, integers (`KHR_mesh_quantization`, or normalized texture
+/// coordinates) as they are or, for a normalized accessor, mapped to 0..1
+/// (unsigned) or -1..1 (signed) as the glTF specification says. `None` for
+/// a type no use allows.
+fn read_values<const N: usize>(
+    accessor: &gltf::Accessor,
+    buffers: &[Buffer],
+) -> Result<Option<Vec<[f64; N]>>, String>
+where
+    [f32; N]: gltf::accessor::Item,
+    [i8; N]: gltf::accessor::Item,
+    [u8; N]: gltf::accessor::Item,
+    [i16; N]: gltf::accessor::Item,
+    [u16; N]: gltf::accessor::Item,
+{
     let normalized = accessor.normalized();
     // The largest value of each integer type, by which a normalized one is
     // divided.
@@ -451,7 +555,28 @@ fn read_vec3(accessor: &gltf::Accessor, buffers: &[Buffer]) -> Result<Option<Vec
         DataType::U8 => read(accessor, buffers, |x: u8| scaled(f64::from(x), 255.0)),
         DataType::I16 => read(accessor, buffers, |x: i16| scaled(f64::from(x), 32767.0)),
         DataType::U16 => read(accessor, buffers, |x: u16| scaled(f64::from(x), 65535.0)),
-        // Not allowed for positions or normals (`Use::allows`).
+        // Not allowed for any vertex attribute read (`Use::allows`).
         DataType::U32 => Ok(None),
     }
+}
+
+/// The values of `accessor` read as `[T; N]`, each component by `value`.
+fn read<T: Copy, const N: usize>(
+    accessor: &gltf::Accessor,
+    buffers: &[Buffer],
+    value: impl Fn(T) -> f64,
+) -> Result<Option<Vec<[f64; N]>>, String>
+where
+    [T; N]: gltf::accessor::Item,
+{
+    let Some(items) = Iter::<[T; N]>::new(accessor.clone(), |b| {
+        buffers.get(b.index()).map(|d| d.as_slice())
+    }) else {
+        return Ok(None);
+    };
+    let mut out = Vec::new();
+    out.try_reserve_exact(accessor.count())
+        .map_err(|_| format!("not enough memory for accessor {}", accessor.index()))?;
+    out.extend(items.map(|v| v.map(&value)));
+    Ok(Some(out))
 }

@@ -8,25 +8,28 @@
 mod gltf_checks;
 mod gltf_import;
 mod gltf_meshes;
+mod gltf_textures;
 mod heights;
 mod mtl;
 mod nff;
 mod obj;
 mod ply;
 mod stl;
+mod texture_file;
 mod triangulate;
 pub mod values;
 
 pub use gltf_import::{GltfCamera, GltfMesh, GltfNode, GltfScene, load_gltf, load_gltf_with};
 pub use heights::{Heights, load_heights, load_heights_with};
 pub use nff::{NffObject, NffScene, load_nff};
+pub use texture_file::{Decoded, decode_samples, decode_texture, sniff_kind};
 pub use triangulate::triangulate;
 pub use values::{ValueFault, check_light, check_material};
 
 use crate::geometry::{Mesh, MeshReport};
 use crate::input::{AllowedPaths, FileId};
 use crate::material::Material;
-use crate::math::DVec3;
+use crate::math::{DVec2, DVec3};
 use crate::text::{NAME_CHARS, escape, for_terminal};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -170,6 +173,8 @@ pub struct ModelOptions {
     /// The largest model file, material library or buffer read, in bytes
     /// (the scene file's bound, `--max-scene-size`).
     pub max_file_bytes: u64,
+    /// The most pixels a texture may have (`--max-texture-pixels`).
+    pub max_texture_pixels: u64,
     /// Folders opened to model files beyond their own (`--allow-path`).
     pub allowed: AllowedPaths,
 }
@@ -178,6 +183,7 @@ impl Default for ModelOptions {
     fn default() -> Self {
         ModelOptions {
             max_file_bytes: crate::limits::Limits::default().max_scene_bytes,
+            max_texture_pixels: crate::limits::Limits::default().max_texture_pixels,
             allowed: AllowedPaths::default(),
         }
     }
@@ -242,6 +248,34 @@ fn read_meshes(
 /// The bytes of the model file at `path`: a regular file (judged by the
 /// opened handle, so a FIFO or a device cannot stand in for one) of at most
 /// `options.max_file_bytes`, and not empty.
+/// Reads a texture picture (`.png`, `.jpg`/`.jpeg` or `.exr`) as `options`
+/// say, its samples read as `encoding` says (OpenEXR's are linear always).
+pub fn load_texture(
+    path: &Path,
+    encoding: crate::texture::Encoding,
+    options: &ModelOptions,
+) -> Result<crate::texture::Texture, ModelError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !matches!(ext.as_str(), "png" | "jpg" | "jpeg" | "exr") {
+        return Err(ModelError::new(
+            path,
+            None,
+            format!("unknown picture format {ext:?}: expected .png, .jpg, .jpeg or .exr"),
+        ));
+    }
+    let bytes = read_model(path, options)?;
+    let fail = |message| ModelError::new(path, None, message);
+    let decoded =
+        decode_samples(&bytes, &ext, encoding, options.max_texture_pixels).map_err(fail)?;
+    // The file's bytes are let go before the mip-maps take their room.
+    drop(bytes);
+    decoded.into_texture().map_err(fail)
+}
+
 pub(crate) fn read_model(path: &Path, options: &ModelOptions) -> Result<Vec<u8>, ModelError> {
     let bytes = crate::input::read_bounded(path, options.max_file_bytes, SIZE_FLAG)
         .map_err(|e| ModelError::new(path, None, e.0))?;
@@ -298,6 +332,20 @@ pub(crate) fn read_reference(
     Ok(Reference { shown, id, bytes })
 }
 
+/// What a file gives each vertex of a mesh beside its position; a list of
+/// another length than the positions' is not used.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct VertexAttributes {
+    /// Normals, for smooth shading.
+    pub normals: Option<Vec<DVec3>>,
+    /// Texture coordinates, v up (OBJ's convention: the picture's bottom row
+    /// at v = 0).
+    pub uvs: Option<Vec<DVec2>>,
+    /// Tangents with the handedness of their frame, as glTF's; computed
+    /// from the coordinates where the file has none.
+    pub tangents: Option<Vec<[f64; 4]>>,
+}
+
 /// Builds a mesh from flat arrays, choosing its normals by `smoothing`.
 pub(crate) fn build_mesh(
     name: String,
@@ -307,12 +355,34 @@ pub(crate) fn build_mesh(
     smoothing: Smoothing,
     material: Option<Material>,
 ) -> LoadedMesh {
+    let attributes = VertexAttributes {
+        normals,
+        ..VertexAttributes::default()
+    };
+    build_textured_mesh(name, vertices, attributes, triangles, smoothing, material)
+}
+
+/// Builds a mesh with texture coordinates (and tangents) from flat arrays,
+/// choosing its normals by `smoothing`.
+pub(crate) fn build_textured_mesh(
+    name: String,
+    vertices: Vec<DVec3>,
+    attributes: VertexAttributes,
+    triangles: Vec<[u32; 3]>,
+    smoothing: Smoothing,
+    material: Option<Material>,
+) -> LoadedMesh {
+    let VertexAttributes {
+        normals,
+        uvs,
+        tangents,
+    } = attributes;
     let normals = match smoothing {
         Smoothing::Flat => None,
         Smoothing::AsInFile => normals,
         Smoothing::Smooth => normals.or_else(|| Some(Mesh::vertex_normals(&vertices, &triangles))),
     };
-    let (mesh, report) = Mesh::new(vertices, normals, triangles);
+    let (mesh, report) = Mesh::textured(vertices, normals, uvs, tangents, triangles);
     LoadedMesh {
         name,
         mesh: Arc::new(mesh),

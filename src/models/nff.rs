@@ -278,6 +278,7 @@ pub fn load_nff(path: &Path, text: &str) -> Result<NffScene, ModelError> {
                     transparency: transmittance,
                     ior,
                     fresnel: false,
+                    ..Material::default()
                 };
                 values::check_material(&material).map_err(|f| {
                     t.error(format!("`f`: as a material, {}: {}", f.field, f.message))

@@ -3,23 +3,39 @@
 //!
 //! Materials map to Phong as follows: `Kd` is the colour (diffuse weight 1),
 //! `Ks` the specular colour, `Ns` the shininess, `d` (dissolve) gives
-//! transparency `1 - d` and `Ni` the index of refraction; illumination models 3
-//! and above (ray-traced reflection) make the surface reflect by the mean of
-//! `Ks`. `Ka` and textures are not used. The libraries (`mtllib`) are read
-//! by `mtl.rs`, each once, and only from the OBJ's own folder tree or a
-//! folder the user allows; one that cannot be read is a warning.
+//! transparency `1 - d`, `Ni` the index of refraction and `Ke` the emission;
+//! illumination models 3 and above (ray-traced reflection) make the surface
+//! reflect by the mean of `Ks`. `Ka` is not used. The libraries (`mtllib`)
+//! are read by `mtl.rs`, each once, and only from the OBJ's own folder tree
+//! or a folder the user allows; one that cannot be read is a warning.
+//!
+//! Texture coordinates (`vt`, v up) go with the mesh. Pictures are placed
+//! by them: `map_Kd` (sRGB, times `Kd`) is the colour, `map_Ke` (sRGB,
+//! times `Ke`, or 1 without one) the emission, `bump` or `map_Bump` (linear
+//! heights, the mean of their channels, `-bm` the steepness) a bump map,
+//! `norm` (linear) a tangent-space normal map; `-clamp on` clamps instead of
+//! repeating. A picture's path is relative to its library's folder (with
+//! `\` read as `/`, as Windows exporters write it) and is read as the
+//! library is, each file once (and decoded once for each encoding); one that
+//! cannot be read is a warning and the material goes without it, while one
+//! that is read but cannot be decoded, or has more than
+//! `--max-texture-pixels` pixels, is an error naming the library's line.
 
+use super::mtl::{MapStatement, MapUse};
 use super::{
-    MeshFile, ModelError, ModelOptions, Place, Smoothing, build_mesh, mtl, read_reference,
+    MeshFile, ModelError, ModelOptions, Place, Smoothing, VertexAttributes, build_textured_mesh,
+    decode_texture, mtl, read_reference, sniff_kind,
 };
 use crate::input::FileId;
 use crate::limits::MAX_MTL_LIBRARIES;
-use crate::material::Material;
-use crate::math::DVec3;
+use crate::material::{Bump, Material, NormalMap, Textures};
+use crate::math::{DVec2, DVec3};
 use crate::text::{NAME_CHARS, for_terminal};
+use crate::texture::{Encoding, ImageMap, Mapping, Paints, Pattern, PatternKind, Texture, Wrap};
 use std::cell::RefCell;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 pub(super) fn load(
     path: &Path,
@@ -54,6 +70,7 @@ pub(super) fn load(
         asked: HashSet::new(),
         seen: Vec::new(),
         read: Vec::new(),
+        pictures: HashMap::new(),
         failures: Vec::new(),
         warnings: Vec::new(),
         fatal: None,
@@ -95,6 +112,13 @@ pub(super) fn load(
                 .map(|n| DVec3::new(n[0], n[1], n[2]))
                 .collect()
         });
+        // With one index per corner, tobj gives two numbers per vertex.
+        let uvs = (m.texcoords.len() == 2 * vertices.len() && !m.texcoords.is_empty()).then(|| {
+            m.texcoords
+                .chunks_exact(2)
+                .map(|t| DVec2::new(t[0], t[1]))
+                .collect()
+        });
         let triangles = m
             .indices
             .chunks_exact(3)
@@ -104,8 +128,13 @@ pub(super) fn load(
             .material_id
             .and_then(|i| materials.get(i))
             .map(|(_, m)| m.clone());
-        out.push(build_mesh(
-            model.name, vertices, normals, triangles, smoothing, material,
+        let attributes = VertexAttributes {
+            normals,
+            uvs,
+            tangents: None,
+        };
+        out.push(build_textured_mesh(
+            model.name, vertices, attributes, triangles, smoothing, material,
         ));
     }
     Ok(MeshFile {
@@ -126,8 +155,10 @@ struct Libraries<'a> {
     asked: HashSet<String>,
     /// The identities of the libraries read.
     seen: Vec<FileId>,
-    /// The libraries read, as the model names them.
+    /// The libraries and pictures read, as the model names them.
     read: Vec<PathBuf>,
+    /// The pictures decoded, by file and whether read as sRGB.
+    pictures: HashMap<(FileId, bool), Arc<Texture>>,
     /// Why libraries could not be used.
     failures: Vec<String>,
     /// What was adjusted in the libraries read.
@@ -192,8 +223,14 @@ impl Libraries<'_> {
                 self.fatal = Some(ModelError::new(&library.shown, place, m));
                 Err(tobj::LoadError::MaterialParseError)
             }
-            Ok(read) => {
-                self.read.push(library.shown);
+            Ok(mut read) => {
+                self.read.push(library.shown.clone());
+                for ((_, material), maps) in read.materials.iter_mut().zip(&read.maps) {
+                    if let Err(e) = self.attach(&reference, &library.shown, material, maps) {
+                        self.fatal = Some(e);
+                        return Err(tobj::LoadError::MaterialParseError);
+                    }
+                }
                 self.warnings.extend(read.warnings);
                 // tobj needs the names (and its own map of them) to find the
                 // materials `usemtl` names: it reads them from a library of
@@ -207,6 +244,148 @@ impl Libraries<'_> {
                 tobj::load_mtl_buf(&mut names.as_bytes())
             }
         }
+    }
+}
+
+impl Libraries<'_> {
+    /// Gives `material` the pictures its statements `maps` name, read
+    /// relative to its library (`library` as the model names it, at
+    /// `library_path`).
+    fn attach(
+        &mut self,
+        library: &str,
+        library_path: &Path,
+        material: &mut Material,
+        maps: &[MapStatement],
+    ) -> Result<(), ModelError> {
+        let mut textures = Textures::default();
+        for map in maps {
+            let encoding = match map.usage {
+                MapUse::Color | MapUse::Emission => Encoding::Srgb,
+                MapUse::Bump | MapUse::Normal => Encoding::Linear,
+            };
+            let Some(picture) = self.picture(library, library_path, map, encoding)? else {
+                continue;
+            };
+            let mut image = ImageMap::new(picture, Mapping::Uv);
+            if map.clamp {
+                image.wrap = [Wrap::Clamp; 2];
+            }
+            image.factor = map.factor;
+            let pattern = Pattern::new(PatternKind::Image(image.clone()), Paints::Own);
+            match map.usage {
+                MapUse::Color => {
+                    material.color = pattern.mean();
+                    textures.color = Some(pattern);
+                }
+                MapUse::Emission => {
+                    material.emission = pattern.mean();
+                    textures.emission = Some(pattern);
+                }
+                MapUse::Bump => {
+                    textures.bump = Some(Bump {
+                        amount: map.bump,
+                        pattern,
+                    });
+                }
+                MapUse::Normal => {
+                    textures.normal_map = Some(NormalMap {
+                        map: image,
+                        scale: 1.0,
+                    });
+                }
+            }
+        }
+        let any = textures.color.is_some()
+            || textures.emission.is_some()
+            || textures.bump.is_some()
+            || textures.normal_map.is_some();
+        if any {
+            material.textures = Some(Arc::new(textures));
+        }
+        Ok(())
+    }
+
+    /// The picture `map` names, decoded as `encoding` says (each file once
+    /// per encoding); `None`, with a warning, if it cannot be read.
+    fn picture(
+        &mut self,
+        library: &str,
+        library_path: &Path,
+        map: &MapStatement,
+        encoding: Encoding,
+    ) -> Result<Option<Arc<Texture>>, ModelError> {
+        let reference = beside(library, &map.file);
+        let srgb = encoding == Encoding::Srgb;
+        let shown_library = for_terminal(&library_path.display().to_string(), 1024);
+        let statement = format!(
+            "`{} {}`",
+            for_terminal(&map.keyword, NAME_CHARS),
+            for_terminal(&map.file, NAME_CHARS)
+        );
+        let known = |id: &FileId| self.pictures.contains_key(&(id.clone(), srgb));
+        let file = match read_reference(self.model, &reference, self.options, known) {
+            Ok(file) => file,
+            Err(why) => {
+                self.warnings.push(format!(
+                    "{shown_library}: line {}: {statement}: {why}; the material goes without it",
+                    map.line
+                ));
+                return Ok(None);
+            }
+        };
+        let key = file.id.clone().map(|id| (id, srgb));
+        if let Some(known) = key.as_ref().and_then(|k| self.pictures.get(k)) {
+            return Ok(Some(known.clone()));
+        }
+        let extension = Path::new(&reference)
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned());
+        let kind = sniff_kind(&file.bytes).map(str::to_owned).or(extension);
+        let decoded = match kind {
+            Some(kind) => decode_texture(
+                &file.bytes,
+                &kind,
+                encoding,
+                self.options.max_texture_pixels,
+            ),
+            None => Err("not a PNG, JPEG or OpenEXR picture".into()),
+        };
+        let picture = decoded.map(Arc::new).map_err(|m| {
+            ModelError::new(
+                library_path,
+                Some(Place::Line(map.line)),
+                format!(
+                    "{statement} (tried {}): {m}",
+                    for_terminal(&file.shown.display().to_string(), 1024)
+                ),
+            )
+        })?;
+        // A file decoded for the other encoding was read already.
+        let read_before = file
+            .id
+            .as_ref()
+            .is_some_and(|id| self.pictures.keys().any(|(known, _)| known == id));
+        if !read_before {
+            self.read.push(file.shown);
+        }
+        if let Some(key) = key {
+            self.pictures.insert(key, picture.clone());
+        }
+        Ok(Some(picture))
+    }
+}
+
+/// The path of `file`, named in the library `library` (as the model names
+/// it), as the model would name it: in the library's folder.
+fn beside(library: &str, file: &str) -> String {
+    // Windows exporters separate folders with backslashes.
+    let file = file.replace('\\', "/");
+    match Path::new(library).parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => {
+            folder.join(file).to_string_lossy().into_owned()
+        }
+        _ => file,
     }
 }
 

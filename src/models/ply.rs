@@ -1,9 +1,13 @@
 //! PLY (ASCII and binary), read by ply-rs: the `vertex` element's `x y z` (and
-//! `nx ny nz` if present) and the `face` element's `vertex_indices` (or
-//! `vertex_index`) lists, polygons cut into triangles. PLY has no materials.
+//! `nx ny nz` if present, and texture coordinates as `u v`, `s t`,
+//! `texture_u texture_v` or `texture_s texture_t`, v up) and the `face`
+//! element's `vertex_indices` (or `vertex_index`) lists, polygons cut into
+//! triangles. PLY has no materials.
 
-use super::{LoadedMesh, ModelError, Place, Smoothing, build_mesh, triangulate};
-use crate::math::DVec3;
+use super::{
+    LoadedMesh, ModelError, Place, Smoothing, VertexAttributes, build_textured_mesh, triangulate,
+};
+use crate::math::{DVec2, DVec3};
 use crate::text::{NAME_CHARS, for_terminal};
 use ply_rs::parser::Parser;
 use ply_rs::ply::{
@@ -12,11 +16,13 @@ use ply_rs::ply::{
 use std::io::BufRead;
 use std::path::Path;
 
-/// A vertex as read: position and, if the file has them, normal.
+/// A vertex as read: position and, if the file has them, normal and
+/// texture coordinates.
 #[derive(Default)]
 struct PlyVertex {
     position: [Option<f64>; 3],
     normal: [Option<f64>; 3],
+    uv: [Option<f64>; 2],
 }
 
 impl PropertyAccess for PlyVertex {
@@ -32,6 +38,9 @@ impl PropertyAccess for PlyVertex {
             "nx" => &mut self.normal[0],
             "ny" => &mut self.normal[1],
             "nz" => &mut self.normal[2],
+            // The names exporters use for texture coordinates.
+            "u" | "s" | "texture_u" | "texture_s" => &mut self.uv[0],
+            "v" | "t" | "texture_v" | "texture_t" => &mut self.uv[1],
             _ => return,
         };
         *slot = scalar(&property);
@@ -344,6 +353,8 @@ pub(super) fn load(
     let mut vertices = Vec::new();
     let mut normals = Vec::new();
     let mut has_normals = true;
+    let mut uvs = Vec::new();
+    let mut has_uvs = true;
     let mut faces = Faces::default();
     for element in header.elements.values() {
         let (at, reader) = (&mut next_line, &mut reader);
@@ -367,6 +378,10 @@ pub(super) fn load(
                             normals.push(DVec3::new(a, b, c));
                         }
                         _ => has_normals = false,
+                    }
+                    match v.uv {
+                        [Some(u), Some(v)] if has_uvs => uvs.push(DVec2::new(u, v)),
+                        _ => has_uvs = false,
                     }
                     Ok(())
                 })?;
@@ -449,9 +464,13 @@ pub(super) fn load(
     let name = path
         .file_stem()
         .map_or_else(|| "ply".into(), |s| s.to_string_lossy().into_owned());
-    let normals = has_normals.then_some(normals);
-    Ok(vec![build_mesh(
-        name, vertices, normals, triangles, smoothing, None,
+    let attributes = VertexAttributes {
+        normals: has_normals.then_some(normals),
+        uvs: has_uvs.then_some(uvs),
+        tangents: None,
+    };
+    Ok(vec![build_textured_mesh(
+        name, vertices, attributes, triangles, smoothing, None,
     )])
 }
 

@@ -53,6 +53,15 @@ pub fn positive(v: f64, what: &str) -> Result<f64, String> {
     Ok(v)
 }
 
+/// A finite number, `what` naming it in the message.
+pub fn finite(v: f64, what: &str) -> Result<f64, String> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{what}: {NOT_FINITE}"))
+    }
+}
+
 /// A number of at least 0, `what` naming it in the message.
 pub fn non_negative(v: f64, what: &str) -> Result<f64, String> {
     if !v.is_finite() {

@@ -1,11 +1,11 @@
 //! Collections of placed objects and the ray queries over them.
 
 use super::csg::Csg;
-use super::intersection::{HitFace, Intersection};
+use super::intersection::{HitCoords, HitFace, Intersection};
 use crate::bvh::{Bvh, RayBoxTest};
-use crate::geometry::{Primitive, Shape, ShapeHit};
-use crate::material::{Material, MaterialId};
-use crate::math::{Aabb, Ray, Rgb, Transform};
+use crate::geometry::{Primitive, Shape, ShapeHit, SurfaceCoords};
+use crate::material::{Material, MaterialId, ShadingPoint};
+use crate::math::{Aabb, DVec3, Ray, Rgb, Transform};
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -32,8 +32,18 @@ pub struct Instance {
     pub material: Option<MaterialId>,
 }
 
+/// What a shadow ray's filters read: the material table, and the ray in
+/// world space (where a varying material is evaluated).
+#[derive(Clone, Copy, Debug)]
+pub struct Shadow<'a> {
+    /// The scene's materials.
+    pub materials: &'a [Material],
+    /// The shadow ray, in world space.
+    pub world: Ray,
+}
+
 /// The winner of the cheap first phase, finished into an [`Intersection`] only once.
-enum Candidate<'a> {
+enum Candidate<'a, C: HitCoords> {
     Shape {
         instance: &'a Instance,
         shape: &'a Primitive,
@@ -43,12 +53,12 @@ enum Candidate<'a> {
     /// A nested collection's hit, already taken out to this space (a
     /// collection seldom finds two, and without the instance beside it the
     /// candidate is no larger than the hit).
-    Nested(Intersection),
+    Nested(Intersection<C>),
 }
 
 // Moving a candidate or a hit larger than this becomes a call to `memcpy`,
 // and every camera and shadow ray moves some.
-const _: () = assert!(std::mem::size_of::<Option<Candidate>>() <= 128);
+const _: () = assert!(std::mem::size_of::<Option<Candidate<()>>>() <= 128);
 
 impl Instance {
     /// Places `object` by `transform` (parent from object). A shape that can be
@@ -56,27 +66,36 @@ impl Instance {
     /// transform to apply per ray; the identity is not stored at all.
     #[must_use]
     pub fn placed(object: Object, transform: &Transform, material: Option<MaterialId>) -> Instance {
+        Instance::placed_for(object, transform, material, false)
+    }
+
+    /// Places `object` as [`Instance::placed`] does; where `keep_frame`, a
+    /// shape keeps its own space (a sphere's texture coordinates turn with
+    /// it) rather than being stored moved.
+    #[must_use]
+    pub fn placed_for(
+        object: Object,
+        transform: &Transform,
+        material: Option<MaterialId>,
+        keep_frame: bool,
+    ) -> Instance {
+        let mut placed = Instance {
+            object,
+            transform: None,
+            material,
+        };
         if transform.is_identity() {
-            return Instance {
-                object,
-                transform: None,
-                material,
-            };
+            return placed;
         }
-        if let Object::Primitive(p) = &object
+        if let Object::Primitive(p) = &placed.object
+            && !keep_frame
             && let Some(moved) = p.transformed(transform)
         {
-            return Instance {
-                object: Object::Primitive(moved),
-                transform: None,
-                material,
-            };
+            placed.object = Object::Primitive(moved);
+            return placed;
         }
-        Instance {
-            object,
-            transform: Some(Box::new(*transform)),
-            material,
-        }
+        placed.transform = Some(Box::new(*transform));
+        placed
     }
 
     /// Whether the instance has finite bounds (it holds no plane).
@@ -92,7 +111,12 @@ impl Instance {
     /// Tests the instance against the ray; if it is hit nearer than `t_max`,
     /// records the hit in `best` and returns its `t`, else returns `t_max`.
     #[inline]
-    fn closer<'a>(&'a self, ray: &Ray, t_max: f64, best: &mut Option<Candidate<'a>>) -> f64 {
+    fn closer<'a, C: HitCoords>(
+        &'a self,
+        ray: &Ray,
+        t_max: f64,
+        best: &mut Option<Candidate<'a, C>>,
+    ) -> f64 {
         let local_ray = self.local_ray(ray);
         match &self.object {
             Object::Primitive(shape) => match shape.intersect(&local_ray, t_max) {
@@ -133,7 +157,7 @@ impl Instance {
         &self,
         ray: &Ray,
         t_max: f64,
-        materials: &[Material],
+        shadow: &Shadow,
         inherited: Option<MaterialId>,
         from: Option<HitFace>,
         passed: &mut Rgb,
@@ -147,21 +171,63 @@ impl Instance {
                     None => shape.occludes(&local_ray, t_max),
                 };
                 if blocks {
-                    let m = &materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
+                    let m = &shadow.materials[material.unwrap_or(MaterialId::DEFAULT).0 as usize];
                     if !m.is_transparent() {
                         return true;
                     }
-                    *passed *= m.shadow_filter();
+                    *passed *= match m.shadow_varies() {
+                        false => m.shadow_filter(),
+                        true => self.filter_at_hit(shape, &local_ray, t_max, shadow, m),
+                    };
                 }
             }
             Object::Aggregate(inner) => {
-                *passed *= inner.transmittance(&local_ray, t_max, materials, material, from);
+                *passed *= inner.transmittance(&local_ray, t_max, shadow, material, from);
             }
             Object::Csg(solid) => {
-                *passed *= solid.transmittance(&local_ray, t_max, materials, material);
+                *passed *= solid.transmittance(&local_ray, t_max, shadow.materials, material);
             }
         }
         *passed == Rgb::ZERO
+    }
+
+    /// The filter of material `m`, whose inputs vary, where the shadow ray
+    /// (`local_ray` here) first meets the shape.
+    #[cold]
+    fn filter_at_hit(
+        &self,
+        shape: &Primitive,
+        local_ray: &Ray,
+        t_max: f64,
+        shadow: &Shadow,
+        m: &Material,
+    ) -> Rgb {
+        let Some(hit) = shape.intersect(local_ray, t_max) else {
+            return m.shadow_filter();
+        };
+        let surface = shape.surface(local_ray, &hit);
+        let coords = if m.reads_uv() {
+            shape.coords(local_ray, &hit, &surface)
+        } else {
+            SurfaceCoords::default()
+        };
+        // Rays keep their parameter across spaces: `t` places the point in
+        // the world. The footprint is left out (a point is looked up).
+        let normal = match &self.transform {
+            Some(t) => t.apply_normal(surface.normal),
+            None => surface.normal,
+        };
+        let normal = normal.try_normalize().unwrap_or(DVec3::Y);
+        let at = m.at(&ShadingPoint {
+            point: shadow.world.at(hit.t),
+            normal,
+            geometric: normal,
+            from_inside: false,
+            view: -shadow.world.direction,
+            coords,
+            radius: 0.0,
+        });
+        at.transparency * at.color
     }
 
     #[inline]
@@ -173,7 +239,12 @@ impl Instance {
     }
 
     /// Takes a result in this instance's object space out to the parent's.
-    fn to_parent(&self, ray: &Ray, local_error: f64, hit: Intersection) -> Intersection {
+    fn to_parent<C: HitCoords>(
+        &self,
+        ray: &Ray,
+        local_error: f64,
+        hit: Intersection<C>,
+    ) -> Intersection<C> {
         let mut hit = match &self.transform {
             Some(t) => hit.moved(t, ray, local_error),
             None => hit,
@@ -197,8 +268,8 @@ impl Instance {
     }
 }
 
-impl Candidate<'_> {
-    fn finish(self, ray: &Ray) -> Intersection {
+impl<C: HitCoords> Candidate<'_, C> {
+    fn finish(self, ray: &Ray) -> Intersection<C> {
         match self {
             Candidate::Shape {
                 instance,
@@ -206,7 +277,10 @@ impl Candidate<'_> {
                 local_ray,
                 hit,
             } => {
-                let surface = shape.surface(&local_ray, &hit);
+                let mut surface = shape.surface(&local_ray, &hit);
+                if C::WANTED {
+                    surface.coords = shape.coords(&local_ray, &hit, &surface);
+                }
                 let mut local = Intersection::on_surface(hit.t, &surface, local_ray.origin);
                 local.face = Some(HitFace::new(instance, hit.face));
                 let error = local.error;
@@ -303,8 +377,8 @@ impl Aggregate {
 
     /// The nearest hit with `t` in `(0, t_max)`.
     #[must_use]
-    pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
-        let mut best: Option<Candidate> = None;
+    pub fn intersect<C: HitCoords>(&self, ray: &Ray, t_max: f64) -> Option<Intersection<C>> {
+        let mut best: Option<Candidate<C>> = None;
         let mut t_best = t_max;
         for instance in &self.unbounded {
             t_best = instance.closer(ray, t_best, &mut best);
@@ -338,7 +412,7 @@ impl Aggregate {
         &self,
         ray: &Ray,
         t_max: f64,
-        materials: &[Material],
+        shadow: &Shadow,
         inherited: Option<MaterialId>,
         from: Option<HitFace>,
     ) -> Rgb {
@@ -346,16 +420,16 @@ impl Aggregate {
         let mut blocked = self
             .unbounded
             .iter()
-            .any(|i| i.filter(ray, t_max, materials, inherited, from, &mut passed));
+            .any(|i| i.filter(ray, t_max, shadow, inherited, from, &mut passed));
         if !blocked {
             let bounded = &self.bounded;
             blocked = if let [only] = bounded.as_slice() {
-                only.filter(ray, t_max, materials, inherited, from, &mut passed)
+                only.filter(ray, t_max, shadow, inherited, from, &mut passed)
             } else {
                 self.bvh.any(&RayBoxTest::new(ray), t_max, |range| {
                     bounded[range]
                         .iter()
-                        .any(|i| i.filter(ray, t_max, materials, inherited, from, &mut passed))
+                        .any(|i| i.filter(ray, t_max, shadow, inherited, from, &mut passed))
                 })
             };
         }

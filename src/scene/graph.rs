@@ -26,6 +26,9 @@ pub struct RenderSettings {
     /// The most reflected and refracted rays one camera sample may spawn; a
     /// sample that reaches it traces no more (`--max-rays-per-sample`).
     pub max_rays_per_sample: u32,
+    /// Whether patterns and pictures are filtered by each ray's footprint
+    /// (else they are read at the point, as POV-Ray reads them).
+    pub filter_textures: bool,
 }
 
 impl RenderSettings {
@@ -51,6 +54,7 @@ impl Default for RenderSettings {
             max_depth: 5,
             adc_bailout: Self::ADC_BAILOUT,
             max_rays_per_sample: crate::limits::Limits::default().max_rays_per_sample,
+            filter_textures: true,
         }
     }
 }

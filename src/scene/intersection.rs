@@ -1,13 +1,58 @@
 //! A ray's hit, complete, and how it is carried out of a transformed space.
 
-use crate::geometry::SurfacePoint;
+use crate::geometry::{SurfaceCoords, SurfacePoint};
 use crate::material::MaterialId;
 use crate::math::{DVec3, Ray, Transform, hit_error};
 use std::num::NonZeroU32;
 
-/// A hit, complete: where, which way the surface faces, and what it is made of.
+/// What a hit carries of the surface's texture coordinates: nothing (`()`,
+/// for scenes whose materials read none, so that their hits stay small
+/// enough to move without a call to `memcpy`) or [`SurfaceCoords`].
+pub trait HitCoords: Copy + Default + PartialEq + std::fmt::Debug {
+    /// Whether hits work their coordinates out (they cost trigonometry on
+    /// curved shapes).
+    const WANTED: bool;
+    /// The coordinates a shape gave.
+    fn from_coords(coords: SurfaceCoords) -> Self;
+    /// The coordinates seen from a space whose `from_here` maps this one's
+    /// points there.
+    fn moved(self, from_here: &Transform) -> Self;
+    /// The coordinates (zero for none).
+    fn coords(&self) -> SurfaceCoords;
+}
+
+impl HitCoords for () {
+    const WANTED: bool = false;
+    #[inline]
+    fn from_coords(_: SurfaceCoords) {}
+    #[inline]
+    fn moved(self, _: &Transform) {}
+    #[inline]
+    fn coords(&self) -> SurfaceCoords {
+        SurfaceCoords::default()
+    }
+}
+
+impl HitCoords for SurfaceCoords {
+    const WANTED: bool = true;
+    #[inline]
+    fn from_coords(coords: SurfaceCoords) -> Self {
+        coords
+    }
+    #[inline]
+    fn moved(self, from_here: &Transform) -> Self {
+        SurfaceCoords::moved(self, from_here, crate::texture::stretch(from_here))
+    }
+    #[inline]
+    fn coords(&self) -> SurfaceCoords {
+        *self
+    }
+}
+
+/// A hit, complete: where, which way the surface faces, and what it is made
+/// of; with the surface's texture coordinates where `C` carries them.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Intersection {
+pub struct Intersection<C: HitCoords = ()> {
     /// The ray parameter.
     pub t: f64,
     /// The hit point.
@@ -33,6 +78,8 @@ pub struct Intersection {
     /// [`Primitive::occludes_from`]: crate::geometry::Primitive::occludes_from
     /// [`Bvh::any_from`]: crate::bvh::Bvh::any_from
     pub face: Option<HitFace>,
+    /// The surface's texture coordinates at the hit, if `C` carries them.
+    pub coords: C,
 }
 
 /// The part of a placed shape a hit is on: the instance that places it,
@@ -67,12 +114,12 @@ impl HitFace {
     }
 }
 
-impl Intersection {
+impl<C: HitCoords> Intersection<C> {
     /// The hit at `surface`, found at `t` along a ray from `origin`, all in
     /// the shape's space, with no material or face yet.
     #[must_use]
     #[inline]
-    pub fn on_surface(t: f64, surface: &SurfacePoint, origin: DVec3) -> Intersection {
+    pub fn on_surface(t: f64, surface: &SurfacePoint, origin: DVec3) -> Intersection<C> {
         let normal = surface.normal.normalize();
         let (shading_normal, shadow_origin) = match surface.smooth {
             Some(s) => (s.normal, s.shadow_origin),
@@ -87,13 +134,14 @@ impl Intersection {
             error: hit_error(origin, surface.point),
             material: None,
             face: None,
+            coords: C::from_coords(surface.coords),
         }
     }
 
     /// The hit moved out of a space by `t` (parent from object), for the
     /// parent's `ray`; `local_error` bounds the error of the point before.
     #[must_use]
-    pub fn moved(mut self, t: &Transform, ray: &Ray, local_error: f64) -> Intersection {
+    pub fn moved(mut self, t: &Transform, ray: &Ray, local_error: f64) -> Intersection<C> {
         self.point = t.apply_point(self.point);
         self.normal = t.apply_normal(self.normal).normalize();
         self.shading_normal = t.apply_normal(self.shading_normal).normalize();
@@ -101,6 +149,9 @@ impl Intersection {
         // An error in object space grows by at most the transform's stretch.
         let stretch = max_row_sum(t);
         self.error = (local_error * stretch).max(hit_error(ray.origin, self.point));
+        if C::WANTED {
+            self.coords = self.coords.moved(t);
+        }
         self
     }
 }

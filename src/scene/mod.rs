@@ -12,15 +12,15 @@ mod graph;
 mod intersection;
 mod overlap;
 
-pub use aggregate::{Aggregate, Instance, Object};
+pub use aggregate::{Aggregate, Instance, Object, Shadow};
 pub use csg::{Csg, operand_problem};
 pub use graph::{CsgOp, DefineId, Node, NodeContent, RenderSettings, SceneGraph};
-pub use intersection::{HitFace, Intersection};
+pub use intersection::{HitCoords, HitFace, Intersection};
 
 use crate::camera::Camera;
 use crate::geometry::Primitive;
 use crate::light::Light;
-use crate::material::{Material, MaterialId};
+use crate::material::{Material, MaterialId, PatternSpace};
 use crate::math::{Aabb, Ray, Rgb, Transform};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -108,6 +108,7 @@ pub struct Scene {
     pub materials: Vec<Material>,
     root: Aggregate,
     summary: SceneSummary,
+    reads_uv: bool,
 }
 
 impl Scene {
@@ -117,15 +118,12 @@ impl Scene {
 
     /// Compiles a scene graph.
     pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
-        let mut compiler = Compiler {
-            graph: &graph,
-            defines: vec![DefineState::Unvisited; graph.defines.len()],
-            overflowed: false,
-        };
+        let mut compiler = Compiler::new(&graph);
         let mut instances = Vec::new();
         for (i, node) in graph.objects.iter().enumerate() {
             let first = instances.len();
-            compiler.flatten(node, &Transform::IDENTITY, None, 0, &mut instances)?;
+            let identity = Transform::IDENTITY;
+            compiler.flatten(node, &identity, &identity, None, 0, &mut instances)?;
             if compiler.overflowed || instances[first..].iter().any(|m| !finite_bounds(m)) {
                 return Err(SceneError::Overflow(i));
             }
@@ -134,15 +132,19 @@ impl Scene {
         let root = Aggregate::new(instances);
         summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
         summary.overlap = overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED);
+        let bound = std::mem::take(&mut compiler.bound);
+        drop(compiler);
         let SceneGraph {
             settings,
             camera,
             background,
             ambient,
             lights,
-            materials,
+            mut materials,
             ..
         } = graph;
+        materials.extend(bound);
+        let reads_uv = materials.iter().any(Material::reads_uv);
         Ok(Scene {
             settings,
             camera,
@@ -152,6 +154,7 @@ impl Scene {
             materials,
             root,
             summary,
+            reads_uv,
         })
     }
 
@@ -162,14 +165,36 @@ impl Scene {
         self.root.intersect(ray, t_max)
     }
 
+    /// The nearest hit along the ray in `(0, t_max)`, with the surface's
+    /// texture coordinates where `C` carries them.
+    #[must_use]
+    #[inline]
+    pub fn intersect_with<C: HitCoords>(&self, ray: &Ray, t_max: f64) -> Option<Intersection<C>> {
+        self.root.intersect(ray, t_max)
+    }
+
+    /// Whether some material reads texture coordinates (then hits need them).
+    #[must_use]
+    pub fn reads_uv(&self) -> bool {
+        self.reads_uv
+    }
+
     /// The share of light passing along the ray over `(0, t_max)` (see
     /// [`Aggregate::transmittance`]); `from` is the part of a shape the ray
     /// leaves ([`Intersection::face`]), if any, which only makes it faster.
     #[must_use]
     #[inline]
     pub fn transmittance(&self, ray: &Ray, t_max: f64, from: Option<HitFace>) -> Rgb {
-        self.root
-            .transmittance(ray, t_max, &self.materials, None, from)
+        self.root.transmittance(
+            ray,
+            t_max,
+            &Shadow {
+                materials: &self.materials,
+                world: *ray,
+            },
+            None,
+            from,
+        )
     }
 
     /// The material of a hit.
@@ -275,6 +300,16 @@ struct Compiler<'g> {
     defines: Vec<DefineState>,
     /// Set when a composed transform or a nested collection's bounds overflow.
     overflowed: bool,
+    /// Materials added to the graph's table: copies bound to the space of
+    /// the node that set them (see [`Compiler::bind`]).
+    bound: Vec<Material>,
+    /// Whether some material reads texture coordinates.
+    reads_uv: bool,
+    /// Per define, whether a node inside it sets a material whose patterns
+    /// read space (such a define is copied into each place it is used).
+    binds_space: Vec<Option<bool>>,
+    /// The defines being copied into place, to refuse a cycle.
+    expanding: Vec<u32>,
 }
 
 /// Whether an instance's bounds are finite numbers (unbounded ones pass:
@@ -287,13 +322,89 @@ fn finite_bounds(instance: &Instance) -> bool {
 }
 
 impl Compiler<'_> {
+    fn new(graph: &SceneGraph) -> Compiler<'_> {
+        Compiler {
+            graph,
+            defines: vec![DefineState::Unvisited; graph.defines.len()],
+            overflowed: false,
+            bound: Vec::new(),
+            reads_uv: graph.materials.iter().any(Material::reads_uv),
+            binds_space: vec![None; graph.defines.len()],
+            expanding: Vec::new(),
+        }
+    }
+
+    fn material(&self, id: MaterialId) -> &Material {
+        let i = id.0 as usize;
+        let table = &self.graph.materials;
+        table.get(i).unwrap_or_else(|| &self.bound[i - table.len()])
+    }
+
+    /// The material to use where `id` is set on a node placed in the world
+    /// by `world_from_node`: itself, unless its patterns read space; then a
+    /// copy that evaluates them in the node's space.
+    fn bind(&mut self, id: MaterialId, world_from_node: &Transform) -> MaterialId {
+        let material = self.material(id);
+        if world_from_node.is_identity() || !material.reads_space() {
+            return id;
+        }
+        let mut copy = material.clone();
+        copy.space = Some(Arc::new(PatternSpace::new(world_from_node.inverse())));
+        self.bound.push(copy);
+        MaterialId((self.graph.materials.len() + self.bound.len() - 1) as u32)
+    }
+
+    /// Whether hits on an instance with `material` need texture coordinates
+    /// (one without may inherit any material from where it is used).
+    fn reads_uv(&self, material: Option<MaterialId>) -> bool {
+        self.reads_uv && material.is_none_or(|m| self.material(m).reads_uv())
+    }
+
+    /// Whether some node of define `id` (or of what it uses) sets a material
+    /// whose patterns read space.
+    fn define_binds_space(&mut self, id: DefineId) -> bool {
+        let i = id.0 as usize;
+        if let Some(Some(known)) = self.binds_space.get(i) {
+            return *known;
+        }
+        // Taken as false while it is being answered: a cycle is refused
+        // elsewhere, and must not recurse here.
+        if let Some(slot) = self.binds_space.get_mut(i) {
+            *slot = Some(false);
+        }
+        let Some(node) = self.graph.defines.get(i) else {
+            return false;
+        };
+        let answer = self.node_binds_space(node);
+        self.binds_space[i] = Some(answer);
+        answer
+    }
+
+    fn node_binds_space(&mut self, node: &Node) -> bool {
+        if node.material.is_some_and(|m| {
+            (m.0 as usize) < self.graph.materials.len() && self.material(m).reads_space()
+        }) {
+            return true;
+        }
+        match &node.content {
+            NodeContent::Shape(_) => false,
+            NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+                children.iter().any(|c| self.node_binds_space(c))
+            }
+            NodeContent::Instance(id) => self.define_binds_space(*id),
+        }
+    }
+
     /// Appends the instances of `node` (and, for a group, its descendants) to `out`,
-    /// with `parent` the transform from the node's parent to the collection's space
-    /// and `inherited` the material of the nearest ancestor that set one.
+    /// with `parent` the transform from the node's parent to the collection's space,
+    /// `world` the one from the collection's space to the world's (the identity
+    /// inside a shared define, which binds no material to space), and
+    /// `inherited` the material of the nearest ancestor that set one.
     fn flatten(
         &mut self,
         node: &Node,
         parent: &Transform,
+        world: &Transform,
         inherited: Option<MaterialId>,
         depth: usize,
         out: &mut Vec<Instance>,
@@ -305,18 +416,24 @@ impl Compiler<'_> {
         if !here.is_finite() {
             self.overflowed = true;
         }
-        let material = node.material.or(inherited);
-        if let Some(m) = material
+        if let Some(m) = node.material
             && m.0 as usize >= self.graph.materials.len()
         {
             return Err(SceneError::UnknownMaterial(m.0));
         }
+        let world_here = here.then(world);
+        let material = match node.material {
+            Some(m) => Some(self.bind(m, &world_here)),
+            None => inherited,
+        };
+        let reads_uv = self.reads_uv(material);
         match &node.content {
             NodeContent::Shape(shape) => {
-                out.push(Instance::placed(
+                out.push(Instance::placed_for(
                     Object::Primitive(shape.clone()),
                     &here,
                     material,
+                    reads_uv,
                 ));
             }
             // A moved group of several members gets its own collection in its
@@ -325,24 +442,42 @@ impl Compiler<'_> {
             NodeContent::Group(children) if !here.is_identity() && children.len() > 1 => {
                 let mut members = Vec::with_capacity(children.len());
                 for child in children {
-                    self.flatten(child, &Transform::IDENTITY, None, depth + 1, &mut members)?;
+                    let identity = Transform::IDENTITY;
+                    self.flatten(child, &identity, &world_here, None, depth + 1, &mut members)?;
                 }
                 self.overflowed |= !members.iter().all(finite_bounds);
                 let group = Object::Aggregate(Arc::new(Aggregate::new(members)));
-                out.push(Instance::placed(group, &here, material));
+                out.push(Instance::placed_for(group, &here, material, reads_uv));
             }
             NodeContent::Group(children) => {
                 for child in children {
-                    self.flatten(child, &here, material, depth + 1, out)?;
+                    self.flatten(child, &here, world, material, depth + 1, out)?;
                 }
             }
             NodeContent::Csg(op, operands) => {
-                let solid = csg::compile(*op, operands, self.graph, depth + 1)?;
-                out.push(Instance::placed(
+                let graph = self.graph;
+                let mut bind =
+                    |m, csg_from_node: &Transform| self.bind(m, &csg_from_node.then(&world_here));
+                let solid = csg::compile(*op, operands, graph, depth + 1, &mut bind)?;
+                out.push(Instance::placed_for(
                     Object::Csg(Arc::new(solid)),
                     &here,
                     material,
+                    reads_uv,
                 ));
+            }
+            NodeContent::Instance(id) if self.define_binds_space(*id) => {
+                // Its patterns follow each copy's own space: placed as a group.
+                if self.expanding.contains(&id.0) {
+                    return Err(SceneError::InstanceCycle(id.0));
+                }
+                let Some(define) = self.graph.defines.get(id.0 as usize) else {
+                    return Err(SceneError::UnknownDefine(id.0));
+                };
+                self.expanding.push(id.0);
+                let placed = self.flatten(define, &here, world, material, depth + 1, out);
+                self.expanding.pop();
+                placed?;
             }
             NodeContent::Instance(id) => {
                 let shared = self.define(*id, depth + 1)?;
@@ -358,14 +493,17 @@ impl Compiler<'_> {
                             .unwrap_or(Transform::IDENTITY);
                         let object = member.object.clone();
                         self.overflowed |= !inner.then(&here).is_finite();
-                        out.push(Instance::placed(
+                        let material = member.material.or(material);
+                        out.push(Instance::placed_for(
                             object,
                             &inner.then(&here),
-                            member.material.or(material),
+                            material,
+                            self.reads_uv(material),
                         ));
                     }
                 } else {
-                    out.push(Instance::placed(Object::Aggregate(shared), &here, material));
+                    let object = Object::Aggregate(shared);
+                    out.push(Instance::placed_for(object, &here, material, reads_uv));
                 }
             }
         }
@@ -383,7 +521,8 @@ impl Compiler<'_> {
                 self.defines[index] = DefineState::InProgress;
                 let mut instances = Vec::new();
                 let node = &self.graph.defines[index];
-                self.flatten(node, &Transform::IDENTITY, None, depth, &mut instances)?;
+                let identity = Transform::IDENTITY;
+                self.flatten(node, &identity, &identity, None, depth, &mut instances)?;
                 self.overflowed |= !instances.iter().all(finite_bounds);
                 let shared = Arc::new(Aggregate::new(instances));
                 self.defines[index] = DefineState::Done(shared.clone());

@@ -5,7 +5,7 @@
 use super::{Csg, CsgNode, Leaf, Operand};
 use crate::bvh::Bvh;
 use crate::geometry::{Shape, Solidity};
-use crate::material::MaterialId;
+use crate::material::{Material, MaterialId};
 use crate::math::{Aabb, Transform};
 use crate::scene::{CsgOp, Node, NodeContent, SceneError, SceneGraph};
 use std::collections::{HashMap, HashSet};
@@ -65,6 +65,7 @@ pub(in crate::scene) fn compile(
     operands: &[Node],
     graph: &SceneGraph,
     depth: usize,
+    bind: &mut dyn FnMut(MaterialId, &Transform) -> MaterialId,
 ) -> Result<Csg, SceneError> {
     // Counted first: instances of instances can stand for more shapes than
     // memory holds, and flattening copies every one.
@@ -78,6 +79,8 @@ pub(in crate::scene) fn compile(
     }
     let mut builder = Builder {
         graph,
+        bind,
+        reads_uv: graph.materials.iter().any(Material::reads_uv),
         leaves: Vec::new(),
         nodes: Vec::new(),
         open_defines: Vec::new(),
@@ -138,15 +141,21 @@ fn leaves(
     }
 }
 
-struct Builder<'g> {
+struct Builder<'g, 'b> {
     graph: &'g SceneGraph,
+    /// The material to use for one set on a node placed by the transform
+    /// (`csg_from_node`): itself, or a copy bound to the node's space.
+    bind: &'b mut dyn FnMut(MaterialId, &Transform) -> MaterialId,
+    /// Whether some material reads texture coordinates (then shapes keep
+    /// their own frames rather than being baked).
+    reads_uv: bool,
     leaves: Vec<Leaf>,
     nodes: Vec<CsgNode>,
     /// The defines being flattened, to refuse a cycle.
     open_defines: Vec<u32>,
 }
 
-impl Builder<'_> {
+impl Builder<'_, '_> {
     /// The operand for `node`, placed by `parent` (object from the node's
     /// parent), with `inherited` the material set nearest above it inside
     /// the CSG.
@@ -161,7 +170,8 @@ impl Builder<'_> {
             return Err(SceneError::TooDeep);
         }
         let here = node.transform().then(parent);
-        let material = node.material.or(inherited);
+        // A material whose patterns read space is bound to this node's.
+        let material = node.material.map(|m| (self.bind)(m, &here)).or(inherited);
         match &node.content {
             NodeContent::Shape(shape) => {
                 if let Solidity::Surface(why) = shape.solidity() {
@@ -175,7 +185,7 @@ impl Builder<'_> {
                 }
                 let (shape, transform) = if here.is_identity() {
                     (shape.clone(), None)
-                } else if let Some(moved) = shape.transformed(&here) {
+                } else if let Some(moved) = shape.transformed(&here).filter(|_| !self.reads_uv) {
                     (moved, None)
                 } else {
                     (shape.clone(), Some(Box::new(here)))

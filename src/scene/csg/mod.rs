@@ -16,7 +16,7 @@ mod walk;
 pub(super) use build::compile;
 pub use build::operand_problem;
 
-use super::intersection::Intersection;
+use super::intersection::{HitCoords, Intersection};
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape};
 use crate::material::{Material, MaterialId};
@@ -93,7 +93,7 @@ impl Csg {
         operands: &[crate::scene::Node],
         graph: &crate::scene::SceneGraph,
     ) -> Result<Csg, crate::scene::SceneError> {
-        compile(op, operands, graph, 0)
+        compile(op, operands, graph, 0, &mut |m, _| m)
     }
 
     /// How many shapes the object holds.
@@ -197,7 +197,7 @@ impl Csg {
     /// The nearest point in `(0, t_max)` where the ray enters or leaves the
     /// result, in the object's space.
     #[must_use]
-    pub fn intersect(&self, ray: &Ray, t_max: f64) -> Option<Intersection> {
+    pub fn intersect<C: HitCoords>(&self, ray: &Ray, t_max: f64) -> Option<Intersection<C>> {
         let boundary = match self.union_from_outside(ray) {
             Some(root) => self.nearest_operand(root, ray, t_max),
             None => self.walk(ray, t_max).next(),
@@ -261,10 +261,13 @@ impl Csg {
 
     /// The hit at a boundary of the result: the leaf's surface there, taken
     /// to the object's space, its normals turned out of the result.
-    fn finish(&self, ray: &Ray, b: &Boundary) -> Intersection {
+    fn finish<C: HitCoords>(&self, ray: &Ray, b: &Boundary) -> Intersection<C> {
         let leaf = &self.leaves[b.leaf as usize];
         let local = leaf.local_ray(ray);
-        let surface = leaf.shape.surface(&local, &b.hit);
+        let mut surface = leaf.shape.surface(&local, &b.hit);
+        if C::WANTED {
+            surface.coords = leaf.shape.coords(&local, &b.hit, &surface);
+        }
         let mut hit = Intersection::on_surface(b.hit.t, &surface, local.origin);
         hit.material = leaf.material;
         let error = hit.error;

@@ -184,7 +184,7 @@ fn check_against_oracle(seed: u64, trees: usize) -> (usize, usize) {
                 continue;
             };
             checked += 1;
-            let actual = solid.intersect(&ray, f64::INFINITY);
+            let actual = solid.intersect::<()>(&ray, f64::INFINITY);
             match (expected, actual) {
                 (None, None) => {}
                 (Some((t, entering)), Some(hit)) => {
@@ -247,7 +247,7 @@ fn touching_operands_leave_no_seam() {
         let x = -0.49 + 0.98 * f64::from(i) / 99.0;
         let down = Ray::new(DVec3::new(x, 3.0, 0.1), -DVec3::Y);
         assert!(
-            solid.intersect(&down, f64::INFINITY).is_none(),
+            solid.intersect::<()>(&down, f64::INFINITY).is_none(),
             "down the hole at {x}"
         );
     }
@@ -258,7 +258,7 @@ fn touching_operands_leave_no_seam() {
     )));
     let union = Csg::new(CsgOp::Union, &[outer, right], &g).unwrap();
     let inside_ray = Ray::new(DVec3::new(0.0, 0.2, 0.3), DVec3::X);
-    let hit = union.intersect(&inside_ray, f64::INFINITY).unwrap();
+    let hit = union.intersect::<()>(&inside_ray, f64::INFINITY).unwrap();
     assert!(
         (hit.t - 3.0).abs() < 1e-12,
         "leaves at the far box's end, not at {}",
