@@ -222,6 +222,39 @@ objects:
 }
 
 #[test]
+fn each_face_of_a_box_carries_the_whole_picture_upright() {
+    // uv mapping on a box: seen from outside, the front face (+z, seen from
+    // +z) shows the picture as the planar mapping would, x to the right
+    // and its top row at the top; the side facing +x, seen from +x, shows
+    // it the same way, its u running along -z.
+    let pixels = 16;
+    let yaml = |eye: &str| {
+        format!(
+            "image: {{ width: {pixels}, height: {pixels} }}
+camera: {{ position: {eye}, look_at: [0.5, 0.5, 0.5], projection: orthographic, view_height: 1 }}
+ambient: 1
+objects:
+  - box: {{ min: [0, 0, 0], max: [1, 1, 1] }}
+    material: {{ color: {{ image: {{ file: tests/data/texels.png, mapping: uv, filter: nearest }} }}, ambient: 1, diffuse: 0, specular: 0 }}
+"
+        )
+    };
+    for eye in [
+        "[0.5, 0.5, 5]",
+        "[5, 0.5, 0.5]",
+        "[-5, 0.5, 0.5]",
+        "[0.5, 0.5, -5]",
+    ] {
+        let frame = render_yaml(&yaml(eye));
+        for j in 0..pixels {
+            for i in 0..pixels {
+                common::assert_rgb(frame.pixel(i, j), texel(i / 4, j / 4), 1e-5);
+            }
+        }
+    }
+}
+
+#[test]
 fn a_picture_is_decoded_once_for_every_use() {
     let s = scene(
         "camera: { position: [0, 0, 5], look_at: [0, 0, 0] }
