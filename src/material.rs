@@ -54,9 +54,9 @@ pub struct Material {
 }
 
 impl PartialEq for Material {
-    // Patterns hold images and closures of no meaningful equality: two
-    // materials are equal when their constants are and they share (or both
-    // lack) their textures.
+    // Patterns hold decoded pictures, which are not worth comparing texel
+    // by texel: two materials are equal when their constants are and they
+    // share (or both lack) their textures.
     fn eq(&self, other: &Self) -> bool {
         let same_textures = match (&self.textures, &other.textures) {
             (None, None) => true,

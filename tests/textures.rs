@@ -225,27 +225,42 @@ objects:
 fn each_face_of_a_box_carries_the_whole_picture_upright() {
     // uv mapping on a box: seen from outside, the front face (+z, seen from
     // +z) shows the picture as the planar mapping would, x to the right
-    // and its top row at the top; the side facing +x, seen from +x, shows
-    // it the same way, its u running along -z.
+    // and its top row at the top; every other face, seen from outside,
+    // shows it the same way (the side facing +x with its u along -z).
     let pixels = 16;
-    let yaml = |eye: &str| {
+    let yaml = |eye: &str, up: &str, shape: &str| {
         format!(
             "image: {{ width: {pixels}, height: {pixels} }}
-camera: {{ position: {eye}, look_at: [0.5, 0.5, 0.5], projection: orthographic, view_height: 1 }}
+camera: {{ position: {eye}, look_at: [0.5, 0.5, 0.5], up: {up}, projection: orthographic, view_height: 1 }}
 ambient: 1
 objects:
-  - box: {{ min: [0, 0, 0], max: [1, 1, 1] }}
+  - {shape}
     material: {{ color: {{ image: {{ file: tests/data/texels.png, mapping: uv, filter: nearest }} }}, ambient: 1, diffuse: 0, specular: 0 }}
 "
         )
     };
-    for eye in [
-        "[0.5, 0.5, 5]",
-        "[5, 0.5, 0.5]",
-        "[-5, 0.5, 0.5]",
-        "[0.5, 0.5, -5]",
+    let cube = "box: { min: [0, 0, 0], max: [1, 1, 1] }";
+    // The top and the bottom as a viewer on +z sees them looking down and
+    // up; a floor and a wall at the unit square the same way.
+    for (eye, up, shape) in [
+        ("[0.5, 0.5, 5]", "[0, 1, 0]", cube),
+        ("[5, 0.5, 0.5]", "[0, 1, 0]", cube),
+        ("[-5, 0.5, 0.5]", "[0, 1, 0]", cube),
+        ("[0.5, 0.5, -5]", "[0, 1, 0]", cube),
+        ("[0.5, 5, 0.5]", "[0, 0, -1]", cube),
+        ("[0.5, -5, 0.5]", "[0, 0, 1]", cube),
+        (
+            "[0.5, 5, 0.5]",
+            "[0, 0, -1]",
+            "plane: { normal: [0, 1, 0], point: [0, 0, 1] }",
+        ),
+        (
+            "[0.5, 0.5, 5]",
+            "[0, 1, 0]",
+            "plane: { normal: [0, 0, 1], point: [0, 0, 0] }",
+        ),
     ] {
-        let frame = render_yaml(&yaml(eye));
+        let frame = render_yaml(&yaml(eye, up, shape));
         for j in 0..pixels {
             for i in 0..pixels {
                 common::assert_rgb(frame.pixel(i, j), texel(i / 4, j / 4), 1e-5);

@@ -65,11 +65,13 @@ pub fn longitude(x: f64, z: f64) -> f64 {
 }
 
 /// Coordinates of a point on a plane through the origin with unit normal
-/// `n`: u along `n × z` (x for a floor), v along `u × n` (z for a floor).
+/// `n`, read correctly from the side `n` faces (u × v along `n`): u along
+/// `y × n` (x for a wall facing +z; x for a floor and a ceiling, where that
+/// vanishes), v along `n × u` (y up a wall, -z on a floor, +z on a ceiling),
+/// as a box's faces are.
 #[must_use]
 pub fn planar(p: DVec3, n: DVec3) -> SurfaceCoords {
-    let e1 = n.cross(DVec3::Z).try_normalize().unwrap_or(DVec3::X);
-    let e2 = e1.cross(n);
-    let sign = n.cross(e1).dot(e2).signum();
-    SurfaceCoords::new(DVec2::new(p.dot(e1), p.dot(e2)), e1, sign, 1.0)
+    let e1 = DVec3::Y.cross(n).try_normalize().unwrap_or(DVec3::X);
+    let e2 = n.cross(e1);
+    SurfaceCoords::new(DVec2::new(p.dot(e1), p.dot(e2)), e1, 1.0, 1.0)
 }

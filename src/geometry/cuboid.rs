@@ -61,8 +61,9 @@ impl Cuboid {
 
 impl Cuboid {
     /// Each face carries the whole texture, upright and read correctly from
-    /// outside: the sides with v up the y axis, the top and bottom with v
-    /// along z (as a floor's).
+    /// outside (u × v along the outward normal): the sides with v up the y
+    /// axis, the top with v along -z and the bottom with v along +z, as a
+    /// viewer on +z sees them when looking down or up.
     fn face_coords(&self, p: DVec3, axis: usize, on_max: bool) -> SurfaceCoords {
         // (axis of u, whether u runs down it, axis of v, whether v runs down it)
         let (ua, u_down, va, v_down) = match (axis, on_max) {
@@ -70,8 +71,8 @@ impl Cuboid {
             (2, false) => (0, true, 1, false),
             (0, true) => (2, true, 1, false),
             (0, false) => (2, false, 1, false),
-            (_, true) => (0, false, 2, false),
-            (_, false) => (0, false, 2, true),
+            (_, true) => (0, false, 2, true),
+            (_, false) => (0, false, 2, false),
         };
         let size = self.max - self.min;
         let along = |a: usize, down: bool| {
