@@ -185,7 +185,7 @@ impl PatternSpace {
     #[must_use]
     pub fn new(pattern_from_world: Transform) -> PatternSpace {
         PatternSpace {
-            stretch: crate::texture::stretch(&pattern_from_world),
+            stretch: pattern_from_world.stretch(),
             pattern_from_world,
         }
     }

@@ -1,6 +1,6 @@
 //! Texture coordinates of a surface's points.
 
-use crate::math::{DMat3, DVec2, DVec3, Transform};
+use crate::math::{DVec2, DVec3, Transform, stretch_of};
 
 /// Texture coordinates of a point of a surface, kept small since every
 /// hit carries them.
@@ -40,18 +40,20 @@ impl SurfaceCoords {
     }
 
     /// The coordinates seen from a space whose `from_here` maps this one's
-    /// points there, `stretch` being how much it enlarges lengths.
+    /// points there.
     #[must_use]
     #[inline]
-    pub fn moved(mut self, from_here: &Transform, stretch: f64) -> SurfaceCoords {
+    pub fn moved(mut self, from_here: &Transform) -> SurfaceCoords {
         let t = from_here.apply_vector(self.tangent()).try_normalize();
         let t = t.unwrap_or(DVec3::ZERO);
         self.tangent[..3].copy_from_slice(&[t.x as f32, t.y as f32, t.z as f32]);
-        // A mirroring transform turns the frame's handedness.
-        if DMat3::from_mat4(*from_here.matrix()).determinant() < 0.0 {
+        // One determinant for both: a mirroring transform turns the frame's
+        // handedness, and its size says how much lengths grow.
+        let det = from_here.linear_determinant();
+        if det < 0.0 {
             self.tangent[3] = -self.tangent[3];
         }
-        self.density = (f64::from(self.density) / stretch) as f32;
+        self.density = (f64::from(self.density) / stretch_of(det)) as f32;
         self
     }
 }

@@ -18,7 +18,7 @@ pub use glam::{DMat3, DMat4, DVec2, DVec3};
 pub use offset::{RELATIVE_HIT_ERROR, hit_error, spawn_origin, spawn_ray, spawn_ray_to};
 pub use optics::{fresnel_dielectric, reflect, refract};
 pub use ray::Ray;
-pub use transform::{Transform, TransformError};
+pub use transform::{Transform, TransformError, stretch_of};
 
 /// A linear RGB colour. Components are usually in 0..1 but may be larger (lights,
 /// HDR output); arithmetic is component-wise.

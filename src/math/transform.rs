@@ -182,6 +182,21 @@ impl Transform {
         &self.inv
     }
 
+    /// The determinant of the linear part: negative for a mirroring
+    /// transform, its size the change of volumes.
+    #[must_use]
+    pub fn linear_determinant(&self) -> f64 {
+        DMat3::from_mat4(*self.matrix()).determinant()
+    }
+
+    /// How much the transform enlarges lengths, on the geometric mean of
+    /// its axes (the cube root of its determinant's size): exact for
+    /// uniform scales; 1 for a singular or overflowing one.
+    #[must_use]
+    pub fn stretch(&self) -> f64 {
+        stretch_of(self.linear_determinant())
+    }
+
     /// Whether this is exactly the identity.
     #[must_use]
     pub fn is_identity(&self) -> bool {
@@ -265,6 +280,17 @@ pub fn rigid_inverse(m: &DMat4) -> DMat4 {
 #[must_use]
 pub fn general_inverse(m: &DMat4) -> DMat4 {
     m.inverse()
+}
+
+/// [`Transform::stretch`] of a transform whose linear determinant is `det`.
+#[must_use]
+pub fn stretch_of(det: f64) -> f64 {
+    let size = det.abs();
+    if size.is_finite() && size > 0.0 {
+        size.cbrt()
+    } else {
+        1.0
+    }
 }
 
 #[cfg(test)]

@@ -41,7 +41,7 @@ impl HitCoords for SurfaceCoords {
     }
     #[inline]
     fn moved(self, from_here: &Transform) -> Self {
-        SurfaceCoords::moved(self, from_here, crate::texture::stretch(from_here))
+        SurfaceCoords::moved(self, from_here)
     }
     #[inline]
     fn coords(&self) -> SurfaceCoords {

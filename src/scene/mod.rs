@@ -133,6 +133,8 @@ impl Scene {
         summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
         summary.overlap = overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED);
         let bound = std::mem::take(&mut compiler.bound);
+        // Bound copies read what their originals read.
+        let reads_uv = compiler.reads_uv;
         drop(compiler);
         let SceneGraph {
             settings,
@@ -144,7 +146,6 @@ impl Scene {
             ..
         } = graph;
         materials.extend(bound);
-        let reads_uv = materials.iter().any(Material::reads_uv);
         Ok(Scene {
             settings,
             camera,
@@ -455,10 +456,10 @@ impl Compiler<'_> {
                 }
             }
             NodeContent::Csg(op, operands) => {
-                let graph = self.graph;
+                let (graph, keep_frames) = (self.graph, self.reads_uv);
                 let mut bind =
                     |m, csg_from_node: &Transform| self.bind(m, &csg_from_node.then(&world_here));
-                let solid = csg::compile(*op, operands, graph, depth + 1, &mut bind)?;
+                let solid = csg::compile(*op, operands, graph, depth + 1, &mut bind, keep_frames)?;
                 out.push(Instance::placed_for(
                     Object::Csg(Arc::new(solid)),
                     &here,

@@ -258,6 +258,81 @@ fn downsample<T: Copy, const CH: usize>(
 }
 
 /// [`downsample`] for a channel count known only at run time.
+/// An integer sample type of a texture: 8 or 16 bits.
+trait Code: Copy {
+    /// The top code, full scale.
+    const TOP: f32;
+    /// The code as an index (into the sRGB table).
+    fn index(self) -> usize;
+    /// The code nearest a value already scaled to 0..TOP (plus a half, so
+    /// that the cast rounds; `as` saturates regardless).
+    fn from_scaled(x: f32) -> Self;
+    /// The encoder's code as this type (its top code is this type's top).
+    fn from_encoded(code: u16) -> Self;
+}
+
+impl Code for u8 {
+    const TOP: f32 = 255.0;
+    fn index(self) -> usize {
+        usize::from(self)
+    }
+    fn from_scaled(x: f32) -> Self {
+        x as u8
+    }
+    fn from_encoded(code: u16) -> Self {
+        code as u8
+    }
+}
+
+impl Code for u16 {
+    const TOP: f32 = 65535.0;
+    fn index(self) -> usize {
+        usize::from(self)
+    }
+    fn from_scaled(x: f32) -> Self {
+        x as u16
+    }
+    fn from_encoded(code: u16) -> Self {
+        code
+    }
+}
+
+/// The next mip level of integer texels: the first `srgb_channels`
+/// channels averaged in linear light through `table` and encoded back by
+/// `encoder`, the others (alpha, linear data) as plain fractions of full
+/// scale.
+fn integer_level<T: Code>(
+    src: &[T],
+    w: usize,
+    h: usize,
+    ch: usize,
+    srgb_channels: usize,
+    table: &[f32],
+    encoder: &SrgbEncoder,
+) -> (Vec<T>, usize, usize) {
+    downsample_any(
+        src,
+        w,
+        h,
+        ch,
+        |q, c| {
+            if c < srgb_channels {
+                table[q.index()]
+            } else {
+                q.index() as f32 / T::TOP
+            }
+        },
+        |x, c| {
+            if c < srgb_channels {
+                T::from_encoded(encoder.encode(x))
+            } else {
+                // Means of samples in [0, 1] stay there.
+                T::from_scaled(x * T::TOP + 0.5)
+            }
+        },
+    )
+}
+
 fn downsample_any<T: Copy>(
     src: &[T],
     sw: usize,
@@ -460,56 +535,15 @@ impl Texture {
             && (last.width > 1 || last.height > 1)
         {
             let (w, h) = (last.width, last.height);
-            let srgb = |c: usize| c < srgb_channels;
             let (texels, dw, dh) = match &last.texels {
                 Texels::U8(v) => {
-                    let (table, encoder) = (&*SRGB8, &*SRGB8_ENCODER);
-                    let (out, dw, dh) = downsample_any(
-                        v,
-                        w,
-                        h,
-                        ch,
-                        |q, c| {
-                            if srgb(c) {
-                                table[usize::from(q)]
-                            } else {
-                                f32::from(q) / 255.0
-                            }
-                        },
-                        |x, c| {
-                            if srgb(c) {
-                                // The 8-bit encoder's top code is 255.
-                                encoder.encode(x) as u8
-                            } else {
-                                // Means of samples in [0, 1] stay there; `as` saturates regardless.
-                                (x * 255.0 + 0.5) as u8
-                            }
-                        },
-                    );
+                    let (out, dw, dh) =
+                        integer_level(v, w, h, ch, srgb_channels, &SRGB8[..], &SRGB8_ENCODER);
                     (Texels::U8(out), dw, dh)
                 }
                 Texels::U16(v) => {
-                    let (table, encoder) = (&*SRGB16, &*SRGB16_ENCODER);
-                    let (out, dw, dh) = downsample_any(
-                        v,
-                        w,
-                        h,
-                        ch,
-                        |q, c| {
-                            if srgb(c) {
-                                table[usize::from(q)]
-                            } else {
-                                f32::from(q) / 65535.0
-                            }
-                        },
-                        |x, c| {
-                            if srgb(c) {
-                                encoder.encode(x)
-                            } else {
-                                (x * 65535.0 + 0.5) as u16
-                            }
-                        },
-                    );
+                    let (out, dw, dh) =
+                        integer_level(v, w, h, ch, srgb_channels, &SRGB16[..], &SRGB16_ENCODER);
                     (Texels::U16(out), dw, dh)
                 }
                 Texels::F32(v) => {

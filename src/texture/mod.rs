@@ -39,7 +39,7 @@ pub use noise::{OCTAVES, fbm, noise, turbulence_vector};
 pub use noise_pattern::Noise;
 pub use pattern::{Paint, Paints, Pattern, PatternKind};
 pub use pbr::{MetalRough, PhongInput};
-pub use probe::{PatternTransform, Probe, stretch};
+pub use probe::{PatternTransform, Probe};
 pub use rings::Rings;
 pub use stripes::Stripes;
 pub use wood::Wood;

@@ -59,7 +59,7 @@ impl Probe {
 pub struct PatternTransform {
     /// Takes the parent's points into the pattern's space.
     pub pattern_from_parent: Transform,
-    /// [`stretch`] of it.
+    /// [`Transform::stretch`] of it.
     pub stretch: f64,
 }
 
@@ -69,21 +69,8 @@ impl PatternTransform {
     pub fn new(own: &Transform) -> PatternTransform {
         let pattern_from_parent = own.inverse();
         PatternTransform {
-            stretch: stretch(&pattern_from_parent),
+            stretch: pattern_from_parent.stretch(),
             pattern_from_parent,
         }
-    }
-}
-
-/// How much a transform enlarges lengths, on the geometric mean of its
-/// axes (the cube root of its determinant's size): exact for uniform scales.
-#[must_use]
-pub fn stretch(t: &Transform) -> f64 {
-    let m = t.matrix();
-    let det = crate::math::DMat3::from_mat4(*m).determinant().abs();
-    if det.is_finite() && det > 0.0 {
-        det.cbrt()
-    } else {
-        1.0
     }
 }

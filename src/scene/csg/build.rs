@@ -5,7 +5,7 @@
 use super::{Csg, CsgNode, Leaf, Operand};
 use crate::bvh::Bvh;
 use crate::geometry::{Shape, Solidity};
-use crate::material::{Material, MaterialId};
+use crate::material::MaterialId;
 use crate::math::{Aabb, Transform};
 use crate::scene::{CsgOp, Node, NodeContent, SceneError, SceneGraph};
 use std::collections::{HashMap, HashSet};
@@ -66,6 +66,7 @@ pub(in crate::scene) fn compile(
     graph: &SceneGraph,
     depth: usize,
     bind: &mut dyn FnMut(MaterialId, &Transform) -> MaterialId,
+    reads_uv: bool,
 ) -> Result<Csg, SceneError> {
     // Counted first: instances of instances can stand for more shapes than
     // memory holds, and flattening copies every one.
@@ -80,7 +81,7 @@ pub(in crate::scene) fn compile(
     let mut builder = Builder {
         graph,
         bind,
-        reads_uv: graph.materials.iter().any(Material::reads_uv),
+        reads_uv,
         leaves: Vec::new(),
         nodes: Vec::new(),
         open_defines: Vec::new(),

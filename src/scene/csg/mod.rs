@@ -93,7 +93,11 @@ impl Csg {
         operands: &[crate::scene::Node],
         graph: &crate::scene::SceneGraph,
     ) -> Result<Csg, crate::scene::SceneError> {
-        compile(op, operands, graph, 0, &mut |m, _| m)
+        let reads_uv = graph
+            .materials
+            .iter()
+            .any(crate::material::Material::reads_uv);
+        compile(op, operands, graph, 0, &mut |m, _| m, reads_uv)
     }
 
     /// How many shapes the object holds.
