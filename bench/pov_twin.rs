@@ -141,6 +141,47 @@ impl<'g> Twin<'g> {
                     vec(look_at)
                 );
             }
+            Projection::Fisheye { fov } => {
+                self.warnings.push(
+                    "POV-Ray's fisheye spans its angle across the image's width; strahl's across \
+                     the shorter side"
+                        .into(),
+                );
+                let _ = writeln!(
+                    out,
+                    "camera {{ fisheye location {} sky {} right x*{aspect} up y angle {} look_at {} }}",
+                    vec(location),
+                    vec(sky),
+                    fov.to_degrees(),
+                    vec(look_at)
+                );
+            }
+            Projection::Equirectangular => {
+                let _ = writeln!(
+                    out,
+                    "camera {{ spherical location {} sky {} right x*{aspect} up y angle 360 180 look_at {} }}",
+                    vec(location),
+                    vec(sky),
+                    vec(look_at)
+                );
+            }
+        }
+        if cam.aperture() > 0.0 {
+            let _ = writeln!(
+                out,
+                "// focal blur: camera {{ aperture {} focal_point ... }} is not written",
+                cam.aperture()
+            );
+            self.warnings
+                .push("the camera's lens is not written: POV-Ray's focal blur is random".into());
+        }
+        if let Some(fog) = &g.fog {
+            let _ = writeln!(
+                out,
+                "fog {{ fog_type 1 distance {} color {} }}",
+                fog.distance,
+                rgb(fog.color)
+            );
         }
         for light in &g.lights {
             if light.diffuse != light.specular {
@@ -150,12 +191,41 @@ impl<'g> Twin<'g> {
                 ));
             }
             let color = rgb(light.diffuse);
+            let fade = light.fade.map_or(String::new(), |f| {
+                format!(" fade_distance {} fade_power {}", f.distance, f.power)
+            });
             match light.kind {
                 LightKind::Point { position } => {
                     let _ = writeln!(
                         self.out,
-                        "light_source {{ {} color {color} }}",
+                        "light_source {{ {} color {color}{fade} }}",
                         vec(mirror(position))
+                    );
+                }
+                LightKind::Spot(spot) => {
+                    let _ = writeln!(
+                        self.out,
+                        "light_source {{ {} color {color} spotlight point_at {} radius {} falloff {} tightness {}{fade} }}",
+                        vec(mirror(spot.position)),
+                        vec(mirror(spot.position + spot.axis)),
+                        spot.cos_radius.acos().to_degrees(),
+                        spot.cos_falloff.acos().to_degrees(),
+                        spot.tightness
+                    );
+                }
+                LightKind::Area(area) => {
+                    // POV-Ray's grid includes the ends of its axes: shortened
+                    // by one cell, its points are this format's cell centres.
+                    let [n, m] = area.cells;
+                    let u = area.u * (f64::from(n - 1) / f64::from(n));
+                    let v = area.v * (f64::from(m - 1) / f64::from(m));
+                    let jitter = if area.jitter { " jitter" } else { "" };
+                    let _ = writeln!(
+                        self.out,
+                        "light_source {{ {} color {color} area_light {}, {}, {n}, {m}{jitter}{fade} }}",
+                        vec(mirror(area.position)),
+                        vec(mirror(u)),
+                        vec(mirror(v))
                     );
                 }
                 LightKind::Directional { direction } => {

@@ -26,13 +26,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     graph.settings.height = 320;
     graph.settings.samples = 4;
     graph.background = Rgb::new(0.05, 0.05, 0.08);
-    graph.lights.push(Light {
-        kind: LightKind::Point {
+    graph.lights.push(Light::new(
+        LightKind::Point {
             position: DVec3::new(-4.0, 6.0, -5.0),
         },
-        diffuse: Rgb::ONE,
-        specular: Rgb::ONE,
-    });
+        Rgb::ONE,
+    ));
 
     let floor = graph.add_material(Material {
         color: Rgb::splat(0.4),

@@ -10,7 +10,8 @@ use crate::image::{self, AovSet, OutputFormat};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
-use crate::render::{CheckpointOptions, RenderOptions, render};
+use crate::render::{CheckpointOptions, RenderOptions, RenderStats, render};
+use crate::sampling::Adaptive;
 use crate::{Limits, Scene, SceneGraph};
 use clap::{Args, Parser, Subcommand};
 use std::ffi::OsString;
@@ -124,6 +125,15 @@ struct RenderArgs {
     /// Samples per pixel (overrides image.samples); 1 traces the pixel centre.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     samples: Option<u32>,
+    /// Adaptive sampling (overrides image.adaptive.threshold): each pixel takes
+    /// more samples, up to --samples, while the error of its mean could
+    /// exceed this (0..1 of full scale).
+    #[arg(long, value_name = "T", value_parser = parse_threshold)]
+    adaptive: Option<f64>,
+    /// The samples every pixel takes under adaptive sampling (overrides
+    /// image.adaptive.min; default 4).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), requires = "adaptive")]
+    adaptive_min: Option<u32>,
     /// Reflection/refraction bounces (overrides image.max_depth).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
@@ -154,6 +164,16 @@ struct RenderArgs {
     resume: Option<PathBuf>,
     #[command(flatten)]
     limits: LimitArgs,
+}
+
+fn parse_threshold(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if (0.0..=1.0).contains(&t) => Ok(t),
+        _ => Err(format!(
+            "`{}` is no threshold: expected a number from 0 to 1",
+            crate::text::for_terminal(text, 40)
+        )),
+    }
 }
 
 fn parse_aovs(list: &str) -> Result<AovSet, String> {
@@ -301,14 +321,15 @@ fn checkpoint_fingerprint(
         print.add(&bytes);
     }
     let settings = format!(
-        "{} {}x{} {} {} {aovs:?} {:e} {}",
+        "{} {}x{} {} {} {aovs:?} {:e} {} {:?}",
         env!("CARGO_PKG_VERSION"),
         settings.width,
         settings.height,
         settings.samples,
         settings.max_depth,
         settings.adc_bailout,
-        settings.max_rays_per_sample
+        settings.max_rays_per_sample,
+        settings.adaptive
     );
     print.add(settings.as_bytes());
     Ok(print.finish())
@@ -429,6 +450,17 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     s.width = args.width.unwrap_or(s.width);
     s.height = args.height.unwrap_or(s.height);
     s.samples = args.samples.unwrap_or(s.samples);
+    if let Some(threshold) = args.adaptive {
+        let min = args
+            .adaptive_min
+            .or(s.adaptive.map(|a| a.min))
+            .unwrap_or(Adaptive::DEFAULT_MIN);
+        s.adaptive = Some(Adaptive { threshold, min });
+    }
+    // A pixel never takes more than its samples, whatever asked for them.
+    if let Some(a) = &mut s.adaptive {
+        a.min = a.min.min(s.samples);
+    }
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
     s.max_rays_per_sample = limits.max_rays_per_sample;
     limits
@@ -547,18 +579,125 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
             String::new()
         };
         eprintln!(
-            "rendered {}x{} ({} spp) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+            "rendered {}x{} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
             settings.width,
             settings.height,
-            settings.samples,
+            samples_taken(&settings, &stats),
             stats.elapsed.as_secs_f64(),
             stats.rays.total(),
             stats.rays_per_second() / 1e6,
             stats.threads,
             output.display()
         );
+        eprintln!("  rays: {}", rays_by_kind(&stats));
     }
     Ok(())
+}
+
+/// The samples per pixel of the closing line: the fixed count, or the mean
+/// an adaptive render took.
+fn samples_taken(settings: &crate::scene::RenderSettings, stats: &RenderStats) -> String {
+    let Some(adaptive) = &settings.adaptive else {
+        return format!("{} spp", settings.samples);
+    };
+    let pixels = u64::from(settings.width) * u64::from(stats.rows_done - stats.rows_resumed);
+    let mean = stats.rays.samples as f64 / pixels.max(1) as f64;
+    format!(
+        "adaptive: {mean:.2} of {} spp on average, at least {}, threshold {}",
+        settings.samples, adaptive.min, adaptive.threshold
+    )
+}
+
+/// The rays of a render by kind, with their shares.
+fn rays_by_kind(stats: &RenderStats) -> String {
+    let r = &stats.rays;
+    let total = r.total().max(1) as f64;
+    [
+        ("camera", r.primary),
+        ("shadow", r.shadow),
+        ("reflected", r.reflected),
+        ("refracted", r.refracted),
+    ]
+    .iter()
+    .map(|(kind, n)| format!("{n} {kind} ({:.0}%)", 100.0 * *n as f64 / total))
+    .collect::<Vec<_>>()
+    .join(", ")
+}
+
+/// What each light costs: its kind, and the shadow rays it asks for per
+/// shading point where that is more than one.
+fn describe_lights(scene: &Scene) -> String {
+    use crate::light::LightKind;
+    if scene.lights.is_empty() {
+        return "none".into();
+    }
+    let each: Vec<String> = scene
+        .lights
+        .iter()
+        .map(|l| {
+            let kind = match &l.kind {
+                LightKind::Point { .. } => "point".to_owned(),
+                LightKind::Directional { .. } => "directional".to_owned(),
+                LightKind::Spot(_) => "spot".to_owned(),
+                LightKind::Area(a) => format!(
+                    "area {}x{}{} ({} shadow rays per point)",
+                    a.cells[0],
+                    a.cells[1],
+                    if a.jitter { " jittered" } else { "" },
+                    a.cell_count()
+                ),
+            };
+            match l.fade {
+                Some(f) => format!("{kind}, fading from {}", f.distance),
+                None => kind,
+            }
+        })
+        .collect();
+    let shadow: u32 = scene.lights.iter().map(|l| l.samples_per_point()).sum();
+    format!(
+        "{} ({}); up to {shadow} shadow ray{} per shading point",
+        scene.lights.len(),
+        each.join(", "),
+        if shadow == 1 { "" } else { "s" }
+    )
+}
+
+/// The camera: its projection, and its lens where it has one.
+fn describe_camera(scene: &Scene) -> String {
+    use crate::camera::Projection;
+    let c = &scene.camera;
+    let projection = match c.projection() {
+        Projection::Perspective { fov_y } => {
+            format!("perspective, {:.4}° vertical field of view", fov_y.to_degrees())
+        }
+        Projection::Orthographic { view_height } => {
+            format!("orthographic, {view_height} high")
+        }
+        Projection::Fisheye { fov } => format!("fisheye, {:.4}° across", fov.to_degrees()),
+        Projection::Equirectangular => "equirectangular (the whole sphere)".into(),
+    };
+    let s = &scene.settings;
+    let samples = match &s.adaptive {
+        Some(a) => format!(
+            "{} to {} camera rays per pixel (adaptive, threshold {})",
+            a.min, s.samples, a.threshold
+        ),
+        None => format!(
+            "{} camera ray{} per pixel",
+            s.samples,
+            if s.samples == 1 { "" } else { "s" }
+        ),
+    };
+    let lens = if c.aperture() > 0.0 {
+        format!(
+            "; lens {} wide, focused at {:.4}",
+            c.aperture(),
+            c.focal_distance()
+        )
+    } else {
+        String::new()
+    };
+    format!("{projection}{lens}; {samples}")
 }
 
 fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
@@ -597,7 +736,15 @@ fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
         summary.stored_shapes,
         summary.instances
     );
-    let _ = writeln!(out, "  lights:  {}", summary.lights);
+    let _ = writeln!(out, "  camera:  {}", describe_camera(&scene));
+    let _ = writeln!(out, "  lights:  {}", describe_lights(&scene));
+    if let Some(fog) = &scene.fog {
+        let _ = writeln!(
+            out,
+            "  fog:     [{}, {}, {}], 1/e at {}",
+            fog.color.x, fog.color.y, fog.color.z, fog.distance
+        );
+    }
     let unbounded = if summary.unbounded > 0 {
         format!(" and {} unbounded", summary.unbounded)
     } else {

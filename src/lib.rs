@@ -21,11 +21,7 @@
 //! let mut graph = SceneGraph::new(camera);
 //! graph.settings.width = 32;
 //! graph.settings.height = 24;
-//! graph.lights.push(Light {
-//!     kind: LightKind::Point { position: DVec3::new(-5.0, 5.0, -5.0) },
-//!     diffuse: Rgb::ONE,
-//!     specular: Rgb::ONE,
-//! });
+//! graph.lights.push(Light::new(LightKind::Point { position: DVec3::new(-5.0, 5.0, -5.0) }, Rgb::ONE));
 //! let red = graph.add_material(Material { color: Rgb::new(0.8, 0.1, 0.1), ..Material::default() });
 //! graph.objects.push(Node::shape(Primitive::Sphere(Sphere::new(DVec3::ZERO, 1.0))).with_material(red));
 //!
@@ -53,6 +49,7 @@ pub mod light;
 pub mod limits;
 pub mod material;
 pub mod math;
+pub mod media;
 pub mod models;
 pub mod render;
 pub mod sampling;

@@ -45,6 +45,9 @@ pub struct Material {
     pub fresnel: bool,
     /// Light the surface gives off itself, lit by nothing (default black).
     pub emission: Rgb,
+    /// How much of each channel the inside takes per unit of length
+    /// (Beer–Lambert); zero for none.
+    pub absorption: Rgb,
     /// The inputs that vary over the surface, if any; where one is set,
     /// the constant field of the same name holds its mean.
     pub textures: Option<Arc<Textures>>,
@@ -73,6 +76,7 @@ impl PartialEq for Material {
             && self.ior == other.ior
             && self.fresnel == other.fresnel
             && self.emission == other.emission
+            && self.absorption == other.absorption
             && same_textures
             && self.space.as_deref().map(|s| s.pattern_from_world)
                 == other.space.as_deref().map(|s| s.pattern_from_world)
@@ -92,6 +96,7 @@ impl Default for Material {
             ior: 1.0,
             fresnel: false,
             emission: Rgb::ZERO,
+            absorption: Rgb::ZERO,
             textures: None,
             space: None,
         }

@@ -9,9 +9,9 @@
 use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
 use crate::geometry::SurfaceCoords;
 use crate::image::{AovSet, Frame};
-use crate::integrator::{RayCounts, Whitted};
-use crate::math::DVec3;
-use crate::sampling::PixelSample;
+use crate::integrator::{FirstHit, RayCounts, Whitted};
+use crate::math::{DVec3, Ray};
+use crate::sampling::{Adaptive, Dimension, PixelSample, progressive_order};
 use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -160,11 +160,15 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
     if let Some(e) = job.save_error.lock().ok().and_then(|mut e| e.take()) {
         return Err(e.into());
     }
+    let [primary, reflected, refracted, shadow, samples, over_budget] =
+        job.rays.each_ref().map(|n| n.load(Ordering::Relaxed));
     let rays = RayCounts {
-        primary: job.rays[0].load(Ordering::Relaxed),
-        secondary: job.rays[1].load(Ordering::Relaxed),
-        shadow: job.rays[2].load(Ordering::Relaxed),
-        over_budget: job.rays[3].load(Ordering::Relaxed),
+        primary,
+        reflected,
+        refracted,
+        shadow,
+        samples,
+        over_budget,
     };
     let stats = RenderStats {
         elapsed: start.elapsed(),
@@ -210,7 +214,7 @@ struct Job<'a> {
     scene: &'a Scene,
     options: &'a RenderOptions,
     rows: &'a [OnceLock<RenderedRow>],
-    rays: [AtomicU64; 4],
+    rays: [AtomicU64; 6],
     progress: Progress,
     /// When the last save ended, and how long it took.
     last_save: Mutex<(Instant, Duration)>,
@@ -238,8 +242,10 @@ impl Job<'_> {
         let _ = slot.set(row);
         for (total, n) in self.rays.iter().zip([
             counts.primary,
-            counts.secondary,
+            counts.reflected,
+            counts.refracted,
             counts.shadow,
+            counts.samples,
             counts.over_budget,
         ]) {
             total.fetch_add(n, Ordering::Relaxed);
@@ -346,6 +352,98 @@ fn to_f32(v: DVec3) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
+/// What a pixel's samples add up to.
+#[derive(Default)]
+struct PixelSum {
+    color: DVec3,
+    normal: DVec3,
+    depth: f64,
+    albedo: DVec3,
+}
+
+impl PixelSum {
+    #[inline]
+    fn add(&mut self, (color, first): (DVec3, Option<FirstHit>)) {
+        self.color += color;
+        match first {
+            Some(hit) => {
+                self.normal += hit.normal;
+                self.depth += hit.depth;
+                self.albedo += hit.albedo;
+            }
+            None => self.depth = f64::INFINITY,
+        }
+    }
+
+    fn push(&self, weight: f64, aovs: AovSet, row: &mut RenderedRow) {
+        row.color.push(to_f32(self.color * weight));
+        if aovs.normal {
+            row.normal.push(to_f32(self.normal * weight));
+        }
+        if aovs.depth {
+            row.depth.push((self.depth * weight) as f32);
+        }
+        if aovs.albedo {
+            row.albedo.push(to_f32(self.albedo * weight));
+        }
+    }
+}
+
+/// The camera's samples of one row: their rays and what those bring back.
+struct RowSampler<'s, C: HitCoords> {
+    scene: &'s Scene,
+    integrator: Whitted<'s, C>,
+    y: u32,
+    /// Whether the camera has a lens to draw positions on.
+    lens: bool,
+}
+
+impl<C: HitCoords> RowSampler<'_, C> {
+    #[inline]
+    fn pixel_sample(&self, x: u32, index: u32) -> PixelSample {
+        PixelSample {
+            x,
+            y: self.y,
+            index,
+            count: self.scene.settings.samples,
+        }
+    }
+
+    /// The ray of sample `index` of pixel `x`; `None` for a fisheye's
+    /// sample outside its circle of directions.
+    #[inline]
+    fn ray(&self, x: u32, index: u32) -> Option<Ray> {
+        let s = &self.scene.settings;
+        let sample = self.pixel_sample(x, index);
+        let (u, v) = sample.pixel_offset();
+        let (px, py) = (f64::from(x) + u, f64::from(self.y) + v);
+        if self.lens {
+            let at = sample.stratified(Dimension::LensU, 0);
+            self.scene.camera.lens_ray(px, py, s.width, s.height, at)
+        } else {
+            self.scene.camera.ray(px, py, s.width, s.height)
+        }
+    }
+
+    #[inline]
+    fn trace(
+        &self,
+        ray: Option<Ray>,
+        x: u32,
+        index: u32,
+        counts: &mut RayCounts,
+    ) -> (DVec3, Option<FirstHit>) {
+        counts.samples += 1;
+        match ray {
+            Some(ray) => {
+                self.integrator
+                    .trace_camera_ray(&ray, &self.pixel_sample(x, index), counts)
+            }
+            None => (DVec3::ZERO, None),
+        }
+    }
+}
+
 fn render_row<C: HitCoords>(
     scene: &Scene,
     aovs: AovSet,
@@ -353,34 +451,31 @@ fn render_row<C: HitCoords>(
     counts: &mut RayCounts,
 ) -> RenderedRow {
     let s = scene.settings;
-    let integrator = Whitted::<C>::new(scene);
+    let sampler = RowSampler {
+        scene,
+        integrator: Whitted::<C>::new(scene),
+        y,
+        lens: scene.camera.aperture() > 0.0,
+    };
     let mut row = RenderedRow {
         color: Vec::with_capacity(s.width as usize),
         ..RenderedRow::default()
     };
+    if let Some(adaptive) = &s.adaptive {
+        let order = progressive_order(s.samples);
+        for x in 0..s.width {
+            adaptive_pixel(&sampler, adaptive, &order, x, counts).push_into(aovs, &mut row);
+        }
+        return row;
+    }
     let weight = 1.0 / f64::from(s.samples);
-    let pixel_sample = |x: u32, index: u32| PixelSample {
-        x,
-        y,
-        index,
-        count: s.samples,
-    };
-    let camera_ray = |x: u32, i: u32| {
-        let (u, v) = pixel_sample(x, i).pixel_offset();
-        scene
-            .camera
-            .ray(f64::from(x) + u, f64::from(y) + v, s.width, s.height)
-    };
     // Each ray is made one sample ahead of its trace: its chain of divisions
     // and the square root does not depend on the trace before it, so the
     // processor works it out while that trace runs, instead of waiting for
     // it at the start of every pixel.
-    let mut next_ray = camera_ray(0, 0);
+    let mut next_ray = sampler.ray(0, 0);
     for x in 0..s.width {
-        let mut color = DVec3::ZERO;
-        let mut normal = DVec3::ZERO;
-        let mut depth = 0.0;
-        let mut albedo = DVec3::ZERO;
+        let mut sum = PixelSum::default();
         for i in 0..s.samples {
             let ray = next_ray;
             let (next_x, next_i) = if i + 1 < s.samples {
@@ -389,31 +484,64 @@ fn render_row<C: HitCoords>(
                 (x + 1, 0)
             };
             if next_x < s.width {
-                next_ray = camera_ray(next_x, next_i);
+                next_ray = sampler.ray(next_x, next_i);
             }
-            let (c, first) = integrator.trace_camera_ray(&ray, &pixel_sample(x, i), counts);
-            color += c;
-            match first {
-                Some(hit) => {
-                    normal += hit.normal;
-                    depth += hit.depth;
-                    albedo += hit.albedo;
-                }
-                None => depth = f64::INFINITY,
-            }
+            sum.add(sampler.trace(ray, x, i, counts));
         }
-        row.color.push(to_f32(color * weight));
-        if aovs.normal {
-            row.normal.push(to_f32(normal * weight));
-        }
-        if aovs.depth {
-            row.depth.push((depth * weight) as f32);
-        }
-        if aovs.albedo {
-            row.albedo.push(to_f32(albedo * weight));
-        }
+        sum.push(weight, aovs, &mut row);
     }
     row
+}
+
+/// A pixel's samples under adaptive sampling, and how many it took.
+struct Taken {
+    sum: PixelSum,
+    count: u32,
+}
+
+impl Taken {
+    fn push_into(&self, aovs: AovSet, row: &mut RenderedRow) {
+        self.sum.push(1.0 / f64::from(self.count), aovs, row);
+    }
+}
+
+/// Samples pixel `x` in `order`, `min` at a time, until its samples agree
+/// or all are taken.
+fn adaptive_pixel<C: HitCoords>(
+    sampler: &RowSampler<C>,
+    adaptive: &Adaptive,
+    order: &[u32],
+    x: u32,
+    counts: &mut RayCounts,
+) -> Taken {
+    let mut sum = PixelSum::default();
+    let (mut clamped, mut squares) = ([0.0; 3], [0.0; 3]);
+    let step = adaptive.min.max(1) as usize;
+    let mut taken = 0;
+    while taken < order.len() {
+        let end = (taken + step).min(order.len());
+        for &index in &order[taken..end] {
+            let (color, first) = sampler.trace(sampler.ray(x, index), x, index, counts);
+            for (c, (s, q)) in color
+                .to_array()
+                .iter()
+                .zip(clamped.iter_mut().zip(squares.iter_mut()))
+            {
+                let v = c.clamp(0.0, 1.0);
+                *s += v;
+                *q += v * v;
+            }
+            sum.add((color, first));
+        }
+        taken = end;
+        if !adaptive.wants_more(taken as u32, clamped, squares) {
+            break;
+        }
+    }
+    Taken {
+        sum,
+        count: taken as u32,
+    }
 }
 
 /// A progress bar that stays hidden until the render has taken a moment.

@@ -102,6 +102,144 @@ impl PixelSample {
 /// Keeps stream 0 of a dimension apart from the dimension's plain hash.
 const STREAM_SALT: u64 = 0x243f_6a88_85a3_08d3;
 
+impl PixelSample {
+    /// A point in [0, 1)² for the pair of dimensions starting at `first`
+    /// (`LensU` for the lens, `LightU` for a light's cell), stratified over
+    /// the pixel's samples: the pixel's `count` samples take the cells of a
+    /// grid of about `count` cells, one each, in an order shuffled by
+    /// `stream` and the pixel, so that it is unrelated to the order the pixel
+    /// positions take (a lens sample's cell does not follow the pixel
+    /// sample's); each is jittered inside its cell.
+    ///
+    /// ```
+    /// use strahl::sampling::{Dimension, PixelSample};
+    /// let s = PixelSample { x: 3, y: 4, index: 1, count: 4 };
+    /// let (u, v) = s.stratified(Dimension::LensU, 0);
+    /// assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn stratified(&self, first: Dimension, stream: u64) -> (f64, f64) {
+        let key = hash(self.x, self.y, first as u32, 0x5354) ^ mix(stream ^ STREAM_SALT);
+        let jx = unit(mix(key ^ u64::from(self.index)));
+        let jy = unit(mix(key.rotate_left(17) ^ u64::from(self.index)));
+        if self.count <= 1 {
+            return (jx, jy);
+        }
+        let cell = permute(self.index, self.count, key);
+        let (cols, rows, col, row) = grid_cell(cell, self.count);
+        (
+            (f64::from(col) + jx) / f64::from(cols),
+            (f64::from(row) + jy) / f64::from(rows),
+        )
+    }
+}
+
+/// The grid of about `count` cells that `count` samples spread over
+/// (`rows = floor(sqrt(count))`, `cols = ceil(count / rows)`), and the column
+/// and row of the cell that sample `index` takes: the samples take cells
+/// spread evenly over the grid.
+#[inline]
+fn grid_cell(index: u32, count: u32) -> (u32, u32, u32, u32) {
+    let rows = (f64::from(count).sqrt() as u32).max(1);
+    let cols = count.div_ceil(rows);
+    let cells = u64::from(rows) * u64::from(cols);
+    let cell = (u64::from(index) * cells / u64::from(count)) as u32;
+    (cols, rows, cell % cols, cell / cols)
+}
+
+/// A permutation of `0..n` chosen by `key`: `index`'s place in it. An
+/// invertible scramble of the bits below `n`'s next power of two, repeated
+/// until it lands below `n` (cycle walking), so it is a bijection for any
+/// `n` and costs no table.
+#[must_use]
+#[inline]
+pub fn permute(index: u32, n: u32, key: u64) -> u32 {
+    if n <= 1 {
+        return 0;
+    }
+    let mask = n.checked_next_power_of_two().map_or(u32::MAX, |p| p - 1);
+    let (k0, k1) = (key as u32, (key >> 32) as u32);
+    let mut x = index;
+    loop {
+        // Each step is a bijection of the masked bits: xor with a constant,
+        // multiplication by an odd number, and xor with a right shift.
+        x ^= k0;
+        x &= mask;
+        x = x.wrapping_mul(0x9e37_79b1 | 1) & mask;
+        x ^= x >> 3;
+        x = (x ^ k1).wrapping_mul(0x85eb_ca6b | 1) & mask;
+        x ^= x >> 5;
+        x = x.wrapping_add(k0 >> 7) & mask;
+        x ^= x >> 2;
+        if x < n {
+            return x;
+        }
+    }
+}
+
+/// Adaptive sampling: every pixel takes `min` samples, then more, `min` at a
+/// time up to the image's `samples`, while its samples disagree: while the
+/// mean's error, estimated from their spread, could exceed `threshold`.
+/// What a pixel takes depends on its own samples only, never on its
+/// neighbours', so tiles and threads do not change the picture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// The error of a pixel's mean (per channel, of values clamped to
+    /// [0, 1]) below which it takes no more samples.
+    pub threshold: f64,
+    /// The samples every pixel takes, and the size of each further batch.
+    pub min: u32,
+}
+
+impl Adaptive {
+    /// `min` where the scene does not say.
+    pub const DEFAULT_MIN: u32 = 4;
+
+    /// The normal quantile for 95% confidence: the mean's error is taken as
+    /// this many standard errors.
+    const Z: f64 = 1.96;
+
+    /// Whether a pixel whose `n` samples (values clamped to [0, 1]) sum to
+    /// `sum` with squares summing to `squares`, per channel, needs more.
+    #[must_use]
+    pub fn wants_more(&self, n: u32, sum: [f64; 3], squares: [f64; 3]) -> bool {
+        if n < 2 {
+            return true;
+        }
+        let n = f64::from(n);
+        sum.iter().zip(squares).any(|(s, q)| {
+            let variance = ((q - s * s / n) / (n - 1.0)).max(0.0);
+            Self::Z * (variance / n).sqrt() > self.threshold
+        })
+    }
+}
+
+/// The order in which an adaptive pixel takes its `count` samples: their
+/// indices sorted so that every prefix spreads over the pixel (the cells of
+/// [`pixel_offset`]'s grid by the reversed bits of their Morton code, so the
+/// first four of sixteen take one cell in each quarter).
+#[must_use]
+pub fn progressive_order(count: u32) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..count.max(1)).collect();
+    if count <= 1 {
+        return order;
+    }
+    let (cols, rows, _, _) = grid_cell(0, count);
+    let bits = 32 - (cols.max(rows) - 1).leading_zeros();
+    let key = |index: u32| {
+        let (_, _, col, row) = grid_cell(index, count);
+        let mut morton = 0u64;
+        for b in 0..bits {
+            morton |= u64::from((col >> b) & 1) << (2 * b);
+            morton |= u64::from((row >> b) & 1) << (2 * b + 1);
+        }
+        morton.reverse_bits() >> (64 - 2 * bits.max(1))
+    };
+    order.sort_by_key(|&i| key(i));
+    order
+}
+
 /// Where in pixel `(x, y)` sample `index` of `count` lies, as an offset in
 /// [0, 1)² from the pixel's top-left corner.
 ///
@@ -122,11 +260,7 @@ pub fn pixel_offset(x: u32, y: u32, index: u32, count: u32) -> (f64, f64) {
     if count <= 1 {
         return (0.5, 0.5);
     }
-    let rows = (f64::from(count).sqrt() as u32).max(1);
-    let cols = count.div_ceil(rows);
-    let cells = u64::from(rows) * u64::from(cols);
-    let cell = (u64::from(index) * cells / u64::from(count)) as u32;
-    let (col, row) = (cell % cols, cell / cols);
+    let (cols, rows, col, row) = grid_cell(index, count);
     let jx = unit(hash(x, y, index, Dimension::PixelX as u32));
     let jy = unit(hash(x, y, index, Dimension::PixelY as u32));
     (
@@ -180,6 +314,69 @@ mod tests {
         }
         assert!(tenths.iter().all(|n| *n >= 10), "{tenths:?}");
         assert_eq!(s.pixel_offset(), pixel_offset(5, 6, 2, 9));
+    }
+
+    #[test]
+    fn stratified_pairs_take_every_cell_once() {
+        for count in [2u32, 4, 5, 9, 16] {
+            let (cols, rows, _, _) = grid_cell(0, count);
+            let mut cells = std::collections::HashSet::new();
+            for index in 0..count {
+                let s = PixelSample { x: 2, y: 9, index, count };
+                let (u, v) = s.stratified(Dimension::LensU, 77);
+                assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
+                let cell = ((u * f64::from(cols)) as u32, (v * f64::from(rows)) as u32);
+                assert!(cells.insert(cell), "count {count}: cell {cell:?} twice");
+            }
+        }
+    }
+
+    #[test]
+    fn permutations_are_bijections_that_vary_with_the_key() {
+        for n in [1u32, 2, 3, 7, 16, 100, 1000] {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let p = permute(i, n, 0xdead_beef_1234);
+                assert!(!seen[p as usize], "n {n}: {p} twice");
+                seen[p as usize] = true;
+            }
+        }
+        let a: Vec<u32> = (0..16).map(|i| permute(i, 16, 1)).collect();
+        let b: Vec<u32> = (0..16).map(|i| permute(i, 16, 0x9876_5432_10fe)).collect();
+        assert_ne!(a, b);
+    }
+
+    #[test]
+    fn progressive_prefixes_spread_over_the_pixel() {
+        let order = progressive_order(16);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..16).collect::<Vec<_>>());
+        // The first four take one cell in each quarter of the 4 x 4 grid.
+        let mut quarters: Vec<(u32, u32)> = order[..4]
+            .iter()
+            .map(|&i| {
+                let (_, _, col, row) = grid_cell(i, 16);
+                (col / 2, row / 2)
+            })
+            .collect();
+        quarters.sort_unstable();
+        assert_eq!(quarters, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+        assert_eq!(progressive_order(1), vec![0]);
+        assert_eq!(progressive_order(7).len(), 7);
+    }
+
+    #[test]
+    fn adaptive_sampling_stops_where_samples_agree() {
+        let a = Adaptive {
+            threshold: 0.05,
+            min: 4,
+        };
+        // Four equal samples: no spread.
+        assert!(!a.wants_more(4, [2.0; 3], [1.0; 3]));
+        // Two black, two white in red: a spread of 0.58, error 0.57.
+        assert!(a.wants_more(4, [2.0, 0.0, 0.0], [2.0, 0.0, 0.0]));
+        assert!(a.wants_more(1, [0.5; 3], [0.25; 3]));
     }
 
     #[test]

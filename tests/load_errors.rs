@@ -76,11 +76,127 @@ error_kind!(
 );
 error_kind!(
     unknown_light_kind,
-    format!("{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 1, 0] }}\n"),
+    format!("{CAMERA}objects: []\nlights:\n  - laser: {{ position: [0, 1, 0] }}\n"),
     4,
     5,
     "lights[0]",
-    "unknown kind `spot`, expected `point`, `directional` or `import`",
+    "unknown kind `laser`, expected `point`, `directional`, `spot`, `area` or `import`",
+    None
+);
+error_kind!(
+    area_light_without_area,
+    format!(
+        "{CAMERA}objects: []\nlights:\n  - area: {{ position: [0, 5, 0], u: [1, 0, 0], v: [2, 0, 0] }}\n"
+    ),
+    4,
+    11,
+    "lights[0].area",
+    "the area light has no area (`u` and `v` are parallel)",
+    None
+);
+error_kind!(
+    area_light_with_too_many_cells,
+    format!(
+        "{CAMERA}objects: []\nlights:\n  - area: {{ position: [0, 5, 0], u: [1, 0, 0], v: [0, 0, 1], samples: [100, 100] }}\n"
+    ),
+    4,
+    71,
+    "lights[0].area.samples",
+    "n·m at most 4096",
+    None
+);
+error_kind!(
+    spot_falloff_below_its_radius,
+    format!(
+        "{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 5, 0], look_at: [0, 0, 0], radius: 30, falloff: 20 }}\n"
+    ),
+    4,
+    75,
+    "lights[0].spot.falloff",
+    "`falloff` (20°) must not be below `radius` (30°)",
+    None
+);
+error_kind!(
+    spot_pointing_at_itself,
+    format!("{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 5, 0], look_at: [0, 5, 0] }}\n"),
+    4,
+    43,
+    "lights[0].spot.look_at",
+    "the spot has no direction to shine in",
+    None
+);
+error_kind!(
+    fade_distance_of_zero,
+    format!(
+        "{CAMERA}objects: []\nlights:\n  - point: {{ position: [0, 5, 0], fade: {{ distance: 0 }} }}\n"
+    ),
+    4,
+    53,
+    "lights[0].point.fade.distance",
+    "the fade distance must be positive",
+    None
+);
+error_kind!(
+    negative_aperture,
+    "camera: { position: [0, 2, -8], look_at: [0, 1, 0], aperture: -0.1 }\nobjects: []\n",
+    1,
+    63,
+    "camera.aperture",
+    "the aperture is the lens diameter: zero (a pinhole) or positive, found -0.1",
+    None
+);
+error_kind!(
+    aperture_that_is_no_number,
+    "camera: { position: [0, 2, -8], look_at: [0, 1, 0], aperture: .nan }\nobjects: []\n",
+    1,
+    63,
+    "camera.aperture",
+    "numbers must be finite",
+    None
+);
+error_kind!(
+    focal_distance_of_zero,
+    "camera: { position: [0, 2, -8], look_at: [0, 1, 0], aperture: 0.1, focal_distance: 0 }\nobjects: []\n",
+    1,
+    84,
+    "camera.focal_distance",
+    "the focal distance must be positive",
+    None
+);
+error_kind!(
+    fisheye_beyond_a_full_turn,
+    "camera: { position: [0, 2, -8], look_at: [0, 1, 0], projection: fisheye, fov: 400 }\nobjects: []\n",
+    1,
+    79,
+    "camera.fov",
+    "at most 360 degrees, found 400",
+    None
+);
+error_kind!(
+    negative_absorption,
+    format!("{CAMERA}objects: []\nmaterials:\n  glass: {{ transparency: 1, absorption: [0.1, -1, 0] }}\n"),
+    4,
+    41,
+    "materials.glass.absorption",
+    "it must not be negative",
+    None
+);
+error_kind!(
+    fog_distance_of_zero,
+    format!("{CAMERA}objects: []\nfog: {{ color: 0.5, distance: 0 }}\n"),
+    3,
+    30,
+    "fog.distance",
+    "the fog distance must be positive",
+    None
+);
+error_kind!(
+    adaptive_minimum_above_the_samples,
+    format!("{CAMERA}objects: []\nimage: {{ samples: 8, adaptive: {{ threshold: 0.05, min: 16 }} }}\n"),
+    3,
+    56,
+    "image.adaptive.min",
+    "from 1 to the image's `samples` (8), found 16",
     None
 );
 error_kind!(

@@ -136,13 +136,14 @@ fn a_scene_takes_its_camera_and_lights_from_gltf() {
 
 #[test]
 fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
-    // A glTF file of a camera and a spot light (drawn as a point light, which
-    // the loader notes), used only for its camera and lights, twice.
+    // A glTF file of a camera, a spot light and a skin (which the loader
+    // notes it does not use), used only for its camera and lights, twice.
     let dir = tempfile::tempdir().unwrap();
     let gltf = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}],
         "nodes": [{"camera": 0, "translation": [0, 0, 5]},
                   {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [2, 5, 4]}],
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+        "skins": [{"joints": [1]}],
         "extensionsUsed": ["KHR_lights_punctual"],
         "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "spot": {}}]}}}"#;
     write_in(dir.path(), "spot.gltf", gltf);
@@ -155,8 +156,38 @@ fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
     );
     let graph = format::load(&scene).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(graph.lights.len(), 2);
-    let spot: Vec<_> = graph.notes.iter().filter(|n| n.contains("spot")).collect();
-    assert_eq!(spot.len(), 1, "{:?}", graph.notes);
+    let noted: Vec<_> = graph.notes.iter().filter(|n| n.contains("skins")).collect();
+    assert_eq!(noted.len(), 1, "{:?}", graph.notes);
+}
+
+#[test]
+fn gltf_spot_lights_keep_their_cones() {
+    // Inner and outer cone half-angles, the light at (2, 5, 4) turned to
+    // shine along -y (the node's -z, turned by -90° about x).
+    let dir = tempfile::tempdir().unwrap();
+    let gltf = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [2, 5, 4],
+                   "rotation": [-0.7071067811865476, 0, 0, 0.7071067811865476]}],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot",
+            "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}]}}}"#;
+    let file = write_in(dir.path(), "spot.gltf", gltf);
+    let scene = load_gltf(&file).unwrap_or_else(|e| panic!("{e}"));
+    let [light] = scene.lights.as_slice() else {
+        panic!("{:?}", scene.lights)
+    };
+    let LightKind::Spot(spot) = light.kind else {
+        panic!("{light:?}")
+    };
+    assert!((spot.position - DVec3::new(2.0, 5.0, 4.0)).length() < 1e-6);
+    assert!((spot.axis - DVec3::NEG_Y).length() < 1e-6, "{spot:?}");
+    assert!((spot.cos_radius - 0.2f64.cos()).abs() < 1e-6);
+    assert!((spot.cos_falloff - 0.5f64.cos()).abs() < 1e-6);
+    // A cone wider than a half-turn is refused, naming the light.
+    let wide = gltf.replace("0.5}", "2.0}");
+    let file = write_in(dir.path(), "wide.gltf", wide);
+    let e = load_gltf(&file).unwrap_err().to_string();
+    assert!(e.contains("lights[0].spot") && e.contains("outerConeAngle"), "{e}");
 }
 
 #[test]

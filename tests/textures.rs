@@ -374,7 +374,10 @@ objects:
         tilted += usize::from((b[1] - 1.0).abs() > 1e-3);
         // Towards the camera: the view direction from the point.
         let (i, j) = ((k % 48) as u32, (k / 48) as u32);
-        let ray = s.camera.ray(f64::from(i) + 0.5, f64::from(j) + 0.5, 48, 32);
+        let ray = s
+            .camera
+            .ray(f64::from(i) + 0.5, f64::from(j) + 0.5, 48, 32)
+            .unwrap();
         let n = strahl::math::DVec3::new(f64::from(b[0]), f64::from(b[1]), f64::from(b[2]));
         assert!(n.dot(-ray.direction) > 0.0, "pixel {i},{j} faces away: {n}");
     }

@@ -14,6 +14,7 @@ pub struct SceneFile {
     pub image: Option<ImageDef>,
     pub background: Option<ColorDef>,
     pub ambient: Option<ColorDef>,
+    pub fog: Option<FogDef>,
     pub camera: CameraDef,
     #[serde(default)]
     pub lights: Vec<LightDef>,
@@ -49,6 +50,21 @@ pub struct ImageDef {
     pub max_depth: Option<Count>,
     pub adc_bailout: Option<Number>,
     pub filter_textures: Option<bool>,
+    pub adaptive: Option<AdaptiveDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveDef {
+    pub threshold: Number,
+    pub min: Option<Count>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FogDef {
+    pub color: Option<ColorDef>,
+    pub distance: Number,
 }
 
 #[derive(Debug, Deserialize)]
@@ -64,6 +80,8 @@ pub struct CameraDef {
     pub fov: Option<Number>,
     pub projection: Option<ProjectionDef>,
     pub view_height: Option<Number>,
+    pub aperture: Option<Number>,
+    pub focal_distance: Option<Number>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -71,6 +89,8 @@ pub struct CameraDef {
 pub enum ProjectionDef {
     Perspective,
     Orthographic,
+    Fisheye,
+    Equirectangular,
 }
 
 #[derive(Debug, Deserialize)]
@@ -78,6 +98,8 @@ pub enum ProjectionDef {
 pub enum LightDef {
     Point(PointLightDef),
     Directional(DirectionalLightDef),
+    Spot(SpotLightDef),
+    Area(AreaLightDef),
     /// The punctual lights of a glTF file.
     Import(FileDef),
 }
@@ -96,6 +118,42 @@ pub struct PointLightDef {
     pub color: Option<ColorDef>,
     pub diffuse: Option<ColorDef>,
     pub specular: Option<ColorDef>,
+    pub fade: Option<FadeDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpotLightDef {
+    pub position: Numbers<3>,
+    pub look_at: Numbers<3>,
+    pub radius: Option<Number>,
+    pub falloff: Option<Number>,
+    pub tightness: Option<Number>,
+    pub color: Option<ColorDef>,
+    pub diffuse: Option<ColorDef>,
+    pub specular: Option<ColorDef>,
+    pub fade: Option<FadeDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaLightDef {
+    pub position: Numbers<3>,
+    pub u: Numbers<3>,
+    pub v: Numbers<3>,
+    pub samples: Option<[Count; 2]>,
+    pub jitter: Option<bool>,
+    pub color: Option<ColorDef>,
+    pub diffuse: Option<ColorDef>,
+    pub specular: Option<ColorDef>,
+    pub fade: Option<FadeDef>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FadeDef {
+    pub distance: Number,
+    pub power: Option<Number>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -120,6 +178,7 @@ pub struct MaterialDef {
     pub transparency: Option<WeightDef>,
     pub ior: Option<Number>,
     pub fresnel: Option<bool>,
+    pub absorption: Option<ColorDef>,
     pub bump: Option<BumpDef>,
     pub normal_map: Option<NormalMapDef>,
 }

@@ -12,7 +12,8 @@ use super::de::decode;
 use super::error::NodeError;
 use super::model_files::{Models, Pictures};
 use super::names::{check_instance_cycles, lookup};
-use super::parts::{camera, light, settings, transform};
+use super::lights::light;
+use super::parts::{camera, fog, settings, transform};
 use super::path::{Path, Segment};
 use super::patterns::material;
 use super::shapes::{NODE_KINDS, NodeDef, Placed, ShapeCache};
@@ -71,6 +72,9 @@ fn build_graph(
     }
     if let Some(c) = &file.ambient {
         graph.ambient = color(c, &top.key("ambient"))?;
+    }
+    if let Some(f) = &file.fog {
+        graph.fog = Some(fog(f, &top.key("fog"))?);
     }
     let lights_path = top.key("lights");
     for (i, light_def) in file.lights.iter().enumerate() {

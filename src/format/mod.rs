@@ -13,6 +13,7 @@ mod build;
 mod checks;
 mod de;
 mod error;
+mod lights;
 mod model_files;
 mod names;
 mod parts;

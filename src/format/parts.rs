@@ -8,15 +8,17 @@ use super::checks::{
 use super::model_files::Models;
 use super::path::Path;
 use crate::camera::{Camera, Projection};
-use crate::light::{Light, LightKind};
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
 
 use crate::math::{DMat4, DVec3, Rgb, Transform};
+use crate::media::Fog;
+use crate::sampling::Adaptive;
 use crate::scene::RenderSettings;
 use crate::text::closest;
 
 pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
     let d = RenderSettings::default();
+    let samples = count(image.samples, d.samples, 1, u32::MAX, &path.key("samples"))?;
     Ok(RenderSettings {
         width: count(image.width, d.width, 1, MAX_IMAGE_SIDE, &path.key("width"))?,
         height: count(
@@ -26,7 +28,7 @@ pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSetti
             MAX_IMAGE_SIDE,
             &path.key("height"),
         )?,
-        samples: count(image.samples, d.samples, 1, u32::MAX, &path.key("samples"))?,
+        samples,
         max_depth: count(
             image.max_depth,
             d.max_depth,
@@ -37,10 +39,65 @@ pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSetti
         adc_bailout: unit_interval(image.adc_bailout, d.adc_bailout, &path.key("adc_bailout"))?,
         max_rays_per_sample: d.max_rays_per_sample,
         filter_textures: image.filter_textures.unwrap_or(d.filter_textures),
+        adaptive: image
+            .adaptive
+            .as_ref()
+            .map(|a| adaptive(a, samples, &path.key("adaptive")))
+            .transpose()?,
     })
 }
 
+/// Adaptive sampling of up to `samples` per pixel.
+fn adaptive(def: &ast::AdaptiveDef, samples: u32, path: &Path) -> Result<Adaptive> {
+    let threshold = crate::models::values::non_negative(def.threshold.0, "the threshold")
+        .or_else(|m| fail(&path.key("threshold"), m))?;
+    let min = count(
+        def.min,
+        Adaptive::DEFAULT_MIN.min(samples),
+        1,
+        samples,
+        &path.key("min"),
+    )
+    .map_err(|_| {
+        BuildError::invalid(
+            &path.key("min"),
+            format!(
+                "`min` is the samples every pixel takes, from 1 to the image's `samples` ({samples}), found {}",
+                def.min.map_or(0, |c| c.0)
+            ),
+        )
+    })?;
+    Ok(Adaptive { threshold, min })
+}
+
 pub(super) fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Camera> {
+    let camera = pinhole(def, path, models)?;
+    lens(camera, def, path)
+}
+
+/// The camera with the file's lens, if it has one.
+fn lens(camera: Camera, def: &ast::CameraDef, path: &Path) -> Result<Camera> {
+    if def.aperture.is_none() && def.focal_distance.is_none() {
+        return Ok(camera);
+    }
+    let aperture = def.aperture.map_or(0.0, |n| n.0);
+    if !(aperture >= 0.0 && aperture.is_finite()) {
+        return fail(
+            &path.key("aperture"),
+            format!("the aperture is the lens diameter: zero (a pinhole) or positive, found {aperture}"),
+        );
+    }
+    let focal = def
+        .focal_distance
+        .map(|n| positive(n, &path.key("focal_distance"), "the focal distance"))
+        .transpose()?;
+    camera
+        .with_lens(aperture, focal)
+        .map_err(|e| BuildError::invalid(&path.key("aperture"), e.to_string()))
+}
+
+/// The camera without its lens.
+fn pinhole(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Camera> {
     if def.file.is_none() && def.name.is_some() {
         return fail(
             &path.key("name"),
@@ -54,7 +111,8 @@ pub(super) fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> 
                 "give the camera either `file` or `position` and `look_at`, not both",
             );
         }
-        // The file's camera comes whole: its own settings would be ignored.
+        // The file's camera comes whole (a lens may be added): its own
+        // settings would be ignored.
         let own = [
             ("up", def.up.is_some()),
             ("fov", def.fov.is_some()),
@@ -66,7 +124,8 @@ pub(super) fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> 
                 &path.key(key),
                 format!(
                     "`{key}` does not go with `file`: the camera is taken from the \
-                     glTF file as it is (its projection and field of view included)"
+                     glTF file as it is (its projection and field of view included; \
+                     `aperture` and `focal_distance` may add a lens)"
                 ),
             );
         }
@@ -123,6 +182,30 @@ pub(super) fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> 
                 fov_y: fov.to_radians(),
             }
         }
+        ast::ProjectionDef::Fisheye => {
+            let fov = def.fov.map_or(180.0, |n| n.0);
+            if !(fov > 0.0 && fov <= 360.0) {
+                return fail(
+                    &path.key("fov"),
+                    format!(
+                        "a fisheye's field of view (across the image's shorter side) must be \
+                         above 0 and at most 360 degrees, found {fov}"
+                    ),
+                );
+            }
+            Projection::Fisheye {
+                fov: fov.to_radians(),
+            }
+        }
+        ast::ProjectionDef::Equirectangular => {
+            if def.fov.is_some() {
+                return fail(
+                    &path.key("fov"),
+                    "an equirectangular camera sees the whole sphere of directions: it takes no `fov`",
+                );
+            }
+            Projection::Equirectangular
+        }
         ast::ProjectionDef::Orthographic => {
             let Some(h) = def.view_height else {
                 return fail(
@@ -147,41 +230,19 @@ pub(super) fn camera(def: &ast::CameraDef, path: &Path, models: &mut Models) -> 
             // camera's own check, for what rounding may still let through.
             crate::camera::CameraError::FieldOfView => path.key("fov"),
             crate::camera::CameraError::ViewHeight => path.key("view_height"),
+            crate::camera::CameraError::FisheyeFieldOfView => path.key("fov"),
+            crate::camera::CameraError::Aperture => path.key("aperture"),
+            crate::camera::CameraError::FocalDistance => path.key("focal_distance"),
         };
         BuildError::invalid(&at, e.to_string())
     })
 }
 
-pub(super) fn light(def: &ast::LightDef, path: &Path) -> Result<Light> {
-    let (kind, colors, path) = match def {
-        ast::LightDef::Point(p) => (
-            LightKind::Point {
-                position: vec3(&p.position),
-            },
-            (&p.color, &p.diffuse, &p.specular),
-            path.key("point"),
-        ),
-        ast::LightDef::Import(_) => unreachable!("imported lights are read by the caller"),
-        ast::LightDef::Directional(d) => {
-            let Some(direction) = vec3(&d.direction).try_normalize() else {
-                return fail(
-                    &path.key("directional").key("direction"),
-                    "the direction must not be zero",
-                );
-            };
-            (
-                LightKind::Directional { direction },
-                (&d.color, &d.diffuse, &d.specular),
-                path.key("directional"),
-            )
-        }
-    };
-    let (c, diffuse, specular) = colors;
-    let base = optional_color(c, Rgb::ONE, &path.key("color"))?;
-    Ok(Light {
-        kind,
-        diffuse: optional_color(diffuse, base, &path.key("diffuse"))?,
-        specular: optional_color(specular, base, &path.key("specular"))?,
+/// The scene's fog.
+pub(super) fn fog(def: &ast::FogDef, path: &Path) -> Result<Fog> {
+    Ok(Fog {
+        color: optional_color(&def.color, Rgb::ZERO, &path.key("color"))?,
+        distance: positive(def.distance, &path.key("distance"), "the fog distance")?,
     })
 }
 

@@ -30,6 +30,19 @@ pub(super) fn material(
         None => d.ior,
         Some(n) => positive(n, &path.key("ior"), "the index of refraction")?,
     };
+    let absorption = match &def.absorption {
+        None => d.absorption,
+        Some(c) if c.0.iter().any(|v| *v < 0.0) => {
+            return fail(
+                &path.key("absorption"),
+                format!(
+                    "absorption is what the inside takes per unit of length: it must not be negative, found {:?}",
+                    c.0
+                ),
+            );
+        }
+        Some(c) => color(c, &path.key("absorption"))?,
+    };
     let mut patterns = Patterns::new(pictures);
     let mut textures = Textures::default();
     let (color, textures_color) = patterns.color_input(&def.color, d.color, &path.key("color"))?;
@@ -61,6 +74,7 @@ pub(super) fn material(
         ior,
         fresnel: def.fresnel.unwrap_or(d.fresnel),
         emission,
+        absorption,
         textures: varies.then(|| std::sync::Arc::new(textures)),
         space: None,
     })

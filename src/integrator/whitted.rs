@@ -1,10 +1,14 @@
 //! Whitted-style recursive ray tracing with the Phong model of seed §3.4 and the
-//! scene format: local shading from every light the point sees, shadows filtered
-//! by transparent objects, mirror reflection and Snell refraction.
+//! scene format: local shading from every light the point sees (each sample
+//! of an area light), shadows filtered by transparent objects, mirror
+//! reflection and Snell refraction, absorption inside transparent solids and
+//! fog along the rays that travel outside them.
 
 use crate::camera::{Camera, Projection};
 use crate::material::{Shading, ShadingPoint};
 use crate::math::{DVec3, Ray, Rgb, fresnel_dielectric, reflect, refract, spawn_ray, spawn_ray_to};
+use crate::media::beer_lambert;
+use crate::sampling::mix;
 use crate::sampling::PixelSample;
 use crate::scene::{HitCoords, Intersection, Scene};
 use std::marker::PhantomData;
@@ -14,10 +18,15 @@ use std::marker::PhantomData;
 pub struct RayCounts {
     /// Rays from the camera.
     pub primary: u64,
-    /// Reflected and refracted rays.
-    pub secondary: u64,
+    /// Reflected rays.
+    pub reflected: u64,
+    /// Refracted rays.
+    pub refracted: u64,
     /// Rays towards lights.
     pub shadow: u64,
+    /// Camera samples taken (one ray each, but for a fisheye's samples
+    /// outside its circle of directions, which trace none).
+    pub samples: u64,
     /// Camera samples that reached the ray budget
     /// ([`RenderSettings::max_rays_per_sample`](crate::scene::RenderSettings)).
     pub over_budget: u64,
@@ -27,14 +36,22 @@ impl RayCounts {
     /// All rays together.
     #[must_use]
     pub fn total(&self) -> u64 {
-        self.primary + self.secondary + self.shadow
+        self.primary + self.secondary() + self.shadow
+    }
+
+    /// Reflected and refracted rays together.
+    #[must_use]
+    pub fn secondary(&self) -> u64 {
+        self.reflected + self.refracted
     }
 
     /// Adds another count to this one.
     pub fn add(&mut self, other: &RayCounts) {
         self.primary += other.primary;
-        self.secondary += other.secondary;
+        self.reflected += other.reflected;
+        self.refracted += other.refracted;
         self.shadow += other.shadow;
+        self.samples += other.samples;
         self.over_budget += other.over_budget;
     }
 }
@@ -50,13 +67,16 @@ pub struct FirstHit {
     pub albedo: Rgb,
 }
 
-/// The medium a ray travels through: the index of refraction and the medium
-/// outside it. Media nest like the objects that hold them; the chain lives on
-/// the call stack of the recursion, so it costs no allocation.
+/// The medium a ray travels through: the index of refraction, what it
+/// absorbs, and the medium outside it. Media nest like the objects that hold
+/// them (glass in water); the chain lives on the call stack of the
+/// recursion, so it costs no allocation.
 #[derive(Clone, Copy, Debug)]
 pub struct Medium<'a> {
     /// Index of refraction.
     pub ior: f64,
+    /// What it takes per unit of length, per channel.
+    pub absorption: Rgb,
     /// The medium that encloses this one; `None` for the outermost (air).
     pub outside: Option<&'a Medium<'a>>,
 }
@@ -65,6 +85,7 @@ impl Medium<'_> {
     /// Air, the medium of the camera.
     pub const AIR: Medium<'static> = Medium {
         ior: 1.0,
+        absorption: Rgb::ZERO,
         outside: None,
     };
 }
@@ -77,6 +98,8 @@ struct Sample<'c> {
     bailout: f64,
     rays_left: u32,
     exhausted: bool,
+    /// Shading points met so far: each draws its own area-light positions.
+    points: u32,
     counts: &'c mut RayCounts,
 }
 
@@ -114,7 +137,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         Self {
             scene,
             cone: match s.filter_textures {
-                true => Cone::of_camera(&scene.camera, s.height, s.samples),
+                true => Cone::of_camera(&scene.camera, s.width, s.height, s.samples),
                 false => Cone {
                     radius: 0.0,
                     spread: 0.0,
@@ -133,8 +156,10 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         counts: &mut RayCounts,
     ) -> (Rgb, Option<FirstHit>) {
         counts.primary += 1;
+        let fog = self.scene.fog;
         let Some(hit) = self.scene.intersect_with::<C>(ray, f64::INFINITY) else {
-            return (self.scene.background, None);
+            let seen = self.scene.background;
+            return (fog.map_or(seen, |f| f.apply(seen, f64::INFINITY)), None);
         };
         let surface = self.shading(&hit, ray, 0.0);
         let first = FirstHit {
@@ -148,6 +173,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
             bailout: s.adc_bailout,
             rays_left: s.max_rays_per_sample,
             exhausted: false,
+            points: 0,
             counts,
         };
         let path = Path {
@@ -157,18 +183,28 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         };
         let color = self.shade(ray, &hit, &surface, path, &Medium::AIR, &mut sample);
         sample.counts.over_budget += u64::from(sample.exhausted);
-        (color, Some(first))
+        (fog.map_or(color, |f| f.apply(color, hit.t)), Some(first))
     }
 
-    /// The colour seen along a secondary ray at `path`'s place in the tree.
+    /// The colour seen along a secondary ray (of unit direction) at `path`'s
+    /// place in the tree, through `medium`: what it absorbs over the ray's
+    /// length is taken, and the fog where the ray travels outside every
+    /// solid.
     fn trace(&self, ray: &Ray, path: Path, medium: &Medium, sample: &mut Sample) -> Rgb {
-        sample.counts.secondary += 1;
-        match self.scene.intersect_with::<C>(ray, f64::INFINITY) {
+        let (seen, length) = match self.scene.intersect_with::<C>(ray, f64::INFINITY) {
             Some(hit) => {
                 let surface = self.shading(&hit, ray, path.travelled);
-                self.shade(ray, &hit, &surface, path, medium, sample)
+                let seen = self.shade(ray, &hit, &surface, path, medium, sample);
+                (seen, hit.t)
             }
-            None => self.scene.background,
+            None => (self.scene.background, f64::INFINITY),
+        };
+        if medium.absorption != Rgb::ZERO {
+            return seen * beer_lambert(medium.absorption, length);
+        }
+        match &self.scene.fog {
+            Some(fog) if medium.outside.is_none() => fog.apply(seen, length),
+            _ => seen,
         }
     }
 
@@ -221,6 +257,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
                 m.ior,
                 Medium {
                     ior: m.ior,
+                    absorption: self.scene.material(hit.material).absorption,
                     outside: Some(medium),
                 },
             )
@@ -264,6 +301,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
             let reflected = spawn_ray(hit.point, hit.normal, hit.error, dir);
             let share = m.reflective * fresnel.unwrap_or(1.0);
             if sample.spend(weight * share) {
+                sample.counts.reflected += 1;
                 let seen = self.trace(&reflected, next(share), medium, sample);
                 color += share * seen;
             }
@@ -275,6 +313,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
                 && sample.spend(weight * share)
             {
                 let refracted = spawn_ray(hit.point, hit.normal, hit.error, dir);
+                sample.counts.refracted += 1;
                 let seen = self.trace(&refracted, next(share), &beyond, sample);
                 color += share * seen;
             }
@@ -295,9 +334,12 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
     ) -> Rgb {
         let scene = self.scene;
         let mut color = m.color * m.ambient * scene.ambient + m.emission;
+        let point_key = u64::from(sample.points) << 32;
+        sample.points += 1;
         let counts = &mut *sample.counts;
-        for light in &scene.lights {
-            light.for_each_sample(hit.point, &sample.pixel, |light| {
+        for (index, light) in scene.lights.iter().enumerate() {
+            let stream = mix(point_key | index as u64);
+            light.for_each_sample(hit.point, &sample.pixel, stream, |light| {
                 let l = light.to_light;
                 let n_dot_l = n.dot(l);
                 if n_dot_l <= 0.0 {
@@ -352,9 +394,14 @@ struct Cone {
 impl Cone {
     /// The cone of one of `samples` samples per pixel of a picture `height`
     /// pixels high: a pixel's half-size, shared among its samples.
-    fn of_camera(camera: &Camera, height: u32, samples: u32) -> Cone {
+    fn of_camera(camera: &Camera, width: u32, height: u32, samples: u32) -> Cone {
         let share = 1.0 / f64::from(samples.max(1)).sqrt();
         let half_pixel = camera.half_height() / f64::from(height.max(1)) * share;
+        // The panoramas' angle per pixel, at the image's centre.
+        let angular = |angle: f64, pixels: u32| Cone {
+            radius: 0.0,
+            spread: 0.5 * angle / f64::from(pixels.max(1)) * share,
+        };
         match camera.projection() {
             Projection::Perspective { .. } => Cone {
                 radius: 0.0,
@@ -364,6 +411,8 @@ impl Cone {
                 radius: half_pixel,
                 spread: 0.0,
             },
+            Projection::Fisheye { fov } => angular(fov, width.min(height)),
+            Projection::Equirectangular => angular(std::f64::consts::PI, height),
         }
     }
 

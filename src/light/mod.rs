@@ -1,20 +1,25 @@
 //! Light sources. A light hands out samples: for a shading point, one or more
 //! (direction, distance, colour) samples, each of which the integrator tests
-//! with a shadow ray and shades with. A point or directional light gives one;
-//! a light with an extent may give one per cell of its surface, drawing its
-//! positions from the camera sample's
-//! [`Dimension::LightU`](crate::sampling::Dimension::LightU) and
-//! [`Dimension::LightV`](crate::sampling::Dimension::LightV). There is no fall-off
-//! with distance (scene format).
+//! with a shadow ray and shades with. A point, spot or directional light gives
+//! one; an area light one per cell of its surface, drawing its positions from
+//! the camera sample's [`Dimension::LightU`] and [`Dimension::LightV`]
+//! (stratified over the pixel's samples). Point, spot and area lights may
+//! fade with distance ([`Fade`]); without it there is no fall-off (scene
+//! format version 1).
 //!
 //! A new kind is a file here and one variant of [`LightKind`] with its arm in
 //! [`Light::for_each_sample`]; the integrator does not change.
 
+mod area;
 mod directional;
 mod point;
+mod spot;
+
+pub use area::AreaLight;
+pub use spot::SpotLight;
 
 use crate::math::{DVec3, Rgb};
-use crate::sampling::PixelSample;
+use crate::sampling::{Dimension, PixelSample};
 
 /// Where a light is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,17 +34,42 @@ pub enum LightKind {
         /// The unit direction the light travels along.
         direction: DVec3,
     },
+    /// A point light that shines within a cone.
+    Spot(SpotLight),
+    /// A parallelogram cut into cells, each a point light: soft shadows.
+    Area(AreaLight),
+}
+
+/// A light's fall-off with distance, POV-Ray's `fade_distance` and
+/// `fade_power`: the light is multiplied by 2 / (1 + (d / distance)^power).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fade {
+    /// The distance at which the light has its own colour; positive.
+    pub distance: f64,
+    /// How fast it falls off beyond; 2 is the physical inverse square.
+    pub power: f64,
+}
+
+impl Fade {
+    /// The factor at distance `d`.
+    #[must_use]
+    #[inline]
+    pub fn at(&self, d: f64) -> f64 {
+        2.0 / (1.0 + (d / self.distance).powf(self.power))
+    }
 }
 
 /// A light with its diffuse and specular colours (`C_diffuse(L)`, `C_specular(L)`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
-    /// Position or direction.
+    /// Position or direction, and shape.
     pub kind: LightKind,
     /// The colour that feeds the diffuse term.
     pub diffuse: Rgb,
     /// The colour that feeds the specular term.
     pub specular: Rgb,
+    /// The fall-off with distance; `None` for none.
+    pub fade: Option<Fade>,
 }
 
 /// What a point on a surface receives from one sample of a light.
@@ -57,22 +87,57 @@ pub struct LightSample {
 }
 
 impl Light {
+    /// A light of `kind` and one colour for both terms, without fade.
+    #[must_use]
+    pub fn new(kind: LightKind, color: Rgb) -> Light {
+        Light {
+            kind,
+            diffuse: color,
+            specular: color,
+            fade: None,
+        }
+    }
+
     /// Calls `each` with every sample this light hands out for the shading
     /// point `point` of camera sample `pixel`; none where the point cannot be
-    /// lit (it lies at a point light's position).
+    /// lit (it lies at a point light's position, or outside a spot's cone).
+    /// `stream` tells the shading points of one camera sample apart, so that
+    /// each draws its own positions on an area light.
     #[inline]
     pub fn for_each_sample(
         &self,
         point: DVec3,
-        _pixel: &PixelSample,
+        pixel: &PixelSample,
+        stream: u64,
         mut each: impl FnMut(&LightSample),
     ) {
-        let sample = match self.kind {
-            LightKind::Point { position } => point::sample(self, position, point),
-            LightKind::Directional { direction } => Some(directional::sample(self, direction)),
-        };
-        if let Some(sample) = sample {
-            each(&sample);
+        match &self.kind {
+            LightKind::Point { position } => {
+                if let Some(s) = point::sample(self, *position, point, 1.0) {
+                    each(&s);
+                }
+            }
+            LightKind::Directional { direction } => each(&directional::sample(self, *direction)),
+            LightKind::Spot(spot) => {
+                if let Some(s) = spot.sample(self, point) {
+                    each(&s);
+                }
+            }
+            LightKind::Area(area) => area.for_each_sample(
+                self,
+                point,
+                |cell| pixel.stratified(Dimension::LightU, stream ^ (u64::from(cell) << 40)),
+                &mut each,
+            ),
+        }
+    }
+
+    /// How many shadow rays the light asks for at most per shading point.
+    #[must_use]
+    pub fn samples_per_point(&self) -> u32 {
+        match &self.kind {
+            LightKind::Area(area) => area.cell_count(),
+            _ => 1,
         }
     }
 }

@@ -54,7 +54,8 @@ use super::gltf_meshes::{load_buffers, read_meshes};
 use super::gltf_textures::{Factors, Fault, Images, material_textures};
 use super::{ModelError, ModelOptions, Place, values};
 use crate::camera::Projection;
-use crate::light::{Light, LightKind};
+use crate::light::{Light, LightKind, SpotLight};
+use std::f64::consts::FRAC_PI_2;
 use crate::material::{Material, Textures, mean_channel};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::text::{NAME_CHARS, for_terminal};
@@ -328,22 +329,27 @@ impl Import<'_> {
             Kind::Point => LightKind::Point {
                 position: world.transform_point3(DVec3::ZERO),
             },
-            Kind::Spot { .. } => {
-                self.notes.push(format!(
-                    "{}: spot light {} shines in all directions in strahl",
-                    self.path.display(),
-                    light.index()
-                ));
-                LightKind::Point {
-                    position: world.transform_point3(DVec3::ZERO),
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                // Half-angles from the axis, as a spot's `radius` and
+                // `falloff`; the glTF defaults are 0 and π/4.
+                let (inner, outer) = (f64::from(inner_cone_angle), f64::from(outer_cone_angle));
+                if !(0.0..=FRAC_PI_2).contains(&outer) || !(0.0..=outer).contains(&inner) {
+                    return Err(fault("spot")(format!(
+                        "expected 0 <= innerConeAngle <= outerConeAngle <= π/2, found {inner} and {outer}"
+                    )));
+                }
+                let position = world.transform_point3(DVec3::ZERO);
+                let axis = world.transform_vector3(-DVec3::Z);
+                match SpotLight::new(position, axis, inner, outer, 0.0) {
+                    Some(spot) => LightKind::Spot(spot),
+                    None => return Ok(()),
                 }
             }
         };
-        let light = Light {
-            kind,
-            diffuse: color,
-            specular: color,
-        };
+        let light = Light::new(kind, color);
         values::check_light(&light).map_err(|f| {
             ModelError::new(
                 self.path,

@@ -393,11 +393,7 @@ pub fn load_nff(path: &Path, text: &str) -> Result<NffScene, ModelError> {
         .into_iter()
         .map(|(position, color)| {
             let c = color.unwrap_or(Rgb::splat(intensity));
-            Light {
-                kind: LightKind::Point { position },
-                diffuse: c,
-                specular: c,
-            }
+            Light::new(LightKind::Point { position }, c)
         })
         .collect();
     let mut notes: Vec<String> = skipped

@@ -3,9 +3,10 @@
 use super::csg::Csg;
 use super::intersection::{HitCoords, HitFace, Intersection};
 use crate::bvh::{Bvh, RayBoxTest};
-use crate::geometry::{Primitive, Shape, ShapeHit, SurfaceCoords};
+use crate::geometry::{Crossing, Primitive, Shape, ShapeHit, SurfaceCoords};
 use crate::material::{Material, MaterialId, ShadingPoint};
 use crate::math::{Aabb, DVec3, Ray, Rgb, Transform};
+use crate::media::beer_lambert;
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -59,6 +60,35 @@ enum Candidate<'a, C: HitCoords> {
 // Moving a candidate or a hit larger than this becomes a call to `memcpy`,
 // and every camera and shadow ray moves some.
 const _: () = assert!(std::mem::size_of::<Option<Candidate<()>>>() <= 128);
+
+thread_local! {
+    /// The crossings of the last absorbing solid a shadow ray passed on this
+    /// thread: kept, so that shadow rays allocate nothing once it has grown.
+    static CROSSINGS: std::cell::RefCell<Vec<Crossing>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// How much of the ray's line within `(0, t_max)` lies inside `shape`, in
+/// units of the ray's parameter; nothing for a surface, which has no inside.
+#[cold]
+fn inside_length(shape: &Primitive, ray: &Ray, t_max: f64) -> f64 {
+    CROSSINGS.with(|crossings| {
+        let mut crossings = crossings.borrow_mut();
+        crossings.clear();
+        let mut inside = shape.crossings(ray, t_max, &mut crossings);
+        let (mut length, mut from) = (0.0, 0.0);
+        for c in crossings.iter() {
+            if inside {
+                length += c.hit.t - from;
+            }
+            inside = c.entering;
+            from = c.hit.t;
+        }
+        if inside {
+            length += t_max - from;
+        }
+        length
+    })
+}
 
 impl Instance {
     /// Places `object` by `transform` (parent from object). A shape that can be
@@ -179,13 +209,19 @@ impl Instance {
                         false => m.shadow_filter(),
                         true => self.filter_at_hit(shape, &local_ray, t_max, shadow, m),
                     };
+                    if m.absorption != Rgb::ZERO {
+                        let inside = inside_length(shape, &local_ray, t_max);
+                        let length = inside * shadow.world.direction.length();
+                        *passed *= beer_lambert(m.absorption, length);
+                    }
                 }
             }
             Object::Aggregate(inner) => {
                 *passed *= inner.transmittance(&local_ray, t_max, shadow, material, from);
             }
             Object::Csg(solid) => {
-                *passed *= solid.transmittance(&local_ray, t_max, shadow.materials, material);
+                let scale = shadow.world.direction.length();
+                *passed *= solid.transmittance(&local_ray, t_max, shadow.materials, material, scale);
             }
         }
         *passed == Rgb::ZERO

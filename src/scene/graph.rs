@@ -5,8 +5,10 @@
 use crate::camera::Camera;
 use crate::geometry::Primitive;
 use crate::light::Light;
+use crate::media::Fog;
 use crate::material::{Material, MaterialId};
 use crate::math::{Rgb, Transform};
+use crate::sampling::Adaptive;
 
 /// Image size, samples and the bounds on recursion.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,6 +31,9 @@ pub struct RenderSettings {
     /// Whether patterns and pictures are filtered by each ray's footprint
     /// (else they are read at the point, as POV-Ray reads them).
     pub filter_textures: bool,
+    /// Adaptive sampling up to `samples` per pixel; `None` takes `samples`
+    /// everywhere.
+    pub adaptive: Option<Adaptive>,
 }
 
 impl RenderSettings {
@@ -55,6 +60,7 @@ impl Default for RenderSettings {
             adc_bailout: Self::ADC_BAILOUT,
             max_rays_per_sample: crate::limits::Limits::default().max_rays_per_sample,
             filter_textures: true,
+            adaptive: None,
         }
     }
 }
@@ -205,6 +211,8 @@ pub struct SceneGraph {
     pub background: Rgb,
     /// The scene's ambient light `C_ambient`.
     pub ambient: Rgb,
+    /// Constant fog along the rays outside solids; `None` for clear air.
+    pub fog: Option<Fog>,
     /// The lights.
     pub lights: Vec<Light>,
     /// The material table; [`MaterialId::DEFAULT`] (index 0) is the default material.
@@ -232,6 +240,7 @@ impl SceneGraph {
             camera,
             background: Rgb::ZERO,
             ambient: Rgb::ONE,
+            fog: None,
             lights: Vec::new(),
             materials: vec![Material::default()],
             defines: Vec::new(),

@@ -21,6 +21,7 @@ use crate::camera::Camera;
 use crate::geometry::Primitive;
 use crate::light::Light;
 use crate::material::{Material, MaterialId, PatternSpace};
+use crate::media::Fog;
 use crate::math::{Aabb, Ray, Rgb, Transform};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -102,6 +103,8 @@ pub struct Scene {
     pub background: Rgb,
     /// `C_ambient`.
     pub ambient: Rgb,
+    /// Constant fog along the rays outside solids.
+    pub fog: Option<Fog>,
     /// The lights.
     pub lights: Vec<Light>,
     /// The material table.
@@ -141,6 +144,7 @@ impl Scene {
             camera,
             background,
             ambient,
+            fog,
             lights,
             mut materials,
             ..
@@ -151,6 +155,7 @@ impl Scene {
             camera,
             background,
             ambient,
+            fog,
             lights,
             materials,
             root,

@@ -21,7 +21,7 @@ pub fn pixel_hits(scene: &Scene, width: u32, height: u32) -> Vec<((u32, u32), Ra
         .filter_map(|(x, y)| {
             let ray = scene
                 .camera
-                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, width, height);
+                .ray(f64::from(x) + 0.5, f64::from(y) + 0.5, width, height)?;
             let hit = scene.intersect(&ray, f64::INFINITY)?;
             Some(((x, y), ray, hit))
         })

@@ -1,3 +1,3 @@
 camera: { position: [0, 2, -8], look_at: [0, 1, 0] }
 objects: []
-lights: [ { spot: { position: [0, 1, 0] } } ]
+lights: [ { spotlight: { position: [0, 1, 0] } } ]

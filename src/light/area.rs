@@ -1,0 +1,66 @@
+//! An area light: a parallelogram cut into n × m cells, each a point light of
+//! the light's colour over n·m, at its cell's centre or at a point in its
+//! cell drawn per shading point and camera sample (soft shadows).
+
+use super::{Light, LightSample, point};
+use crate::math::DVec3;
+
+/// Where an area light is and how it is cut.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaLight {
+    /// The parallelogram's centre.
+    pub position: DVec3,
+    /// The first edge; the cells' columns run along it.
+    pub u: DVec3,
+    /// The second edge; the cells' rows run along it.
+    pub v: DVec3,
+    /// Cells along `u` and along `v`, each at least 1.
+    pub cells: [u32; 2],
+    /// Whether each cell's light lies at a point drawn inside the cell
+    /// (else at its centre).
+    pub jitter: bool,
+}
+
+impl AreaLight {
+    /// How many cells, so how many shadow rays per shading point.
+    #[must_use]
+    pub fn cell_count(&self) -> u32 {
+        self.cells[0] * self.cells[1]
+    }
+
+    /// The point at `(s, t)` in [0, 1)² of cell `(i, j)`: (0.5, 0.5) is its
+    /// centre.
+    #[must_use]
+    #[inline]
+    pub fn point_in_cell(&self, i: u32, j: u32, (s, t): (f64, f64)) -> DVec3 {
+        let a = (f64::from(i) + s) / f64::from(self.cells[0]) - 0.5;
+        let b = (f64::from(j) + t) / f64::from(self.cells[1]) - 0.5;
+        self.position + a * self.u + b * self.v
+    }
+
+    /// Calls `each` with the sample of every cell that can light `point`;
+    /// `place(cell)` says where in its cell (numbered row by row) a jittered
+    /// light lies.
+    #[inline]
+    pub(super) fn for_each_sample(
+        &self,
+        light: &Light,
+        point: DVec3,
+        mut place: impl FnMut(u32) -> (f64, f64),
+        each: &mut impl FnMut(&LightSample),
+    ) {
+        let share = 1.0 / f64::from(self.cell_count());
+        for j in 0..self.cells[1] {
+            for i in 0..self.cells[0] {
+                let at = if self.jitter {
+                    place(j * self.cells[0] + i)
+                } else {
+                    (0.5, 0.5)
+                };
+                if let Some(s) = point::sample(light, self.point_in_cell(i, j, at), point, share) {
+                    each(&s);
+                }
+            }
+        }
+    }
+}
