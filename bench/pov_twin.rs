@@ -14,10 +14,26 @@
 //!   The phong highlight is not scaled. Transmitted light is not tinted in
 //!   either renderer.
 //! - POV-Ray filters shadow rays once per surface crossing, strahl once per
-//!   object: shadows of partly transparent objects differ (fully clear ones,
-//!   T = 1, cast no shadow in either).
+//!   object: shadows of partly transparent objects differ. A fully clear one
+//!   (T = 1) lets all the light through in POV-Ray (`transmit` is not
+//!   tinted) but `color` of it in strahl: only a white one casts no shadow
+//!   in either.
 //! - A light has one colour in POV-Ray; lights whose diffuse and specular
 //!   colours differ are written with the diffuse colour, and reported.
+//! - A spot light is POV-Ray's `spotlight` with the same `radius`, `falloff`
+//!   (half-angles) and `tightness`: the same profile, smooth step times
+//!   cos^tightness. A fade is `fade_distance` and `fade_power`.
+//! - An area light is written with `area_illumination on`, so that POV-Ray
+//!   lights (diffuse, phong and fade) from every grid point as strahl does
+//!   from every cell; without it POV-Ray lights from the centre alone. POV-Ray
+//!   then scales the sum by the share of the grid the point sees, where
+//!   strahl lets each cell's shadow ray decide for that cell: penumbrae, and
+//!   shading where a light is partly below a surface's horizon (a sphere's
+//!   terminator), differ. Jittered area lights differ pixel by pixel
+//!   (POV-Ray's jitter is random), and are reported.
+//! - Fog is POV-Ray's constant fog (`fog_type 1`). Neither renderer fogs
+//!   shadow rays, nor rays inside a solid; so the camera must be outside
+//!   every solid (above a floor plane, whose inside is below it).
 //! - Polyhedra become CSG intersections of planes with an explicit
 //!   `bounded_by` box, so POV-Ray can cull them.
 //! - A checker or gradient colour pattern becomes the POV-Ray pigment of that
@@ -219,10 +235,18 @@ impl<'g> Twin<'g> {
                     let [n, m] = area.cells;
                     let u = area.u * (f64::from(n - 1) / f64::from(n));
                     let v = area.v * (f64::from(m - 1) / f64::from(m));
-                    let jitter = if area.jitter { " jitter" } else { "" };
+                    let jitter = if area.jitter {
+                        self.warnings.push(
+                            "POV-Ray's area-light jitter is random: soft shadows differ pixel by pixel"
+                                .into(),
+                        );
+                        " jitter"
+                    } else {
+                        ""
+                    };
                     let _ = writeln!(
                         self.out,
-                        "light_source {{ {} color {color} area_light {}, {}, {n}, {m}{jitter}{fade} }}",
+                        "light_source {{ {} color {color} area_light {}, {}, {n}, {m}{jitter} area_illumination on{fade} }}",
                         vec(mirror(area.position)),
                         vec(mirror(u)),
                         vec(mirror(v))

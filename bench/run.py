@@ -70,10 +70,11 @@ def scene_size(scene: str) -> tuple[int, int]:
     """The picture size a scene is benchmarked at."""
     return CSG_SIZE if scene in CSG_SCENES else (WIDTH, HEIGHT)
 ALL_SCENES = ("seed", *(f"spheres-{n}" for n in SPHERE_COUNTS), "sphereflake", *(f"mesh-{n}" for n in MESH_TRIANGLES),
-              "csg", *CSG_SCENES, "checker")
+              "csg", *CSG_SCENES, "checker", "spot", "fog")
 QUICK_SCENES = ("seed", "spheres-1000", "spheres-10000", "sphereflake")
 REPO_SCENES = {"seed": REPO / "scenes" / "seed.yaml", "sphereflake": REPO / "scenes" / "sphereflake.yaml",
-               "csg": REPO / "scenes" / "csg.yaml", "checker": REPO / "bench" / "scenes" / "checker.yaml"}
+               "csg": REPO / "scenes" / "csg.yaml", "checker": REPO / "bench" / "scenes" / "checker.yaml",
+               "spot": REPO / "bench" / "scenes" / "spot.yaml", "fog": REPO / "bench" / "scenes" / "fog.yaml"}
 # The scenes on which strahl's 1-to-2-thread efficiency is measured.
 EFFICIENCY_SCENES = ("seed", "spheres-100000")
 

@@ -4,12 +4,12 @@
 image:
   width: 640
   height: 400
-  samples: 16
+  samples: 32
   max_depth: 6
-  adaptive: { threshold: 0.03, min: 4 }
+  adaptive: { threshold: 0.02, min: 8 }
 background: [0.02, 0.02, 0.03]
-ambient: 0.15
-fog: { color: [0.55, 0.58, 0.65], distance: 40 }
+ambient: 0.1
+fog: { color: [0.55, 0.58, 0.65], distance: 70 }
 camera:
   position: [0, 2.1, -6.5]
   look_at: [0.4, 1.0, 0]
@@ -27,7 +27,7 @@ materials:
             diffuse: 0.8, specular: 0.2, shininess: 40, reflective: 0.08 }
   glass:  { color: [1, 1, 1], ambient: 0, diffuse: 0, specular: 0.9, shininess: 300,
             reflective: 0.08, transparency: 0.95, ior: 1.5, fresnel: true,
-            absorption: [0.9, 0.25, 0.1] }
+            absorption: [1.6, 0.5, 0.15] }
   red:    { color: [0.75, 0.12, 0.08], specular: 0.5, shininess: 60 }
   gold:   { color: "#d4a017", specular: 0.8, shininess: 120, reflective: 0.2 }
 objects:

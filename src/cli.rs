@@ -668,7 +668,10 @@ fn describe_camera(scene: &Scene) -> String {
     let c = &scene.camera;
     let projection = match c.projection() {
         Projection::Perspective { fov_y } => {
-            format!("perspective, {:.4}° vertical field of view", fov_y.to_degrees())
+            format!(
+                "perspective, {:.4}° vertical field of view",
+                fov_y.to_degrees()
+            )
         }
         Projection::Orthographic { view_height } => {
             format!("orthographic, {view_height} high")

@@ -10,7 +10,7 @@ use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
 use crate::geometry::SurfaceCoords;
 use crate::image::{AovSet, Frame};
 use crate::integrator::{FirstHit, RayCounts, Whitted};
-use crate::math::{DVec3, Ray};
+use crate::math::{DVec3, Ray, linear_to_srgb};
 use crate::sampling::{Adaptive, Dimension, PixelSample, progressive_order};
 use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -462,8 +462,9 @@ fn render_row<C: HitCoords>(
         ..RenderedRow::default()
     };
     if let Some(adaptive) = &s.adaptive {
-        let order = progressive_order(s.samples);
+        let mut order = Vec::new();
         for x in 0..s.width {
+            progressive_order(x, y, s.samples, &mut order);
             adaptive_pixel(&sampler, adaptive, &order, x, counts).push_into(aovs, &mut row);
         }
         return row;
@@ -527,7 +528,8 @@ fn adaptive_pixel<C: HitCoords>(
                 .iter()
                 .zip(clamped.iter_mut().zip(squares.iter_mut()))
             {
-                let v = c.clamp(0.0, 1.0);
+                // As shown: disagreement in the dark counts as the eye sees it.
+                let v = linear_to_srgb(c.clamp(0.0, 1.0));
                 *s += v;
                 *q += v * v;
             }

@@ -109,7 +109,10 @@ impl PixelSample {
     /// grid of about `count` cells, one each, in an order shuffled by
     /// `stream` and the pixel, so that it is unrelated to the order the pixel
     /// positions take (a lens sample's cell does not follow the pixel
-    /// sample's); each is jittered inside its cell.
+    /// sample's); each is jittered inside its cell. At one sample per pixel
+    /// the sixteen pixels of each 4 × 4 block share out the cells of a 4 × 4
+    /// grid instead, so that neighbours draw different points and a soft
+    /// shadow or a blur looks dithered rather than grainy.
     ///
     /// ```
     /// use strahl::sampling::{Dimension, PixelSample};
@@ -120,14 +123,18 @@ impl PixelSample {
     #[must_use]
     #[inline]
     pub fn stratified(&self, first: Dimension, stream: u64) -> (f64, f64) {
-        let key = hash(self.x, self.y, first as u32, 0x5354) ^ mix(stream ^ STREAM_SALT);
-        let jx = unit(mix(key ^ u64::from(self.index)));
-        let jy = unit(mix(key.rotate_left(17) ^ u64::from(self.index)));
-        if self.count <= 1 {
-            return (jx, jy);
-        }
-        let cell = permute(self.index, self.count, key);
-        let (cols, rows, col, row) = grid_cell(cell, self.count);
+        let salt = mix(stream ^ STREAM_SALT);
+        let own = hash(self.x, self.y, first as u32, 0x5354) ^ salt;
+        let jx = unit(mix(own ^ u64::from(self.index)));
+        let jy = unit(mix(own.rotate_left(17) ^ u64::from(self.index)));
+        let (index, count, key) = if self.count <= 1 {
+            let block = hash(self.x >> 2, self.y >> 2, first as u32, 0x424c) ^ salt;
+            ((self.x & 3) + 4 * (self.y & 3), 16, block)
+        } else {
+            (self.index, self.count, own)
+        };
+        let cell = permute(index, count, key);
+        let (cols, rows, col, row) = grid_cell(cell, count);
         (
             (f64::from(col) + jx) / f64::from(cols),
             (f64::from(row) + jy) / f64::from(rows),
@@ -186,7 +193,8 @@ pub fn permute(index: u32, n: u32, key: u64) -> u32 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptive {
     /// The error of a pixel's mean (per channel, of values clamped to
-    /// [0, 1]) below which it takes no more samples.
+    /// [0, 1] and encoded as shown, sRGB) below which it takes no more
+    /// samples.
     pub threshold: f64,
     /// The samples every pixel takes, and the size of each further batch.
     pub min: u32,
@@ -200,8 +208,8 @@ impl Adaptive {
     /// this many standard errors.
     const Z: f64 = 1.96;
 
-    /// Whether a pixel whose `n` samples (values clamped to [0, 1]) sum to
-    /// `sum` with squares summing to `squares`, per channel, needs more.
+    /// Whether a pixel whose `n` samples (values in [0, 1]) sum to `sum`
+    /// with squares summing to `squares`, per channel, needs more.
     #[must_use]
     pub fn wants_more(&self, n: u32, sum: [f64; 3], squares: [f64; 3]) -> bool {
         if n < 2 {
@@ -210,34 +218,51 @@ impl Adaptive {
         let n = f64::from(n);
         sum.iter().zip(squares).any(|(s, q)| {
             let variance = ((q - s * s / n) / (n - 1.0)).max(0.0);
-            Self::Z * (variance / n).sqrt() > self.threshold
+            Self::Z * (variance / n).sqrt() >= self.threshold
         })
     }
 }
 
-/// The order in which an adaptive pixel takes its `count` samples: their
-/// indices sorted so that every prefix spreads over the pixel (the cells of
-/// [`pixel_offset`]'s grid by the reversed bits of their Morton code, so the
-/// first four of sixteen take one cell in each quarter).
-#[must_use]
-pub fn progressive_order(count: u32) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..count.max(1)).collect();
+/// The order in which pixel `(x, y)` takes its `count` samples under
+/// adaptive sampling, written to `order`: their indices sorted so that every
+/// prefix spreads over the pixel. Each cell of [`pixel_offset`]'s grid is
+/// named by its Morton code, whose base-4 digits say which quarter, quarter
+/// of that, and so on, it lies in; the code's digits are scrambled per pixel
+/// (each by a hash of the pixel and the digits above it, Owen's scrambling)
+/// and the cells taken in the order of the scrambled code read from its
+/// finest digit up. So the first four of sixteen take one cell in each
+/// quarter, at places within their quarters that differ from quarter to
+/// quarter and from pixel to pixel: no prefix leans to a side of the pixel.
+pub fn progressive_order(x: u32, y: u32, count: u32, order: &mut Vec<u32>) {
+    order.clear();
+    order.extend(0..count.max(1));
     if count <= 1 {
-        return order;
+        return;
     }
     let (cols, rows, _, _) = grid_cell(0, count);
-    let bits = 32 - (cols.max(rows) - 1).leading_zeros();
+    let levels = 32 - (cols.max(rows) - 1).leading_zeros();
+    let pixel = hash(x, y, count, 0x4f57);
     let key = |index: u32| {
         let (_, _, col, row) = grid_cell(index, count);
-        let mut morton = 0u64;
-        for b in 0..bits {
-            morton |= u64::from((col >> b) & 1) << (2 * b);
-            morton |= u64::from((row >> b) & 1) << (2 * b + 1);
+        let mut code = 0u64;
+        for b in 0..levels {
+            code |= u64::from((col >> b) & 1) << (2 * b);
+            code |= u64::from((row >> b) & 1) << (2 * b + 1);
         }
-        morton.reverse_bits() >> (64 - 2 * bits.max(1))
+        let mut scrambled = 0u64;
+        for level in (0..levels).rev() {
+            let above = code >> (2 * level + 2);
+            let flip = mix(pixel ^ mix(above << 6 | u64::from(level))) & 3;
+            scrambled |= (((code >> (2 * level)) & 3) ^ flip) << (2 * level);
+        }
+        // The finest digit first: reversed in pairs of bits.
+        let mut reversed = 0u64;
+        for level in 0..levels {
+            reversed = reversed << 2 | ((scrambled >> (2 * level)) & 3);
+        }
+        reversed
     };
-    order.sort_by_key(|&i| key(i));
-    order
+    order.sort_by_cached_key(|&i| key(i));
 }
 
 /// Where in pixel `(x, y)` sample `index` of `count` lies, as an offset in
@@ -322,7 +347,12 @@ mod tests {
             let (cols, rows, _, _) = grid_cell(0, count);
             let mut cells = std::collections::HashSet::new();
             for index in 0..count {
-                let s = PixelSample { x: 2, y: 9, index, count };
+                let s = PixelSample {
+                    x: 2,
+                    y: 9,
+                    index,
+                    count,
+                };
                 let (u, v) = s.stratified(Dimension::LensU, 77);
                 assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
                 let cell = ((u * f64::from(cols)) as u32, (v * f64::from(rows)) as u32);
@@ -348,22 +378,38 @@ mod tests {
 
     #[test]
     fn progressive_prefixes_spread_over_the_pixel() {
-        let order = progressive_order(16);
-        let mut sorted = order.clone();
-        sorted.sort_unstable();
-        assert_eq!(sorted, (0..16).collect::<Vec<_>>());
-        // The first four take one cell in each quarter of the 4 x 4 grid.
-        let mut quarters: Vec<(u32, u32)> = order[..4]
-            .iter()
-            .map(|&i| {
-                let (_, _, col, row) = grid_cell(i, 16);
-                (col / 2, row / 2)
-            })
-            .collect();
-        quarters.sort_unstable();
-        assert_eq!(quarters, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
-        assert_eq!(progressive_order(1), vec![0]);
-        assert_eq!(progressive_order(7).len(), 7);
+        let mut order = Vec::new();
+        let mut mean = (0.0, 0.0);
+        let pixels = 200;
+        for p in 0..pixels {
+            progressive_order(p, 3 * p, 16, &mut order);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..16).collect::<Vec<_>>());
+            // The first four take one cell in each quarter of the 4 x 4 grid.
+            let mut quarters: Vec<(u32, u32)> = order[..4]
+                .iter()
+                .map(|&i| {
+                    let (_, _, col, row) = grid_cell(i, 16);
+                    mean.0 += f64::from(col) + 0.5;
+                    mean.1 += f64::from(row) + 0.5;
+                    (col / 2, row / 2)
+                })
+                .collect();
+            quarters.sort_unstable();
+            assert_eq!(quarters, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+        }
+        // Over many pixels the first four lean to no side: their mean cell
+        // is the grid's centre.
+        let n = f64::from(4 * pixels);
+        assert!(
+            (mean.0 / n - 2.0).abs() < 0.1 && (mean.1 / n - 2.0).abs() < 0.1,
+            "{mean:?}"
+        );
+        progressive_order(0, 0, 1, &mut order);
+        assert_eq!(order, vec![0]);
+        progressive_order(5, 5, 7, &mut order);
+        assert_eq!(order.len(), 7);
     }
 
     #[test]

@@ -57,6 +57,14 @@ fn renders_a_png_and_reports_what_it_did() {
     let stderr = text(&result.stderr);
     assert!(stderr.contains("rendered 32x24 (2 spp)"), "{stderr}");
     assert!(stderr.contains("rays/s"), "{stderr}");
+    // The rays by kind: the seed scene has a mirror and a glass sphere.
+    assert!(
+        stderr.contains("rays: 1536 camera (")
+            && stderr.contains(" shadow (")
+            && stderr.contains(" reflected (")
+            && stderr.contains(" refracted ("),
+        "{stderr}"
+    );
     // Nothing else is left in the folder (the temporary file was renamed).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
@@ -302,8 +310,65 @@ fn check_summarises_without_rendering() {
         out.contains("7382 shapes (1 plane, 7381 sphere), 6 stored, 7381 instances"),
         "{out}"
     );
-    assert!(out.contains("lights:  2"), "{out}");
+    assert!(
+        out.contains("lights:  2 (point, point); up to 2 shadow rays per shading point"),
+        "{out}"
+    );
+    assert!(out.contains("camera:  perspective"), "{out}");
     assert!(out.contains("bounds:"), "{out}");
+}
+
+#[test]
+fn check_and_render_name_what_lights_and_lenses_cost() {
+    let result = strahl(&["check", "scenes/lights.yaml"]);
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    let out = text(&result.stdout);
+    assert!(
+        out.contains("area 4x4 jittered (16 shadow rays per point), fading from 5, spot"),
+        "{out}"
+    );
+    assert!(
+        out.contains("up to 17 shadow rays per shading point"),
+        "{out}"
+    );
+    assert!(out.contains("lens 0.18 wide, focused at 6.6"), "{out}");
+    assert!(
+        out.contains("8 to 32 camera rays per pixel (adaptive, threshold 0.02)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("fog:     [0.55, 0.58, 0.65], 1/e at 70"),
+        "{out}"
+    );
+    // An adaptive render reports the samples it took on average.
+    let dir = temp();
+    let picture = dir.path().join("lights.png");
+    let result = strahl(&[
+        "render",
+        "scenes/lights.yaml",
+        "-o",
+        path_str(&picture),
+        "--width",
+        "32",
+        "--height",
+        "20",
+        "--samples",
+        "8",
+        "--adaptive",
+        "0.05",
+        "--adaptive-min",
+        "2",
+    ]);
+    let stderr = text(&result.stderr);
+    assert!(result.status.success(), "{stderr}");
+    assert!(stderr.contains("(adaptive: "), "{stderr}");
+    assert!(
+        stderr.contains(" of 8 spp on average, at least 2, threshold 0.05)"),
+        "{stderr}"
+    );
+    // A threshold out of range is a usage error.
+    let bad = strahl(&["render", "scenes/lights.yaml", "--adaptive", "2"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
 }
 
 #[test]

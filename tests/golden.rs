@@ -72,6 +72,12 @@ fn compare(name: &str, scene_file: &str, width: u32, height: u32) {
 }
 
 #[test]
+fn light_and_lens() {
+    // Area and spot lights, absorbing glass, fog, a lens, adaptive samples.
+    compare("lights", "scenes/lights.yaml", 64, 40);
+}
+
+#[test]
 fn seed_scene() {
     compare("seed", "scenes/seed.yaml", 64, 48);
 }

@@ -118,7 +118,9 @@ error_kind!(
 );
 error_kind!(
     spot_pointing_at_itself,
-    format!("{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 5, 0], look_at: [0, 5, 0] }}\n"),
+    format!(
+        "{CAMERA}objects: []\nlights:\n  - spot: {{ position: [0, 5, 0], look_at: [0, 5, 0] }}\n"
+    ),
     4,
     43,
     "lights[0].spot.look_at",
@@ -174,7 +176,9 @@ error_kind!(
 );
 error_kind!(
     negative_absorption,
-    format!("{CAMERA}objects: []\nmaterials:\n  glass: {{ transparency: 1, absorption: [0.1, -1, 0] }}\n"),
+    format!(
+        "{CAMERA}objects: []\nmaterials:\n  glass: {{ transparency: 1, absorption: [0.1, -1, 0] }}\n"
+    ),
     4,
     41,
     "materials.glass.absorption",
@@ -192,7 +196,9 @@ error_kind!(
 );
 error_kind!(
     adaptive_minimum_above_the_samples,
-    format!("{CAMERA}objects: []\nimage: {{ samples: 8, adaptive: {{ threshold: 0.05, min: 16 }} }}\n"),
+    format!(
+        "{CAMERA}objects: []\nimage: {{ samples: 8, adaptive: {{ threshold: 0.05, min: 16 }} }}\n"
+    ),
     3,
     56,
     "image.adaptive.min",

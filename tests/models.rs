@@ -187,7 +187,10 @@ fn gltf_spot_lights_keep_their_cones() {
     let wide = gltf.replace("0.5}", "2.0}");
     let file = write_in(dir.path(), "wide.gltf", wide);
     let e = load_gltf(&file).unwrap_err().to_string();
-    assert!(e.contains("lights[0].spot") && e.contains("outerConeAngle"), "{e}");
+    assert!(
+        e.contains("lights[0].spot") && e.contains("outerConeAngle"),
+        "{e}"
+    );
 }
 
 #[test]

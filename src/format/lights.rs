@@ -83,8 +83,9 @@ fn fade(def: &FadeDef, path: &Path) -> Result<Fade> {
         .or_else(|m| fail(&path.key("distance"), m))?;
     let power = match def.power {
         None => 2.0,
-        Some(Number(p)) => values::non_negative(p, "the fade power")
-            .or_else(|m| fail(&path.key("power"), m))?,
+        Some(Number(p)) => {
+            values::non_negative(p, "the fade power").or_else(|m| fail(&path.key("power"), m))?
+        }
     };
     Ok(Fade { distance, power })
 }
@@ -116,8 +117,9 @@ fn spot(d: &ast::SpotLightDef, path: &Path) -> Result<SpotLight> {
     }
     let tightness = match d.tightness {
         None => 0.0,
-        Some(Number(t)) => values::non_negative(t, "the tightness")
-            .or_else(|m| fail(&path.key("tightness"), m))?,
+        Some(Number(t)) => {
+            values::non_negative(t, "the tightness").or_else(|m| fail(&path.key("tightness"), m))?
+        }
     };
     let position = vec3(&d.position);
     let axis = vec3(&d.look_at) - position;

@@ -84,7 +84,9 @@ fn lens(camera: Camera, def: &ast::CameraDef, path: &Path) -> Result<Camera> {
     if !(aperture >= 0.0 && aperture.is_finite()) {
         return fail(
             &path.key("aperture"),
-            format!("the aperture is the lens diameter: zero (a pinhole) or positive, found {aperture}"),
+            format!(
+                "the aperture is the lens diameter: zero (a pinhole) or positive, found {aperture}"
+            ),
         );
     }
     let focal = def

@@ -5,10 +5,10 @@
 //! fog along the rays that travel outside them.
 
 use crate::camera::{Camera, Projection};
+use crate::light::LightSample;
 use crate::material::{Shading, ShadingPoint};
 use crate::math::{DVec3, Ray, Rgb, fresnel_dielectric, reflect, refract, spawn_ray, spawn_ray_to};
 use crate::media::beer_lambert;
-use crate::sampling::mix;
 use crate::sampling::PixelSample;
 use crate::scene::{HitCoords, Intersection, Scene};
 use std::marker::PhantomData;
@@ -210,7 +210,7 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
 
     /// The material's inputs at the hit of `ray`, which started `travelled`
     /// from the camera along its path.
-    #[inline]
+    #[inline(always)]
     fn shading(&self, hit: &Intersection<C>, ray: &Ray, travelled: f64) -> Shading {
         let from_inside = hit.normal.dot(ray.direction) > 0.0;
         let side = if from_inside { -1.0 } else { 1.0 };
@@ -321,6 +321,47 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         color
     }
 
+    /// Adds what one light sample gives the hit, if the point sees it:
+    /// diffuse and specular, filtered by what the shadow ray passes.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add_light(
+        &self,
+        hit: &Intersection<C>,
+        n: DVec3,
+        view: DVec3,
+        m: &Shading,
+        light: &LightSample,
+        counts: &mut RayCounts,
+        color: &mut Rgb,
+    ) {
+        let l = light.to_light;
+        let n_dot_l = n.dot(l);
+        if n_dot_l <= 0.0 {
+            return;
+        }
+        counts.shadow += 1;
+        // From the point lifted to the smooth surface (the hit point
+        // itself on flat surfaces), so that smooth meshes do not show
+        // their facets where the shadow terminator crosses them.
+        let from = hit.shadow_origin;
+        let (shadow_ray, t_max) = match light.position {
+            Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
+            None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
+        };
+        let passed = self.scene.transmittance(&shadow_ray, t_max, hit.face);
+        if passed == Rgb::ZERO {
+            return;
+        }
+        *color += m.color * m.diffuse * light.diffuse * passed * n_dot_l;
+        // r(n, v) = 2 (n·v) n - v, the view direction mirrored about n.
+        let r = 2.0 * n.dot(view) * n - view;
+        let r_dot_l = r.dot(l);
+        if r_dot_l > 0.0 {
+            *color += m.specular * light.specular * passed * m.specular_power(r_dot_l);
+        }
+    }
+
     /// The Phong terms at the hit: ambient, and diffuse plus specular from every
     /// sample of every light the point sees (`n` faces the viewer, `view`
     /// points to the viewer).
@@ -338,33 +379,9 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         sample.points += 1;
         let counts = &mut *sample.counts;
         for (index, light) in scene.lights.iter().enumerate() {
-            let stream = mix(point_key | index as u64);
+            let stream = point_key | index as u64;
             light.for_each_sample(hit.point, &sample.pixel, stream, |light| {
-                let l = light.to_light;
-                let n_dot_l = n.dot(l);
-                if n_dot_l <= 0.0 {
-                    return;
-                }
-                counts.shadow += 1;
-                // From the point lifted to the smooth surface (the hit point
-                // itself on flat surfaces), so that smooth meshes do not show
-                // their facets where the shadow terminator crosses them.
-                let from = hit.shadow_origin;
-                let (shadow_ray, t_max) = match light.position {
-                    Some(p) => (spawn_ray_to(from, hit.normal, hit.error, p), 1.0),
-                    None => (spawn_ray(from, hit.normal, hit.error, l), f64::INFINITY),
-                };
-                let passed = scene.transmittance(&shadow_ray, t_max, hit.face);
-                if passed == Rgb::ZERO {
-                    return;
-                }
-                color += m.color * m.diffuse * light.diffuse * passed * n_dot_l;
-                // r(n, v) = 2 (n·v) n - v, the view direction mirrored about n.
-                let r = 2.0 * n.dot(view) * n - view;
-                let r_dot_l = r.dot(l);
-                if r_dot_l > 0.0 {
-                    color += m.specular * light.specular * passed * m.specular_power(r_dot_l);
-                }
+                self.add_light(hit, n, view, m, light, counts, &mut color);
             });
         }
         color

@@ -4,6 +4,7 @@
 
 use super::{Light, LightSample, point};
 use crate::math::DVec3;
+use crate::sampling::{Dimension, PixelSample};
 
 /// Where an area light is and how it is cut.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,22 +39,24 @@ impl AreaLight {
         self.position + a * self.u + b * self.v
     }
 
-    /// Calls `each` with the sample of every cell that can light `point`;
-    /// `place(cell)` says where in its cell (numbered row by row) a jittered
-    /// light lies.
-    #[inline]
+    /// Calls `each` with the sample of every cell that can light `point`. A
+    /// jittered cell's light lies at a point drawn for the shading point
+    /// (`key`) and the camera sample.
+    #[inline(never)]
     pub(super) fn for_each_sample(
         &self,
         light: &Light,
         point: DVec3,
-        mut place: impl FnMut(u32) -> (f64, f64),
-        each: &mut impl FnMut(&LightSample),
+        pixel: &PixelSample,
+        key: u64,
+        each: &mut dyn FnMut(&LightSample),
     ) {
         let share = 1.0 / f64::from(self.cell_count());
         for j in 0..self.cells[1] {
             for i in 0..self.cells[0] {
                 let at = if self.jitter {
-                    place(j * self.cells[0] + i)
+                    let cell = j * self.cells[0] + i;
+                    pixel.stratified(Dimension::LightU, key ^ (u64::from(cell) << 40))
                 } else {
                     (0.5, 0.5)
                 };

@@ -2,7 +2,8 @@
 //! (direction, distance, colour) samples, each of which the integrator tests
 //! with a shadow ray and shades with. A point, spot or directional light gives
 //! one; an area light one per cell of its surface, drawing its positions from
-//! the camera sample's [`Dimension::LightU`] and [`Dimension::LightV`]
+//! the camera sample's [`Dimension::LightU`](crate::sampling::Dimension::LightU) and
+//! [`Dimension::LightV`](crate::sampling::Dimension::LightV)
 //! (stratified over the pixel's samples). Point, spot and area lights may
 //! fade with distance ([`Fade`]); without it there is no fall-off (scene
 //! format version 1).
@@ -16,10 +17,11 @@ mod point;
 mod spot;
 
 pub use area::AreaLight;
+
 pub use spot::SpotLight;
 
 use crate::math::{DVec3, Rgb};
-use crate::sampling::{Dimension, PixelSample};
+use crate::sampling::{PixelSample, mix};
 
 /// Where a light is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,8 +103,8 @@ impl Light {
     /// Calls `each` with every sample this light hands out for the shading
     /// point `point` of camera sample `pixel`; none where the point cannot be
     /// lit (it lies at a point light's position, or outside a spot's cone).
-    /// `stream` tells the shading points of one camera sample apart, so that
-    /// each draws its own positions on an area light.
+    /// `stream` tells the shading points of one camera sample (and the
+    /// lights) apart, so that each draws its own positions on an area light.
     #[inline]
     pub fn for_each_sample(
         &self,
@@ -111,24 +113,20 @@ impl Light {
         stream: u64,
         mut each: impl FnMut(&LightSample),
     ) {
-        match &self.kind {
-            LightKind::Point { position } => {
-                if let Some(s) = point::sample(self, *position, point, 1.0) {
-                    each(&s);
-                }
+        // One call of `each` for the lights of one sample; an area light's
+        // cells go through a `dyn` call, cheap beside the shadow ray each
+        // costs.
+        let single = match &self.kind {
+            LightKind::Point { position } => point::sample(self, *position, point, 1.0),
+            LightKind::Directional { direction } => Some(directional::sample(self, *direction)),
+            LightKind::Spot(spot) => spot.sample(self, point),
+            LightKind::Area(area) => {
+                area.for_each_sample(self, point, pixel, mix(stream), &mut each);
+                None
             }
-            LightKind::Directional { direction } => each(&directional::sample(self, *direction)),
-            LightKind::Spot(spot) => {
-                if let Some(s) = spot.sample(self, point) {
-                    each(&s);
-                }
-            }
-            LightKind::Area(area) => area.for_each_sample(
-                self,
-                point,
-                |cell| pixel.stratified(Dimension::LightU, stream ^ (u64::from(cell) << 40)),
-                &mut each,
-            ),
+        };
+        if let Some(sample) = single {
+            each(&sample);
         }
     }
 

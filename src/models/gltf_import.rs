@@ -55,12 +55,12 @@ use super::gltf_textures::{Factors, Fault, Images, material_textures};
 use super::{ModelError, ModelOptions, Place, values};
 use crate::camera::Projection;
 use crate::light::{Light, LightKind, SpotLight};
-use std::f64::consts::FRAC_PI_2;
 use crate::material::{Material, Textures, mean_channel};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::text::{NAME_CHARS, for_terminal};
 use crate::texture::PhongInput;
 use std::collections::HashMap;
+use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

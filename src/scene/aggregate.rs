@@ -2,11 +2,11 @@
 
 use super::csg::Csg;
 use super::intersection::{HitCoords, HitFace, Intersection};
+use super::shadow_media;
 use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Crossing, Primitive, Shape, ShapeHit, SurfaceCoords};
 use crate::material::{Material, MaterialId, ShadingPoint};
 use crate::math::{Aabb, DVec3, Ray, Rgb, Transform};
-use crate::media::beer_lambert;
 use std::sync::Arc;
 
 /// What an instance places: one shape, or a shared collection with its own space.
@@ -41,6 +41,9 @@ pub struct Shadow<'a> {
     pub materials: &'a [Material],
     /// The shadow ray, in world space.
     pub world: Ray,
+    /// Whether to record the transparent solids the ray crosses, for the
+    /// media it passes (the scene has some that absorb).
+    pub media: bool,
 }
 
 /// The winner of the cheap first phase, finished into an [`Intersection`] only once.
@@ -67,27 +70,27 @@ thread_local! {
     static CROSSINGS: std::cell::RefCell<Vec<Crossing>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// How much of the ray's line within `(0, t_max)` lies inside `shape`, in
-/// units of the ray's parameter; nothing for a surface, which has no inside.
+/// Records where the shadow ray (`ray` here, of `scale` world units per unit
+/// of its parameter) goes into and out of `shape`, whose inside takes
+/// `absorption`, within `(0, t_max)`; a surface has no inside and records
+/// nothing.
 #[cold]
-fn inside_length(shape: &Primitive, ray: &Ray, t_max: f64) -> f64 {
+fn record_media(
+    shape: &Primitive,
+    ray: &Ray,
+    t_max: f64,
+    scale: f64,
+    absorption: Rgb,
+    solid: usize,
+) {
     CROSSINGS.with(|crossings| {
         let mut crossings = crossings.borrow_mut();
         crossings.clear();
-        let mut inside = shape.crossings(ray, t_max, &mut crossings);
-        let (mut length, mut from) = (0.0, 0.0);
+        shape.crossings(ray, t_max, &mut crossings);
         for c in crossings.iter() {
-            if inside {
-                length += c.hit.t - from;
-            }
-            inside = c.entering;
-            from = c.hit.t;
+            shadow_media::record(solid, c.hit.t * scale, c.entering, absorption);
         }
-        if inside {
-            length += t_max - from;
-        }
-        length
-    })
+    });
 }
 
 impl Instance {
@@ -209,10 +212,10 @@ impl Instance {
                         false => m.shadow_filter(),
                         true => self.filter_at_hit(shape, &local_ray, t_max, shadow, m),
                     };
-                    if m.absorption != Rgb::ZERO {
-                        let inside = inside_length(shape, &local_ray, t_max);
-                        let length = inside * shadow.world.direction.length();
-                        *passed *= beer_lambert(m.absorption, length);
+                    if shadow.media {
+                        let scale = shadow.world.direction.length();
+                        let solid = std::ptr::from_ref(self) as usize;
+                        record_media(shape, &local_ray, t_max, scale, m.absorption, solid);
                     }
                 }
             }
@@ -220,8 +223,9 @@ impl Instance {
                 *passed *= inner.transmittance(&local_ray, t_max, shadow, material, from);
             }
             Object::Csg(solid) => {
-                let scale = shadow.world.direction.length();
-                *passed *= solid.transmittance(&local_ray, t_max, shadow.materials, material, scale);
+                let media = shadow.media.then(|| shadow.world.direction.length());
+                *passed *=
+                    solid.transmittance(&local_ray, t_max, shadow.materials, material, media);
             }
         }
         *passed == Rgb::ZERO

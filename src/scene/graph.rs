@@ -5,9 +5,9 @@
 use crate::camera::Camera;
 use crate::geometry::Primitive;
 use crate::light::Light;
-use crate::media::Fog;
 use crate::material::{Material, MaterialId};
 use crate::math::{Rgb, Transform};
+use crate::media::Fog;
 use crate::sampling::Adaptive;
 
 /// Image size, samples and the bounds on recursion.

@@ -11,6 +11,7 @@ mod csg;
 mod graph;
 mod intersection;
 mod overlap;
+mod shadow_media;
 
 pub use aggregate::{Aggregate, Instance, Object, Shadow};
 pub use csg::{Csg, operand_problem};
@@ -21,8 +22,8 @@ use crate::camera::Camera;
 use crate::geometry::Primitive;
 use crate::light::Light;
 use crate::material::{Material, MaterialId, PatternSpace};
-use crate::media::Fog;
 use crate::math::{Aabb, Ray, Rgb, Transform};
+use crate::media::Fog;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -112,6 +113,9 @@ pub struct Scene {
     root: Aggregate,
     summary: SceneSummary,
     reads_uv: bool,
+    /// Whether some material absorbs: shadow rays then follow the media
+    /// they pass (`shadow_media`).
+    absorbs: bool,
 }
 
 impl Scene {
@@ -150,6 +154,7 @@ impl Scene {
             ..
         } = graph;
         materials.extend(bound);
+        let absorbs = materials.iter().any(|m| m.absorption != Rgb::ZERO);
         Ok(Scene {
             settings,
             camera,
@@ -161,6 +166,7 @@ impl Scene {
             root,
             summary,
             reads_uv,
+            absorbs,
         })
     }
 
@@ -191,16 +197,32 @@ impl Scene {
     #[must_use]
     #[inline]
     pub fn transmittance(&self, ray: &Ray, t_max: f64, from: Option<HitFace>) -> Rgb {
-        self.root.transmittance(
-            ray,
-            t_max,
-            &Shadow {
-                materials: &self.materials,
-                world: *ray,
-            },
-            None,
-            from,
-        )
+        if self.absorbs {
+            return self.transmittance_through_media(ray, t_max, from);
+        }
+        let shadow = Shadow {
+            materials: &self.materials,
+            world: *ray,
+            media: false,
+        };
+        self.root.transmittance(ray, t_max, &shadow, None, from)
+    }
+
+    /// [`Scene::transmittance`] in a scene where some material absorbs: the
+    /// solids the ray crosses are gathered, and their media walked in order.
+    #[cold]
+    fn transmittance_through_media(&self, ray: &Ray, t_max: f64, from: Option<HitFace>) -> Rgb {
+        shadow_media::start();
+        let shadow = Shadow {
+            materials: &self.materials,
+            world: *ray,
+            media: true,
+        };
+        let passed = self.root.transmittance(ray, t_max, &shadow, None, from);
+        if passed == Rgb::ZERO {
+            return passed;
+        }
+        passed * shadow_media::transmitted(t_max * ray.direction.length())
     }
 
     /// The material of a hit.

@@ -21,8 +21,8 @@ use crate::bvh::{Bvh, RayBoxTest};
 use crate::geometry::{Primitive, Shape};
 use crate::material::{Material, MaterialId};
 use crate::math::{Aabb, Ray, Rgb, Transform};
-use crate::media::beer_lambert;
 use crate::scene::CsgOp;
+use crate::scene::shadow_media;
 use walk::{Boundary, Walk};
 
 /// A CSG object: a tree of set operations over solid shapes.
@@ -223,10 +223,10 @@ impl Csg {
     /// it crosses an opaque part of the result's surface, else the product
     /// of the filters of the materials of the surfaces it crosses, each
     /// material once (a glass lens made of two spheres filters as one piece
-    /// of glass), and what the inside absorbs (by the material of the
-    /// surface where the ray enters the result; one unit of the ray's
-    /// parameter is `scale` long in the world). `inherited` is the material
-    /// of the CSG node.
+    /// of glass). Where the ray enters and leaves the result is recorded for
+    /// the shadow's media where `media` is given (`shadow_media`): it is how
+    /// long one unit of the ray's parameter is in the world. `inherited` is
+    /// the material of the CSG node.
     #[must_use]
     pub fn transmittance(
         &self,
@@ -234,7 +234,7 @@ impl Csg {
         t_max: f64,
         materials: &[Material],
         inherited: Option<MaterialId>,
-        scale: f64,
+        media: Option<f64>,
     ) -> Rgb {
         let opaque = self.opaque_own
             && (!self.any_inherits
@@ -250,22 +250,17 @@ impl Csg {
         let mut walk = self.walk(ray, t_max);
         let mut passed = Rgb::ONE;
         let mut seen: Vec<MaterialId> = Vec::new();
-        // Where the ray went in, and what it absorbs there while inside.
-        let mut inside: Option<(f64, Rgb)> = None;
+        let solid = std::ptr::from_ref(self) as usize;
         while let Some(b) = walk.next() {
             let id = self.leaves[b.leaf as usize]
                 .material
                 .or(inherited)
                 .unwrap_or(MaterialId::DEFAULT);
             let m = &materials[id.0 as usize];
-            if b.entering {
-                inside = Some((b.hit.t, m.absorption));
-            } else {
-                // A walk that starts inside leaves first: absorbed from 0.
-                let (from, absorption) = inside.take().unwrap_or((0.0, m.absorption));
-                if absorption != Rgb::ZERO {
-                    passed *= beer_lambert(absorption, (b.hit.t - from) * scale);
-                }
+            // The result's inside takes what the surface the ray enters by
+            // holds (a leaving crossing's own is not read).
+            if let Some(scale) = media {
+                shadow_media::record(solid, b.hit.t * scale, b.entering, m.absorption);
             }
             if seen.contains(&id) {
                 continue;
@@ -275,11 +270,6 @@ impl Csg {
                 return Rgb::ZERO;
             }
             passed *= m.shadow_filter();
-        }
-        if let Some((from, absorption)) = inside
-            && absorption != Rgb::ZERO
-        {
-            passed *= beer_lambert(absorption, (t_max - from) * scale);
         }
         passed
     }
