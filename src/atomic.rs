@@ -12,48 +12,80 @@
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use tempfile::NamedTempFile;
 
-/// The temporary files being written now, for [`remove_pending`].
-static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// The temporary files being written now, for [`remove_pending`], and
+/// whether the program is ending (no new one may be made then).
+static PENDING: Mutex<Pending> = Mutex::new(Pending {
+    paths: Vec::new(),
+    closed: false,
+});
+
+struct Pending {
+    paths: Vec<PathBuf>,
+    closed: bool,
+}
+
+/// The list, even if a thread panicked while holding it.
+fn pending() -> std::sync::MutexGuard<'static, Pending> {
+    PENDING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
 /// Keeps a temporary file's path in [`PENDING`] while it lives.
 struct Registered(PathBuf);
 
 impl Registered {
-    fn new(path: &Path) -> Self {
-        if let Ok(mut pending) = PENDING.lock() {
-            pending.push(path.to_path_buf());
+    /// Makes the temporary file and lists it in one step under the lock, so
+    /// that a handler removing the pending files sees it or stops it from
+    /// being made: a file made between the two would outlive the program.
+    fn create(builder: &tempfile::Builder, dir: &Path) -> std::io::Result<(NamedTempFile, Self)> {
+        let mut pending = pending();
+        if pending.closed {
+            return Err(std::io::Error::other("the program is ending"));
         }
-        Registered(path.to_path_buf())
+        let temp = builder.tempfile_in(dir)?;
+        pending.paths.push(temp.path().to_path_buf());
+        let path = temp.path().to_path_buf();
+        Ok((temp, Registered(path)))
     }
 }
 
 impl Drop for Registered {
     fn drop(&mut self) {
-        if let Ok(mut pending) = PENDING.lock()
-            && let Some(i) = pending.iter().position(|p| *p == self.0)
-        {
-            pending.swap_remove(i);
+        let mut pending = pending();
+        if let Some(i) = pending.paths.iter().position(|p| *p == self.0) {
+            pending.paths.swap_remove(i);
         }
     }
 }
 
-/// Removes every temporary file a write in progress has made, for a program
-/// about to exit without unwinding (a second Ctrl-C, a signal). A write that
-/// goes on afterwards fails instead of renaming a file that is gone.
+/// Removes every temporary file a write in progress has made, and lets no
+/// write make another, for a program about to exit without unwinding (a
+/// second Ctrl-C, a signal). A write that goes on afterwards fails instead of
+/// renaming a file that is gone.
 pub fn remove_pending() {
-    remove_pending_where(|_| true);
+    remove_pending_where(|_| true, true);
 }
 
-fn remove_pending_where(select: impl Fn(&Path) -> bool) {
-    // A handler must not wait on a writer that holds the lock and is itself
-    // being ended; a poisoned lock still holds the list.
-    let pending = match PENDING.try_lock() {
-        Ok(p) => p,
-        Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
-        Err(std::sync::TryLockError::WouldBlock) => return,
-    };
-    for path in pending.iter().filter(|p| select(p)) {
+fn remove_pending_where(select: impl Fn(&Path) -> bool, close: bool) {
+    // A writer holds the lock only to make and list a file, or to take it
+    // off the list: waited for, a little, never for ever.
+    let mut pending = None;
+    for _ in 0..100_000 {
+        match PENDING.try_lock() {
+            Ok(p) => pending = Some(p),
+            Err(std::sync::TryLockError::Poisoned(p)) => pending = Some(p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => std::thread::yield_now(),
+        }
+        if pending.is_some() {
+            break;
+        }
+    }
+    let Some(mut pending) = pending else { return };
+    pending.closed |= close;
+    for path in pending.paths.iter().filter(|p| select(p)) {
         let _ = std::fs::remove_file(path);
     }
 }
@@ -82,8 +114,7 @@ pub fn write_atomically(
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    let temp = builder.tempfile_in(dir)?;
-    let registered = Registered::new(temp.path());
+    let (temp, registered) = Registered::create(&builder, dir)?;
     {
         let mut out = BufWriter::new(temp.as_file());
         write(&mut out)?;
@@ -115,13 +146,7 @@ mod tests {
         assert!(failed.is_err());
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-        assert!(
-            !PENDING
-                .lock()
-                .unwrap()
-                .iter()
-                .any(|p| p.starts_with(dir.path()))
-        );
+        assert!(!pending().paths.iter().any(|p| p.starts_with(dir.path())));
     }
 
     #[cfg(unix)]
@@ -156,7 +181,7 @@ mod tests {
         let result = write_atomically(&path, |out| {
             out.write_all(b"part")?;
             out.flush()?;
-            remove_pending_where(|p| p.starts_with(dir.path()));
+            remove_pending_where(|p| p.starts_with(dir.path()), false);
             Ok(())
         });
         // The temporary file was taken away under the write, as a signal
