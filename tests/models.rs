@@ -135,6 +135,28 @@ fn a_scene_takes_its_camera_and_lights_from_gltf() {
 }
 
 #[test]
+fn a_gltf_camera_keeps_its_settings_and_takes_a_lens() {
+    let plain = format::load(&data("gltf.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(data("cubes.gltf"), dir.path().join("cubes.gltf")).unwrap();
+    let scene = write_in(
+        dir.path(),
+        "lens.yaml",
+        "camera: { file: cubes.gltf, aperture: 0.25, focal_distance: 4 }\nobjects: []\n",
+    );
+    let graph = format::load(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (&plain.camera, &graph.camera);
+    assert_eq!(
+        (a.position(), a.forward(), a.projection()),
+        (b.position(), b.forward(), b.projection())
+    );
+    assert_eq!(
+        (a.aperture(), b.aperture(), b.focal_distance()),
+        (0.0, 0.25, 4.0)
+    );
+}
+
+#[test]
 fn what_a_gltf_file_leaves_out_is_said_once_whatever_is_taken_from_it() {
     // A glTF file of a camera, a spot light and a skin (which the loader
     // notes it does not use), used only for its camera and lights, twice.
