@@ -653,7 +653,7 @@ fn describe_lights(scene: &Scene) -> String {
             }
         })
         .collect();
-    let shadow: u32 = scene.lights.iter().map(|l| l.samples_per_point()).sum();
+    let shadow: u32 = scene.lights.iter().map(|l| l.sample_count()).sum();
     format!(
         "{} ({}); up to {shadow} shadow ray{} per shading point",
         scene.lights.len(),

@@ -380,9 +380,11 @@ impl<'s, C: HitCoords> Whitted<'s, C> {
         let counts = &mut *sample.counts;
         for (index, light) in scene.lights.iter().enumerate() {
             let stream = point_key | index as u64;
-            light.for_each_sample(hit.point, &sample.pixel, stream, |light| {
-                self.add_light(hit, n, view, m, light, counts, &mut color);
-            });
+            for i in 0..light.sample_count() {
+                if let Some(light) = light.sample(i, hit.point, &sample.pixel, stream) {
+                    self.add_light(hit, n, view, m, &light, counts, &mut color);
+                }
+            }
         }
         color
     }

@@ -39,31 +39,25 @@ impl AreaLight {
         self.position + a * self.u + b * self.v
     }
 
-    /// Calls `each` with the sample of every cell that can light `point`. A
-    /// jittered cell's light lies at a point drawn for the shading point
-    /// (`key`) and the camera sample.
+    /// The sample of cell `cell` (numbered row by row along `u`) for the
+    /// shading point `point`. A jittered cell's light lies at a point drawn
+    /// for the shading point (`key`) and the camera sample `pixel`.
     #[inline(never)]
-    pub(super) fn for_each_sample(
+    pub(super) fn sample(
         &self,
         light: &Light,
+        cell: u32,
         point: DVec3,
         pixel: &PixelSample,
         key: u64,
-        each: &mut dyn FnMut(&LightSample),
-    ) {
+    ) -> Option<LightSample> {
+        let at = if self.jitter {
+            pixel.stratified(Dimension::LightU, key ^ (u64::from(cell) << 40))
+        } else {
+            (0.5, 0.5)
+        };
+        let (i, j) = (cell % self.cells[0], cell / self.cells[0]);
         let share = 1.0 / f64::from(self.cell_count());
-        for j in 0..self.cells[1] {
-            for i in 0..self.cells[0] {
-                let at = if self.jitter {
-                    let cell = j * self.cells[0] + i;
-                    pixel.stratified(Dimension::LightU, key ^ (u64::from(cell) << 40))
-                } else {
-                    (0.5, 0.5)
-                };
-                if let Some(s) = point::sample(light, self.point_in_cell(i, j, at), point, share) {
-                    each(&s);
-                }
-            }
-        }
+        point::sample(light, self.point_in_cell(i, j, at), point, share)
     }
 }

@@ -8,8 +8,9 @@
 //! fade with distance ([`Fade`]); without it there is no fall-off (scene
 //! format version 1).
 //!
-//! A new kind is a file here and one variant of [`LightKind`] with its arm in
-//! [`Light::for_each_sample`]; the integrator does not change.
+//! A new kind is a file here and one variant of [`LightKind`] with its arms
+//! in [`Light::sample_count`] and [`Light::sample`]; the integrator does not
+//! change.
 
 mod area;
 mod directional;
@@ -100,42 +101,39 @@ impl Light {
         }
     }
 
-    /// Calls `each` with every sample this light hands out for the shading
-    /// point `point` of camera sample `pixel`; none where the point cannot be
-    /// lit (it lies at a point light's position, or outside a spot's cone).
-    /// `stream` tells the shading points of one camera sample (and the
-    /// lights) apart, so that each draws its own positions on an area light.
-    #[inline]
-    pub fn for_each_sample(
-        &self,
-        point: DVec3,
-        pixel: &PixelSample,
-        stream: u64,
-        mut each: impl FnMut(&LightSample),
-    ) {
-        // One call of `each` for the lights of one sample; an area light's
-        // cells go through a `dyn` call, cheap beside the shadow ray each
-        // costs.
-        let single = match &self.kind {
-            LightKind::Point { position } => point::sample(self, *position, point, 1.0),
-            LightKind::Directional { direction } => Some(directional::sample(self, *direction)),
-            LightKind::Spot(spot) => spot.sample(self, point),
-            LightKind::Area(area) => {
-                area.for_each_sample(self, point, pixel, mix(stream), &mut each);
-                None
-            }
-        };
-        if let Some(sample) = single {
-            each(&sample);
-        }
-    }
-
-    /// How many shadow rays the light asks for at most per shading point.
+    /// How many samples the light hands out per shading point: one, or an
+    /// area light's cells ([`Light::sample`] numbers them from 0).
     #[must_use]
-    pub fn samples_per_point(&self) -> u32 {
+    #[inline]
+    pub fn sample_count(&self) -> u32 {
         match &self.kind {
             LightKind::Area(area) => area.cell_count(),
             _ => 1,
+        }
+    }
+
+    /// Sample `index` (below [`Light::sample_count`]) of this light for the
+    /// shading point `point` of camera sample `pixel`; `None` where it cannot
+    /// light the point (the point lies at a point light's position, or
+    /// outside a spot's cone). `stream` tells the shading points of one
+    /// camera sample (and the lights) apart, so that each draws its own
+    /// positions on an area light.
+    ///
+    /// Indexed rather than handed to a callback, so that the integrator's
+    /// loop over samples is one piece of code, inlined, for every kind.
+    #[inline(always)]
+    pub fn sample(
+        &self,
+        index: u32,
+        point: DVec3,
+        pixel: &PixelSample,
+        stream: u64,
+    ) -> Option<LightSample> {
+        match &self.kind {
+            LightKind::Point { position } => point::sample(self, *position, point, 1.0),
+            LightKind::Directional { direction } => Some(directional::sample(self, *direction)),
+            LightKind::Spot(spot) => spot.sample(self, point),
+            LightKind::Area(area) => area.sample(self, index, point, pixel, mix(stream)),
         }
     }
 }
