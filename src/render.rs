@@ -11,7 +11,7 @@ use crate::geometry::SurfaceCoords;
 use crate::image::{AovSet, Frame};
 use crate::integrator::{FirstHit, RayCounts, Whitted};
 use crate::math::{DVec3, Ray, linear_to_srgb};
-use crate::sampling::{Adaptive, Dimension, PixelSample, progressive_order};
+use crate::sampling::{Adaptive, Dimension, PixelSample, ProgressiveOrder};
 use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -462,10 +462,10 @@ fn render_row<C: HitCoords>(
         ..RenderedRow::default()
     };
     if let Some(adaptive) = &s.adaptive {
-        let mut order = Vec::new();
+        let mut order = ProgressiveOrder::new(s.samples);
         for x in 0..s.width {
-            progressive_order(x, y, s.samples, &mut order);
-            adaptive_pixel(&sampler, adaptive, &order, x, counts).push_into(aovs, &mut row);
+            order.start(x, y);
+            adaptive_pixel(&sampler, adaptive, &mut order, x, counts).push_into(aovs, &mut row);
         }
         return row;
     }
@@ -511,17 +511,17 @@ impl Taken {
 fn adaptive_pixel<C: HitCoords>(
     sampler: &RowSampler<C>,
     adaptive: &Adaptive,
-    order: &[u32],
+    order: &mut ProgressiveOrder,
     x: u32,
     counts: &mut RayCounts,
 ) -> Taken {
     let mut sum = PixelSum::default();
     let (mut clamped, mut squares) = ([0.0; 3], [0.0; 3]);
-    let step = adaptive.min.max(1) as usize;
+    let step = adaptive.min.max(1);
     let mut taken = 0;
     while taken < order.len() {
         let end = (taken + step).min(order.len());
-        for &index in &order[taken..end] {
+        for index in (taken..end).filter_map(|_| order.next_index()) {
             let (color, first) = sampler.trace(sampler.ray(x, index), x, index, counts);
             for (c, (s, q)) in color
                 .to_array()
@@ -536,14 +536,11 @@ fn adaptive_pixel<C: HitCoords>(
             sum.add((color, first));
         }
         taken = end;
-        if !adaptive.wants_more(taken as u32, clamped, squares) {
+        if !adaptive.wants_more(taken, clamped, squares) {
             break;
         }
     }
-    Taken {
-        sum,
-        count: taken as u32,
-    }
+    Taken { sum, count: taken }
 }
 
 /// A progress bar that stays hidden until the render has taken a moment.

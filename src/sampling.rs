@@ -223,46 +223,112 @@ impl Adaptive {
     }
 }
 
-/// The order in which pixel `(x, y)` takes its `count` samples under
-/// adaptive sampling, written to `order`: their indices sorted so that every
-/// prefix spreads over the pixel. Each cell of [`pixel_offset`]'s grid is
-/// named by its Morton code, whose base-4 digits say which quarter, quarter
-/// of that, and so on, it lies in; the code's digits are scrambled per pixel
-/// (each by a hash of the pixel and the digits above it, Owen's scrambling)
-/// and the cells taken in the order of the scrambled code read from its
-/// finest digit up. So the first four of sixteen take one cell in each
-/// quarter, at places within their quarters that differ from quarter to
-/// quarter and from pixel to pixel: no prefix leans to a side of the pixel.
-pub fn progressive_order(x: u32, y: u32, count: u32, order: &mut Vec<u32>) {
-    order.clear();
-    order.extend(0..count.max(1));
-    if count <= 1 {
-        return;
+/// The order in which a pixel takes its `count` samples under adaptive
+/// sampling: their indices ordered so that every prefix spreads over the
+/// pixel. Each cell of [`pixel_offset`]'s grid is named by its Morton code,
+/// whose base-4 digits say which quarter, quarter of that, and so on, it lies
+/// in; the code's digits are scrambled per pixel (each by a hash of the pixel
+/// and the digits above it, Owen's scrambling) and the cells taken in the
+/// order of the scrambled code read from its finest digit up. So the first
+/// four of sixteen take one cell in each quarter, at places within their
+/// quarters that differ from quarter to quarter and from pixel to pixel: no
+/// prefix leans to a side of the pixel.
+///
+/// The order is worked out sample by sample, digit by digit, from a cursor
+/// over the codes of the square of a power of two a side around the grid
+/// (codes outside the grid or naming no sample are passed over), so a pixel
+/// that stops early pays for the samples it takes only.
+#[derive(Clone, Debug)]
+pub struct ProgressiveOrder {
+    count: u32,
+    levels: u32,
+    cols: u32,
+    rows: u32,
+    pixel: u64,
+    /// The next scrambled code, read finest digit first, to look at.
+    cursor: u64,
+}
+
+impl ProgressiveOrder {
+    /// The order of `count` samples (at least 1), for [`ProgressiveOrder::start`].
+    #[must_use]
+    pub fn new(count: u32) -> ProgressiveOrder {
+        let count = count.max(1);
+        let (cols, rows, _, _) = grid_cell(0, count);
+        let levels = 32 - (cols.max(rows) - 1).leading_zeros();
+        ProgressiveOrder {
+            count,
+            levels,
+            cols,
+            rows,
+            pixel: 0,
+            cursor: 0,
+        }
     }
-    let (cols, rows, _, _) = grid_cell(0, count);
-    let levels = 32 - (cols.max(rows) - 1).leading_zeros();
-    let pixel = hash(x, y, count, 0x4f57);
-    let key = |index: u32| {
-        let (_, _, col, row) = grid_cell(index, count);
-        let mut code = 0u64;
-        for b in 0..levels {
-            code |= u64::from((col >> b) & 1) << (2 * b);
-            code |= u64::from((row >> b) & 1) << (2 * b + 1);
+
+    /// Starts the order of pixel `(x, y)`.
+    pub fn start(&mut self, x: u32, y: u32) {
+        self.pixel = hash(x, y, self.count, 0x4f57);
+        self.cursor = 0;
+    }
+
+    /// How many samples there are.
+    #[must_use]
+    pub fn len(&self) -> u32 {
+        self.count
+    }
+
+    /// Whether there are none (never: a pixel takes at least one).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The index of the pixel's next sample; `None` once all are taken.
+    #[inline]
+    pub fn next_index(&mut self) -> Option<u32> {
+        if self.count == 1 {
+            self.cursor += 1;
+            return (self.cursor == 1).then_some(0);
         }
-        let mut scrambled = 0u64;
-        for level in (0..levels).rev() {
-            let above = code >> (2 * level + 2);
-            let flip = mix(pixel ^ mix(above << 6 | u64::from(level))) & 3;
-            scrambled |= (((code >> (2 * level)) & 3) ^ flip) << (2 * level);
+        let cells = u64::from(self.cols) * u64::from(self.rows);
+        let count = u64::from(self.count);
+        while self.cursor < 1 << (2 * self.levels) {
+            let k = self.cursor;
+            self.cursor += 1;
+            // The cell's scrambled code has k's digits in reverse; undo the
+            // scramble from the coarsest digit down, each flip being known
+            // once the digits above it are.
+            let mut code = 0u64;
+            for level in (0..self.levels).rev() {
+                let scrambled = (k >> (2 * (self.levels - 1 - level))) & 3;
+                code |= (scrambled ^ self.flip(code >> (2 * level + 2), level)) << (2 * level);
+            }
+            let (mut col, mut row) = (0u64, 0u64);
+            for b in 0..self.levels {
+                col |= ((code >> (2 * b)) & 1) << b;
+                row |= ((code >> (2 * b + 1)) & 1) << b;
+            }
+            if col >= u64::from(self.cols) || row >= u64::from(self.rows) {
+                continue;
+            }
+            // The sample whose cell this is, if one is (`grid_cell` spreads
+            // the samples over the cells: cell = index · cells / count).
+            let cell = row * u64::from(self.cols) + col;
+            let index = (cell * count).div_ceil(cells);
+            if index < count && index * cells / count == cell {
+                return Some(index as u32);
+            }
         }
-        // The finest digit first: reversed in pairs of bits.
-        let mut reversed = 0u64;
-        for level in 0..levels {
-            reversed = reversed << 2 | ((scrambled >> (2 * level)) & 3);
-        }
-        reversed
-    };
-    order.sort_by_cached_key(|&i| key(i));
+        None
+    }
+
+    /// The scramble of the digit at `level` of a code whose digits above it
+    /// are `above`.
+    #[inline]
+    fn flip(&self, above: u64, level: u32) -> u64 {
+        mix(self.pixel ^ mix(above << 6 | u64::from(level))) & 3
+    }
 }
 
 /// Where in pixel `(x, y)` sample `index` of `count` lies, as an offset in
@@ -376,13 +442,44 @@ mod tests {
         assert_ne!(a, b);
     }
 
+    /// The order of pixel `(x, y)`'s samples as a list.
+    fn order_of(x: u32, y: u32, count: u32) -> Vec<u32> {
+        let mut order = ProgressiveOrder::new(count);
+        order.start(x, y);
+        std::iter::from_fn(|| order.next_index()).collect()
+    }
+
+    /// The same order by brute force: every sample's cell's scrambled code,
+    /// read finest digit first, sorted.
+    fn sorted_order(x: u32, y: u32, count: u32) -> Vec<u32> {
+        let mut order = ProgressiveOrder::new(count);
+        order.start(x, y);
+        let key = |index: u32| {
+            let (_, _, col, row) = grid_cell(index, count);
+            let mut code = 0u64;
+            for b in 0..order.levels {
+                code |= u64::from((col >> b) & 1) << (2 * b);
+                code |= u64::from((row >> b) & 1) << (2 * b + 1);
+            }
+            let mut reversed = 0u64;
+            for level in (0..order.levels).rev() {
+                let digit =
+                    ((code >> (2 * level)) & 3) ^ order.flip(code >> (2 * level + 2), level);
+                reversed |= digit << (2 * (order.levels - 1 - level));
+            }
+            reversed
+        };
+        let mut all: Vec<u32> = (0..count).collect();
+        all.sort_by_key(|&i| key(i));
+        all
+    }
+
     #[test]
     fn progressive_prefixes_spread_over_the_pixel() {
-        let mut order = Vec::new();
         let mut mean = (0.0, 0.0);
         let pixels = 200;
         for p in 0..pixels {
-            progressive_order(p, 3 * p, 16, &mut order);
+            let order = order_of(p, 3 * p, 16);
             let mut sorted = order.clone();
             sorted.sort_unstable();
             assert_eq!(sorted, (0..16).collect::<Vec<_>>());
@@ -406,10 +503,23 @@ mod tests {
             (mean.0 / n - 2.0).abs() < 0.1 && (mean.1 / n - 2.0).abs() < 0.1,
             "{mean:?}"
         );
-        progressive_order(0, 0, 1, &mut order);
-        assert_eq!(order, vec![0]);
-        progressive_order(5, 5, 7, &mut order);
-        assert_eq!(order.len(), 7);
+        assert_eq!(order_of(0, 0, 1), vec![0]);
+        let mut seven = order_of(5, 5, 7);
+        seven.sort_unstable();
+        assert_eq!(seven, (0..7).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_order_worked_out_sample_by_sample_is_the_sorted_one() {
+        for count in [2u32, 3, 5, 7, 16, 32, 64, 100, 256, 1000] {
+            for (x, y) in [(0, 0), (7, 3), (1000, 2000)] {
+                assert_eq!(
+                    order_of(x, y, count),
+                    sorted_order(x, y, count),
+                    "{count} samples, pixel ({x}, {y})"
+                );
+            }
+        }
     }
 
     #[test]
