@@ -519,9 +519,11 @@ fn adaptive_pixel<C: HitCoords>(
     let (mut clamped, mut squares) = ([0.0; 3], [0.0; 3]);
     let step = adaptive.min.max(1);
     let mut taken = 0;
-    while taken < order.len() {
-        let end = (taken + step).min(order.len());
-        for index in (taken..end).filter_map(|_| order.next_index()) {
+    loop {
+        let mut batch = 0;
+        while batch < step
+            && let Some(index) = order.next_index()
+        {
             let (color, first) = sampler.trace(sampler.ray(x, index), x, index, counts);
             for (c, (s, q)) in color
                 .to_array()
@@ -534,9 +536,11 @@ fn adaptive_pixel<C: HitCoords>(
                 *q += v * v;
             }
             sum.add((color, first));
+            batch += 1;
         }
-        taken = end;
-        if !adaptive.wants_more(taken, clamped, squares) {
+        taken += batch;
+        // A short batch has taken the last samples.
+        if batch < step || !adaptive.wants_more(taken, clamped, squares) {
             break;
         }
     }

@@ -272,18 +272,6 @@ impl ProgressiveOrder {
         self.cursor = 0;
     }
 
-    /// How many samples there are.
-    #[must_use]
-    pub fn len(&self) -> u32 {
-        self.count
-    }
-
-    /// Whether there are none (never: a pixel takes at least one).
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
     /// The index of the pixel's next sample; `None` once all are taken.
     #[inline]
     pub fn next_index(&mut self) -> Option<u32> {

@@ -8,6 +8,7 @@
 //! so the noise does not repeat. Everything is a pure function of its inputs.
 
 use crate::math::floor;
+use crate::sampling::mix;
 use glam::DVec3;
 
 /// The octaves the patterns sum by default.
@@ -80,17 +81,6 @@ fn hash(x: i64, y: i64, z: i64) -> u64 {
     mix((x as u64).wrapping_mul(SPREAD[0])
         ^ (y as u64).wrapping_mul(SPREAD[1])
         ^ (z as u64).wrapping_mul(SPREAD[2]))
-}
-
-/// A finaliser in the style of splitmix64: every input bit reaches every
-/// output bit.
-#[inline]
-fn mix(mut h: u64) -> u64 {
-    h ^= h >> 30;
-    h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    h ^= h >> 27;
-    h = h.wrapping_mul(0x94D0_49BB_1331_11EB);
-    h ^ (h >> 31)
 }
 
 /// One of the twelve gradients, picked by 32 bits of a hash (multiply-shift
