@@ -35,6 +35,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod animation;
 pub mod atomic;
 pub mod bvh;
 pub mod camera;

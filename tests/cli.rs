@@ -260,16 +260,18 @@ fn a_failed_render_leaves_the_existing_picture_alone() {
 fn bad_outputs_are_refused_before_rendering() {
     let dir = temp();
     let out = dir.path().join("seed.jpg");
+    // Options that cannot work are usage errors (2); an output that cannot
+    // be written is its own failure (3), which a farm may retry.
     let result = strahl(&render_args(path_str(&out), &[]));
-    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(result.status.code(), Some(2));
     assert!(text(&result.stderr).contains("unknown image format"));
     let png = dir.path().join("seed.png");
     let result = strahl(&render_args(path_str(&png), &["--aov", "depth"]));
-    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(result.status.code(), Some(2));
     assert!(text(&result.stderr).contains("--aov needs an .exr output"));
     let missing_dir = dir.path().join("no/such/dir/out.png");
     let result = strahl(&render_args(path_str(&missing_dir), &["-q"]));
-    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(result.status.code(), Some(3));
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,

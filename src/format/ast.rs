@@ -11,6 +11,11 @@ use std::fmt;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
+    /// Decoded, with the clock checked, when the file is opened (see
+    /// `SceneSource`); the field makes the decoder accept the key.
+    #[serde(default)]
+    #[allow(dead_code)]
+    pub animation: Deferred,
     pub image: Option<ImageDef>,
     pub background: Option<ColorDef>,
     pub ambient: Option<ColorDef>,
@@ -39,6 +44,14 @@ impl<'de> Deserialize<'de> for Deferred {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_ignored_any(de::IgnoredAny).map(|_| Deferred)
     }
+}
+
+/// `animation: { frames, fps }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnimationDef {
+    pub frames: Count,
+    pub fps: Option<Number>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -512,7 +525,7 @@ pub(super) fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
 }
 
 /// `#rrggbb` or `#rgb`, sRGB-encoded, to linear RGB.
-fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
+pub(super) fn parse_hex_color(s: &str) -> Option<[f64; 3]> {
     let hex = s.strip_prefix('#')?;
     if !hex.chars().all(|c| c.is_ascii_hexdigit()) {
         return None;

@@ -11,49 +11,46 @@ use super::checks::{BuildError, Result, color, fail};
 use super::de::decode;
 use super::error::NodeError;
 use super::lights::light;
-use super::model_files::{Models, Pictures};
+use super::model_files::{FileCache, Models, Pictures};
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, fog, settings, transform};
 use super::path::{Path, Segment};
 use super::patterns::material;
 use super::shapes::{NODE_KINDS, NodeDef, Placed, ShapeCache};
 use super::tree::{NodeRef, Value};
-use crate::input::AllowedPaths;
 use crate::limits::Limits;
 use crate::material::MaterialId;
 use crate::math::Transform;
-use crate::models::ModelOptions;
 use crate::scene::{Csg, CsgOp, DefineId, Node, NodeContent, SceneGraph, operand_problem};
 use std::collections::BTreeMap;
 
 /// Validates the file and composes its scene graph. `root` is the file's tree:
 /// `define` and `objects` are decoded from it one entry at a time.
+/// `files` holds the model files and pictures read by earlier builds of
+/// the same scene (the frames before); `time` is the scene's time, at
+/// which animated model files are posed.
 pub(crate) fn build(
     file: &ast::SceneFile,
     root: NodeRef,
     limits: &Limits,
-    allowed: &AllowedPaths,
-    base: &std::path::Path,
+    files: &mut FileCache,
+    time: f64,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root, limits, allowed, base).map_err(|e| e.located(root))
+    build_graph(file, root, limits, files, time).map_err(|e| e.located(root))
 }
 
 fn build_graph(
     file: &ast::SceneFile,
     root: NodeRef,
     limits: &Limits,
-    allowed: &AllowedPaths,
-    base: &std::path::Path,
+    files: &mut FileCache,
+    time: f64,
 ) -> Result<SceneGraph> {
     let top = Path::Root;
-    let mut models = Models::new(
-        base,
-        ModelOptions {
-            max_file_bytes: limits.max_scene_bytes,
-            max_texture_pixels: limits.max_texture_pixels,
-            allowed: allowed.clone(),
-        },
-    );
+    // Two views of the cache: the model files, and the pictures shapes and
+    // materials read; they share no entries.
+    let (model_files, picture_files) = files.split();
+    let mut models = Models::new(model_files, time);
     let camera = camera(&file.camera, &top.key("camera"), &mut models)?;
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
@@ -93,14 +90,7 @@ fn build_graph(
         material_names: BTreeMap::new(),
         define_names: BTreeMap::new(),
         models,
-        shapes: ShapeCache::new(Pictures::new(
-            base,
-            ModelOptions {
-                max_file_bytes: limits.max_scene_bytes,
-                max_texture_pixels: limits.max_texture_pixels,
-                allowed: allowed.clone(),
-            },
-        )),
+        shapes: ShapeCache::new(Pictures::new(picture_files)),
         unchecked: Vec::new(),
     };
     let materials_path = top.key("materials");
@@ -195,12 +185,12 @@ fn named_entries<'t>(node: NodeRef<'t>, path: &Path) -> Result<Vec<(&'t str, Nod
         .collect()
 }
 
-struct Builder {
+struct Builder<'c> {
     graph: SceneGraph,
     material_names: BTreeMap<String, MaterialId>,
     define_names: BTreeMap<String, DefineId>,
-    models: Models,
-    shapes: ShapeCache,
+    models: Models<'c>,
+    shapes: ShapeCache<'c>,
     /// CSG operands that instance a define not built when they were read,
     /// with their paths and operation: checked to be solid once all are.
     unchecked: Vec<(Node, Vec<Segment>, &'static str)>,
@@ -217,7 +207,7 @@ fn mentions_unbuilt(node: &Node, built: usize) -> bool {
     }
 }
 
-impl Builder {
+impl Builder<'_> {
     fn node(&mut self, def: &NodeDef, path: &Path, depth: usize) -> Result<Node> {
         if depth > crate::limits::MAX_NESTING {
             return fail(

@@ -13,6 +13,7 @@ mod build;
 mod checks;
 mod de;
 mod error;
+mod keyed;
 mod lights;
 mod model_files;
 mod names;
@@ -24,11 +25,13 @@ mod shapes;
 mod tree;
 
 pub use error::LoadError;
+pub use model_files::FileCache;
 pub use path::Location;
 pub use place::nff_graph;
 pub use shapes::NODE_KINDS;
 pub use tree::TreeLimits;
 
+use crate::animation::Clock;
 use crate::input::AllowedPaths;
 use crate::limits::Limits;
 use crate::models::Place;
@@ -70,58 +73,186 @@ pub fn load_with(path: &FsPath, limits: &Limits) -> Result<SceneGraph, Box<LoadE
     )
 }
 
-/// Reads and validates the scene file at `path` as `options` say.
+/// Reads and validates the scene file at `path` as `options` say (at time
+/// 0, for an animated scene).
 pub fn load_with_options(
     path: &FsPath,
     options: &LoadOptions,
 ) -> Result<SceneGraph, Box<LoadError>> {
-    let limits = &options.limits;
-    let shown = path.display().to_string();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| LoadError::file(&shown, crate::input::io_message(&e)))?;
-    if meta.is_dir() {
-        return Err(LoadError::file(
-            &shown,
-            "this is a directory, not a scene file",
-        ));
-    }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    if !SCENE_EXTENSIONS.contains(&ext.as_str()) {
-        return Err(LoadError::file(
-            &shown,
-            format!("unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"),
-        ));
-    }
-    // Read through the opened handle, bounded: a FIFO, a device or a file
-    // in /proc must neither hang the read nor slip past the size limit.
-    let bytes = crate::input::read_bounded(path, limits.max_scene_bytes, "--max-scene-size")
-        .map_err(|e| LoadError::file(&shown, e.0))?;
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let valid = &bytes[..e.valid_up_to()];
-            let line = valid.iter().filter(|b| **b == b'\n').count() + 1;
-            let line_start = valid.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
-            let column = String::from_utf8_lossy(&valid[line_start..])
-                .chars()
-                .count()
-                + 1;
-            let mut err = LoadError::file(&shown, "the file is not valid UTF-8 text");
-            err.location = Some(Location {
-                line: line as u32,
-                column: column as u32,
-            });
-            return Err(err);
+    SceneSource::open(path, options)?.at(0.0)
+}
+
+/// A scene file read once, from which the scene at any time is built: the
+/// frames of an animation share the file's text and every model file and
+/// picture it reads (decoded once, with their BVHs).
+pub struct SceneSource {
+    shown: String,
+    text: String,
+    nff: Option<std::path::PathBuf>,
+    limits: Limits,
+    files: FileCache,
+    clock: Option<Clock>,
+    keyed: bool,
+}
+
+impl SceneSource {
+    /// Reads the scene file at `path` and checks its keyed values and its
+    /// clock; the rest is checked as each time is built.
+    pub fn open(path: &FsPath, options: &LoadOptions) -> Result<SceneSource, Box<LoadError>> {
+        let limits = &options.limits;
+        let shown = path.display().to_string();
+        let meta = std::fs::metadata(path)
+            .map_err(|e| LoadError::file(&shown, crate::input::io_message(&e)))?;
+        if meta.is_dir() {
+            return Err(LoadError::file(
+                &shown,
+                "this is a directory, not a scene file",
+            ));
         }
-    };
-    if ext == "nff" {
-        return load_nff(path, text, &shown, limits);
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        if !SCENE_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(LoadError::file(
+                &shown,
+                format!(
+                    "unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"
+                ),
+            ));
+        }
+        // Read through the opened handle, bounded: a FIFO, a device or a file
+        // in /proc must neither hang the read nor slip past the size limit.
+        let bytes = crate::input::read_bounded(path, limits.max_scene_bytes, "--max-scene-size")
+            .map_err(|e| LoadError::file(&shown, e.0))?;
+        let text = match String::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => return Err(not_utf8(&shown, e.as_bytes(), e.utf8_error())),
+        };
+        let nff = (ext == "nff").then(|| path.to_path_buf());
+        let base = path.parent().unwrap_or(FsPath::new(""));
+        SceneSource::new(text, &shown, nff, base, options)
     }
-    load_text(text, &shown, limits, &options.allowed)
+
+    /// A scene given as text; `file` names it in errors, and its model files
+    /// are found beside it.
+    pub fn from_text(
+        text: String,
+        file: &str,
+        options: &LoadOptions,
+    ) -> Result<SceneSource, Box<LoadError>> {
+        let base = FsPath::new(file).parent().unwrap_or(FsPath::new(""));
+        SceneSource::new(text, file, None, base, options)
+    }
+
+    fn new(
+        text: String,
+        shown: &str,
+        nff: Option<std::path::PathBuf>,
+        base: &FsPath,
+        options: &LoadOptions,
+    ) -> Result<SceneSource, Box<LoadError>> {
+        let limits = options.limits;
+        let model_options = crate::models::ModelOptions {
+            max_file_bytes: limits.max_scene_bytes,
+            max_texture_pixels: limits.max_texture_pixels,
+            allowed: options.allowed.clone(),
+        };
+        let mut source = SceneSource {
+            shown: shown.to_owned(),
+            text,
+            nff,
+            limits,
+            files: FileCache::new(base, model_options),
+            clock: None,
+            keyed: false,
+        };
+        if source.nff.is_none() {
+            let (clock, keyed) = source.read_clock()?;
+            source.clock = clock;
+            source.keyed = keyed;
+        }
+        Ok(source)
+    }
+
+    /// The scene's `animation`, if it has one.
+    #[must_use]
+    pub fn clock(&self) -> Option<Clock> {
+        self.clock
+    }
+
+    /// Whether the scene may differ from one time to another: it keys a
+    /// value, or a model file it has read so far is animated.
+    #[must_use]
+    pub fn changes_over_time(&self) -> bool {
+        self.keyed || self.files.animated()
+    }
+
+    /// The scene at `time` seconds, validated.
+    pub fn at(&mut self, time: f64) -> Result<SceneGraph, Box<LoadError>> {
+        if let Some(path) = &self.nff {
+            return load_nff(path, &self.text, &self.shown, &self.limits);
+        }
+        let text = self.text.as_str();
+        let file = self.shown.as_str();
+        let located = |e: error::NodeError| e.into_load_error(file, text);
+        let mut tree = parse(text, file, &self.limits)?;
+        keyed::resolve(&mut tree, time).map_err(located)?;
+        let root = tree.root();
+        let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
+        build::build(&ast, root, &self.limits, &mut self.files, time).map_err(located)
+    }
+
+    /// The file's clock (checked) and whether it keys any value.
+    fn read_clock(&self) -> Result<(Option<Clock>, bool), Box<LoadError>> {
+        let located = |e: error::NodeError| e.into_load_error(&self.shown, &self.text);
+        let tree = parse(&self.text, &self.shown, &self.limits)?;
+        let root = tree.root();
+        let keyed = keyed::has_keys(root);
+        let tree::Value::Map(entries) = root.value() else {
+            // The build says what a scene file must hold.
+            return Ok((None, keyed));
+        };
+        let Some(node) = entries.find("animation") else {
+            return Ok((None, keyed));
+        };
+        let top = path::Path::Root;
+        let at = top.key("animation");
+        let def: ast::AnimationDef = de::decode(node, &at).map_err(located)?;
+        parts::clock(&def, &at)
+            .map(|c| (Some(c), keyed))
+            .map_err(|e| located(e.located(root)))
+    }
+}
+
+/// The file's text as a tree of positioned nodes.
+fn parse<'t>(text: &'t str, shown: &str, limits: &Limits) -> Result<tree::Tree<'t>, Box<LoadError>> {
+    if text.trim().is_empty() {
+        return Err(LoadError::file(
+            shown,
+            "the file is empty: a scene needs at least `camera` and `objects`",
+        ));
+    }
+    let tree_limits = tree::TreeLimits {
+        alias_expansion: limits.max_alias_expansion,
+        ..tree::TreeLimits::default()
+    };
+    tree::Tree::parse(text, tree_limits).map_err(|e| e.into_load_error(shown, text))
+}
+
+/// The error for a file that is not UTF-8, at the first bad byte.
+fn not_utf8(shown: &str, bytes: &[u8], e: std::str::Utf8Error) -> Box<LoadError> {
+    let valid = &bytes[..e.valid_up_to()];
+    let line = valid.iter().filter(|b| **b == b'\n').count() + 1;
+    let line_start = valid.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
+    let column = String::from_utf8_lossy(&valid[line_start..]).chars().count() + 1;
+    let mut err = LoadError::file(shown, "the file is not valid UTF-8 text");
+    err.location = Some(Location {
+        line: line as u32,
+        column: column as u32,
+    });
+    err
 }
 
 /// An NFF scene (see [`crate::models::load_nff`] for how it maps to strahl's).
@@ -166,31 +297,9 @@ pub fn load_str_with(
     file: &str,
     limits: &Limits,
 ) -> Result<SceneGraph, Box<LoadError>> {
-    load_text(text, file, limits, &AllowedPaths::default())
-}
-
-/// Validates a scene given as text; its model files may read from their own
-/// folder trees and `allowed`.
-fn load_text(
-    text: &str,
-    file: &str,
-    limits: &Limits,
-    allowed: &AllowedPaths,
-) -> Result<SceneGraph, Box<LoadError>> {
-    if text.trim().is_empty() {
-        return Err(LoadError::file(
-            file,
-            "the file is empty: a scene needs at least `camera` and `objects`",
-        ));
-    }
-    let located = |e: error::NodeError| e.into_load_error(file, text);
-    let tree_limits = tree::TreeLimits {
-        alias_expansion: limits.max_alias_expansion,
-        ..tree::TreeLimits::default()
+    let options = LoadOptions {
+        limits: *limits,
+        allowed: AllowedPaths::default(),
     };
-    let tree = tree::Tree::parse(text, tree_limits).map_err(located)?;
-    let root = tree.root();
-    let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-    let base = FsPath::new(file).parent().unwrap_or(FsPath::new(""));
-    build::build(&ast, root, limits, allowed, base).map_err(located)
+    SceneSource::from_text(text.to_owned(), file, &options)?.at(0.0)
 }

@@ -22,13 +22,86 @@ type MeshPart = (
     Option<crate::material::MaterialId>,
 );
 
-/// Model files read while building, each once, relative to the scene's folder.
-pub(super) struct Models {
+/// The model files and pictures a scene reads, kept from one build to the
+/// next: the frames of a sequence read and decode each file once, and share
+/// its meshes (with their BVHs) and textures.
+pub struct FileCache {
+    models: ModelFiles,
+    pictures: PictureFiles,
+}
+
+/// The model files read so far, by identity.
+pub(super) struct ModelFiles {
     base: std::path::PathBuf,
-    /// How model files are read: the size bound, the folders allowed.
+    /// How files are read: the size bound, the folders allowed.
     options: ModelOptions,
-    gltf: HashMap<FileId, Arc<GltfScene>>,
-    /// What the glTF files read so far had to leave out, once per file,
+    gltf: HashMap<FileId, Cached<GltfScene>>,
+    meshes: HashMap<(FileId, Smoothing), Cached<Vec<crate::models::LoadedMesh>>>,
+}
+
+/// The pictures read so far, by identity.
+pub(super) struct PictureFiles {
+    base: std::path::PathBuf,
+    options: ModelOptions,
+    fields: HashMap<FileId, Cached<Heightfield>>,
+    /// Textures by file and by how their values are read.
+    textures: HashMap<(FileId, bool), Cached<Texture>>,
+}
+
+/// A file's contents, and every file they were read from.
+struct Cached<T> {
+    value: Arc<T>,
+    files: Vec<std::path::PathBuf>,
+}
+
+impl<T> Clone for Cached<T> {
+    fn clone(&self) -> Self {
+        Cached {
+            value: self.value.clone(),
+            files: self.files.clone(),
+        }
+    }
+}
+
+impl FileCache {
+    /// An empty cache for a scene in the folder `base`, its files read as
+    /// `options` say.
+    #[must_use]
+    pub fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+        FileCache {
+            models: ModelFiles {
+                base: base.to_path_buf(),
+                options: options.clone(),
+                gltf: HashMap::new(),
+                meshes: HashMap::new(),
+            },
+            pictures: PictureFiles {
+                base: base.to_path_buf(),
+                options,
+                fields: HashMap::new(),
+                textures: HashMap::new(),
+            },
+        }
+    }
+
+    /// Whether a model file read so far moves over time.
+    #[must_use]
+    pub fn animated(&self) -> bool {
+        false
+    }
+
+    /// The model files and the pictures, to be read through at once.
+    pub(super) fn split(&mut self) -> (&mut ModelFiles, &mut PictureFiles) {
+        (&mut self.models, &mut self.pictures)
+    }
+}
+
+/// The model files of one build, each placed in its graph once.
+pub(super) struct Models<'c> {
+    files: &'c mut ModelFiles,
+    /// The scene's time, at which animated glTF nodes are posed.
+    pub(super) time: f64,
+    /// What the files read in this build had to leave out, once per file,
     /// whatever the scene takes from them (objects, lights or a camera).
     pub(super) notes: Vec<String>,
     /// Every model file read, once, in order (see [`SceneGraph::sources`]).
@@ -36,19 +109,18 @@ pub(super) struct Models {
     /// The identities of the files in `sources`.
     source_ids: std::collections::HashSet<FileId>,
     /// Meshes of each file (and smoothing) with the ids of their materials in
-    /// the graph's table, so a file used twice, however spelled, is read and
-    /// stored once.
+    /// the graph's table, so a file used twice, however spelled, is stored
+    /// once.
     placed_meshes: HashMap<(FileId, Smoothing), Vec<MeshPart>>,
     /// The root node of each imported glTF file, its materials in the table.
     placed_imports: HashMap<FileId, Node>,
 }
 
-impl Models {
-    pub(super) fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+impl<'c> Models<'c> {
+    pub(super) fn new(files: &'c mut ModelFiles, time: f64) -> Self {
         Models {
-            base: base.to_path_buf(),
-            options,
-            gltf: HashMap::new(),
+            files,
+            time,
             notes: Vec::new(),
             sources: Vec::new(),
             source_ids: std::collections::HashSet::new(),
@@ -60,7 +132,7 @@ impl Models {
     /// The path of a model file the scene names (any path: the scene's
     /// author chose it), and its identity if it exists.
     fn resolve(&self, file: &str) -> (std::path::PathBuf, Option<FileId>) {
-        let resolved = self.base.join(file);
+        let resolved = self.files.base.join(file);
         let id = FileId::of(&resolved).ok();
         (resolved, id)
     }
@@ -82,8 +154,9 @@ impl Models {
 
     pub(super) fn gltf(&mut self, file: &str, path: &Path) -> Result<Arc<GltfScene>> {
         let (resolved, id) = self.resolve(file);
-        if let Some(scene) = id.as_ref().and_then(|id| self.gltf.get(id)) {
-            return Ok(scene.clone());
+        if let Some(cached) = id.as_ref().and_then(|id| self.files.gltf.get(id)).cloned() {
+            self.add_sources(&cached.files);
+            return Ok(cached.value);
         }
         let ext = resolved
             .extension()
@@ -96,12 +169,17 @@ impl Models {
             );
         }
         let scene = Arc::new(
-            load_gltf_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?,
+            load_gltf_with(&resolved, &self.files.options)
+                .map_err(|e| model_error(path, file, &e))?,
         );
         self.notes.extend(scene.notes.iter().cloned());
-        self.add_sources(std::iter::once(&resolved).chain(&scene.also_read));
+        let files: Vec<_> = std::iter::once(resolved)
+            .chain(scene.also_read.iter().cloned())
+            .collect();
+        self.add_sources(&files);
         if let Some(id) = id {
-            self.gltf.insert(id, scene.clone());
+            let value = scene.clone();
+            self.files.gltf.insert(id, Cached { value, files });
         }
         Ok(scene)
     }
@@ -125,17 +203,38 @@ impl Models {
         let placed = match key.as_ref().and_then(|k| self.placed_meshes.get(k)) {
             Some(placed) => placed.clone(),
             None => {
-                let file = load_meshes_with(&resolved, smoothing, &self.options)
-                    .map_err(|e| model_error(path, &def.file, &e))?;
-                graph.notes.extend(file.notes);
-                self.add_sources(std::iter::once(&resolved).chain(&file.also_read));
-                let shown = resolved.display().to_string();
-                let mut placed = Vec::with_capacity(file.meshes.len());
-                for mesh in file.meshes {
-                    graph.notes.extend(report_note(&shown, &mesh));
-                    let material = mesh.material.map(|m| graph.add_material(m));
-                    placed.push((mesh.mesh, material));
-                }
+                let read = match key.as_ref().and_then(|k| self.files.meshes.get(k)) {
+                    Some(cached) => cached.clone(),
+                    None => {
+                        let file = load_meshes_with(&resolved, smoothing, &self.files.options)
+                            .map_err(|e| model_error(path, &def.file, &e))?;
+                        graph.notes.extend(file.notes);
+                        let shown = resolved.display().to_string();
+                        for mesh in &file.meshes {
+                            graph.notes.extend(report_note(&shown, mesh));
+                        }
+                        let files = std::iter::once(resolved)
+                            .chain(file.also_read)
+                            .collect();
+                        let cached = Cached {
+                            value: Arc::new(file.meshes),
+                            files,
+                        };
+                        if let Some(key) = &key {
+                            self.files.meshes.insert(key.clone(), cached.clone());
+                        }
+                        cached
+                    }
+                };
+                self.add_sources(&read.files);
+                let placed: Vec<MeshPart> = read
+                    .value
+                    .iter()
+                    .map(|mesh| {
+                        let material = mesh.material.clone().map(|m| graph.add_material(m));
+                        (mesh.mesh.clone(), material)
+                    })
+                    .collect();
                 if let Some(key) = key {
                     self.placed_meshes.insert(key, placed.clone());
                 }
@@ -164,7 +263,7 @@ impl Models {
             return Ok(root.clone());
         }
         let scene = self.gltf(file, path)?;
-        let root = super::place::gltf_root(&scene, graph);
+        let root = super::place::gltf_root(&scene, graph, self.time);
         if let Some(id) = id {
             self.placed_imports.insert(id, root.clone());
         }
@@ -172,38 +271,38 @@ impl Models {
     }
 }
 
-/// The heightfield pictures a scene reads, each read once however it is
-/// spelled, relative to the scene's folder (the shapes' cache holds them).
-pub(super) struct Pictures {
-    base: std::path::PathBuf,
-    options: ModelOptions,
-    fields: HashMap<FileId, Arc<Heightfield>>,
-    /// Textures by file and by how their values are read.
-    textures: HashMap<(FileId, bool), Arc<Texture>>,
+/// The pictures of one build: heightfields and textures, read through the
+/// cache.
+pub(super) struct Pictures<'c> {
+    files: &'c mut PictureFiles,
     /// Every picture read, once, in order (for [`SceneGraph::sources`]).
     pub(super) sources: Vec<std::path::PathBuf>,
 }
 
-impl Pictures {
-    pub(super) fn new(base: &std::path::Path, options: ModelOptions) -> Self {
+impl<'c> Pictures<'c> {
+    pub(super) fn new(files: &'c mut PictureFiles) -> Self {
         Pictures {
-            base: base.to_path_buf(),
-            options,
-            fields: HashMap::new(),
-            textures: HashMap::new(),
+            files,
             sources: Vec::new(),
+        }
+    }
+
+    fn add_source(&mut self, file: &std::path::Path) {
+        if !self.sources.iter().any(|s| s == file) {
+            self.sources.push(file.to_path_buf());
         }
     }
 
     /// The heightfield of the picture `file`, named by the scene at `path`.
     pub(super) fn heightfield(&mut self, file: &str, path: &Path) -> Result<Arc<Heightfield>> {
-        let resolved = self.base.join(file);
+        let resolved = self.files.base.join(file);
         let id = FileId::of(&resolved).ok();
-        if let Some(field) = id.as_ref().and_then(|id| self.fields.get(id)) {
-            return Ok(field.clone());
+        if let Some(cached) = id.as_ref().and_then(|id| self.files.fields.get(id)).cloned() {
+            self.add_source(&cached.files[0]);
+            return Ok(cached.value);
         }
-        let heights =
-            load_heights_with(&resolved, &self.options).map_err(|e| model_error(path, file, &e))?;
+        let heights = load_heights_with(&resolved, &self.files.options)
+            .map_err(|e| model_error(path, file, &e))?;
         let field = Heightfield::new(heights.columns, heights.rows, &heights.heights)
             .map(Arc::new)
             .ok_or_else(|| {
@@ -213,15 +312,17 @@ impl Pictures {
                     format!("cannot use `{}`: its samples make no grid", shown(file)),
                 )
             })?;
-        self.sources.push(resolved);
+        self.add_source(&resolved);
         if let Some(id) = id {
-            self.fields.insert(id, field.clone());
+            let cached = Cached {
+                value: field.clone(),
+                files: vec![resolved],
+            };
+            self.files.fields.insert(id, cached);
         }
         Ok(field)
     }
-}
 
-impl Pictures {
     /// The texture of the picture `file` (PNG, JPEG or OpenEXR), named by
     /// the scene at `path`, decoded once however often it is used.
     pub(super) fn texture(
@@ -230,23 +331,24 @@ impl Pictures {
         encoding: Encoding,
         path: &Path,
     ) -> Result<Arc<Texture>> {
-        let resolved = self.base.join(file);
+        let resolved = self.files.base.join(file);
         let id = FileId::of(&resolved).ok();
         let srgb = matches!(encoding, Encoding::Srgb);
-        if let Some(t) = id
-            .as_ref()
-            .and_then(|id| self.textures.get(&(id.clone(), srgb)))
-        {
-            return Ok(t.clone());
+        let key = id.map(|id| (id, srgb));
+        if let Some(cached) = key.as_ref().and_then(|k| self.files.textures.get(k)).cloned() {
+            self.add_source(&cached.files[0]);
+            return Ok(cached.value);
         }
-        let texture = load_texture(&resolved, encoding, &self.options)
+        let texture = load_texture(&resolved, encoding, &self.files.options)
             .map(Arc::new)
             .map_err(|e| model_error(path, file, &e))?;
-        if !self.sources.contains(&resolved) {
-            self.sources.push(resolved);
-        }
-        if let Some(id) = id {
-            self.textures.insert((id, srgb), texture.clone());
+        self.add_source(&resolved);
+        if let Some(key) = key {
+            let cached = Cached {
+                value: texture.clone(),
+                files: vec![resolved],
+            };
+            self.files.textures.insert(key, cached);
         }
         Ok(texture)
     }

@@ -2,6 +2,7 @@
 //! lights, materials and transforms, each checked and built.
 
 use super::ast;
+use crate::animation::Clock;
 use super::checks::{
     BuildError, Result, count, fail, optional_color, positive, unit_interval, vec3,
 };
@@ -15,6 +16,16 @@ use crate::media::Fog;
 use crate::sampling::Adaptive;
 use crate::scene::RenderSettings;
 use crate::text::closest;
+
+/// The clock of `animation: { frames, fps }`.
+pub(super) fn clock(def: &ast::AnimationDef, path: &Path) -> Result<Clock> {
+    let frames = count(Some(def.frames), 1, 1, u32::MAX, &path.key("frames"))?;
+    let fps = match def.fps {
+        Some(n) => positive(n, &path.key("fps"), "`fps`")?,
+        None => Clock::DEFAULT_FPS,
+    };
+    Ok(Clock { frames, fps })
+}
 
 pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
     let d = RenderSettings::default();

@@ -82,13 +82,13 @@ pub(super) fn material(
 
 /// What building patterns needs: the pictures they read, and how deep
 /// patterns nest here.
-pub(super) struct Patterns<'p> {
-    pub pictures: &'p mut Pictures,
+pub(super) struct Patterns<'p, 'c> {
+    pub pictures: &'p mut Pictures<'c>,
     depth: usize,
 }
 
-impl<'p> Patterns<'p> {
-    pub fn new(pictures: &'p mut Pictures) -> Self {
+impl<'p, 'c> Patterns<'p, 'c> {
+    pub fn new(pictures: &'p mut Pictures<'c>) -> Self {
         Patterns { pictures, depth: 0 }
     }
 

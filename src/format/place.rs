@@ -31,7 +31,7 @@ pub fn nff_graph(nff: NffScene) -> SceneGraph {
 
 /// Adds a glTF file's materials to `graph` and returns its scene as one
 /// group, its nodes' materials pointing into the graph's table.
-pub(super) fn gltf_root(scene: &GltfScene, graph: &mut SceneGraph) -> Node {
+pub(super) fn gltf_root(scene: &GltfScene, graph: &mut SceneGraph, _time: f64) -> Node {
     let ids = add_materials(graph, scene.materials.iter().cloned());
     Node::group(scene.nodes.iter().map(|n| gltf_node(n, &ids)).collect())
 }

@@ -43,14 +43,14 @@ pub(super) trait ShapeSyntax {
 /// Shapes built in this load that are costly to build, by the exact bits of
 /// their definition: copies of one (aliases in the file, repeated lists) are
 /// built once and share their data; and the pictures heightfields read.
-pub(super) struct ShapeCache {
+pub(super) struct ShapeCache<'c> {
     polyhedra: HashMap<Vec<u64>, Polyhedron>,
-    pub pictures: Pictures,
+    pub pictures: Pictures<'c>,
 }
 
-impl ShapeCache {
+impl<'c> ShapeCache<'c> {
     /// An empty cache for a scene whose pictures are read as `pictures` says.
-    pub fn new(pictures: Pictures) -> Self {
+    pub fn new(pictures: Pictures<'c>) -> Self {
         ShapeCache {
             polyhedra: HashMap::new(),
             pictures,

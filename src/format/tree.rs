@@ -157,6 +157,11 @@ impl<'t> Entries<'t> {
 }
 
 impl<'t> NodeRef<'t> {
+    /// The node's index in its tree, which names it for [`Tree`]'s setters.
+    pub(super) fn id(&self) -> u32 {
+        self.index
+    }
+
     /// Where the node starts.
     pub fn location(&self) -> Location {
         self.tree.nodes[self.index as usize].location
@@ -215,6 +220,62 @@ impl<'t> NodeRef<'t> {
 }
 
 impl<'a> Tree<'a> {
+    /// Makes node `index` hold what node `source` holds (children shared),
+    /// keeping its own location.
+    pub(super) fn set_same_as(&mut self, index: u32, source: u32) {
+        self.nodes[index as usize].raw = self.nodes[source as usize].raw;
+    }
+
+    /// Makes node `index` the number `value`.
+    pub(super) fn set_number(&mut self, index: u32, value: f64) {
+        self.nodes[index as usize].raw = Raw::Float(value);
+    }
+
+    /// Makes node `index` a list of the numbers `values`, new nodes at its
+    /// location.
+    pub(super) fn set_numbers(&mut self, index: u32, values: &[f64]) {
+        let raw = self.numbers(self.nodes[index as usize].location, values);
+        self.nodes[index as usize].raw = raw;
+    }
+
+    /// Makes node `index` the mapping `{ axis: [x, y, z], angle: degrees }`.
+    pub(super) fn set_axis_angle(&mut self, index: u32, axis: [f64; 3], angle: f64) {
+        let location = self.nodes[index as usize].location;
+        let entry = |tree: &mut Self, key: &'static str, raw: Raw| {
+            let strings = tree.strings.len() as u32;
+            tree.strings.push(Cow::Borrowed(key));
+            let k = tree.push_slot(location, Raw::Str(strings));
+            let v = tree.push_slot(location, raw);
+            [k, v]
+        };
+        let axis_raw = self.numbers(location, &axis);
+        let axis_entry = entry(self, "axis", axis_raw);
+        let angle_entry = entry(self, "angle", Raw::Float(angle));
+        let first = self.children.len() as u32;
+        self.children.extend(axis_entry);
+        self.children.extend(angle_entry);
+        self.nodes[index as usize].raw = Raw::Map { first, len: 2 };
+    }
+
+    fn push_slot(&mut self, location: Location, raw: Raw) -> u32 {
+        self.nodes.push(Slot { location, raw });
+        (self.nodes.len() - 1) as u32
+    }
+
+    /// A new list of numbers at `location`.
+    fn numbers(&mut self, location: Location, values: &[f64]) -> Raw {
+        let items: Vec<u32> = values
+            .iter()
+            .map(|v| self.push_slot(location, Raw::Float(*v)))
+            .collect();
+        let first = self.children.len() as u32;
+        self.children.extend(items);
+        Raw::Seq {
+            first,
+            len: values.len() as u32,
+        }
+    }
+
     /// The top-level node.
     pub fn root(&'a self) -> NodeRef<'a> {
         NodeRef {

@@ -5,7 +5,7 @@
 //! exactly as the binary does.
 
 use crate::checkpoint::{Checkpoint, Fingerprint};
-use crate::format::{self, LoadError, LoadOptions};
+use crate::format::{self, LoadError, LoadOptions, SceneSource};
 use crate::image::{self, AovSet, OutputFormat};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
@@ -14,6 +14,8 @@ use crate::render::{CheckpointOptions, RenderOptions, RenderStats, render};
 use crate::sampling::Adaptive;
 use crate::{Limits, Scene, SceneGraph};
 use clap::{Args, Parser, Subcommand};
+
+mod frames;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -134,6 +136,21 @@ struct RenderArgs {
     /// image.adaptive.min; default 4).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), requires = "adaptive")]
     adaptive_min: Option<u32>,
+    /// The frames to render, both included (`0..47`), of the scene's
+    /// `animation`; the output name needs a `#` run for the frame number
+    /// (`out.####.png`). Default: every frame when the output has a `#`,
+    /// else frame 0.
+    #[arg(long, value_name = "A..B", value_parser = frames::parse_frames, conflicts_with_all = ["frame", "time"])]
+    frames: Option<(u32, u32)>,
+    /// The one frame to render (`--frame $SLURM_ARRAY_TASK_ID`).
+    #[arg(long, value_name = "F", conflicts_with = "time")]
+    frame: Option<u32>,
+    /// Render the scene at this time, in seconds, whatever its frames.
+    #[arg(long, value_name = "SECONDS", value_parser = frames::parse_time, allow_negative_numbers = true)]
+    time: Option<f64>,
+    /// Leave the frames whose output exists alone (to continue a sequence).
+    #[arg(long)]
+    skip_existing: bool,
     /// Reflection/refraction bounces (overrides image.max_depth).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
@@ -200,11 +217,23 @@ const INTERRUPTED: u8 = 130;
 
 /// How a command ended, when not in success.
 enum Failure {
-    /// An error: the message is printed, the status is 1.
+    /// An error in the scene or another input: the message is printed, the
+    /// status is 1.
     Error(String),
+    /// Options that do not go together: the message is printed, the status
+    /// is 2, as for options clap refuses.
+    Usage(String),
+    /// The picture could not be written: the message is printed, the status
+    /// is 3 (a retry may succeed where an input error would not).
+    Output(String),
     /// Stopped by the user: the message is printed, the status is 130.
     Interrupted(String),
 }
+
+/// The exit status of options that do not go together.
+const USAGE: u8 = 2;
+/// The exit status of a picture that could not be written.
+const OUTPUT_FAILED: u8 = 3;
 
 impl From<String> for Failure {
     fn from(message: String) -> Self {
@@ -263,6 +292,14 @@ pub fn run(cli: &Cli) -> ExitCode {
             eprintln!("{message}");
             ExitCode::FAILURE
         }
+        Err(Failure::Usage(message)) => {
+            eprintln!("{message}");
+            ExitCode::from(USAGE)
+        }
+        Err(Failure::Output(message)) => {
+            eprintln!("{message}");
+            ExitCode::from(OUTPUT_FAILED)
+        }
         Err(Failure::Interrupted(message)) => {
             eprintln!("{message}");
             ExitCode::from(INTERRUPTED)
@@ -304,24 +341,34 @@ fn describe_load_error(e: &LoadError) -> String {
     out
 }
 
-/// The fingerprint that ties a checkpoint to the files its picture is made
-/// from and to the settings that change it.
-fn checkpoint_fingerprint(
+/// The hash of the scene file and the model files it reads, one file in
+/// memory at a time (model files can be large).
+fn files_fingerprint(
     scene: &Path,
     sources: &[PathBuf],
-    settings: crate::scene::RenderSettings,
-    aovs: AovSet,
     max_bytes: u64,
-) -> Result<u64, String> {
+) -> Result<Fingerprint, String> {
     let mut print = Fingerprint::new();
-    // One file in memory at a time: model files can be large.
     for file in std::iter::once(scene).chain(sources.iter().map(PathBuf::as_path)) {
         let bytes = crate::input::read_bounded(file, max_bytes, "--max-scene-size")
             .map_err(|e| format!("error: {}: {e}", file.display()))?;
         print.add(&bytes);
     }
+    Ok(print)
+}
+
+/// The fingerprint that ties a checkpoint (or a part of a picture) to the
+/// files its picture is made from, the time it shows and the settings that
+/// change it.
+fn settings_fingerprint(
+    files: Fingerprint,
+    settings: crate::scene::RenderSettings,
+    aovs: AovSet,
+    time: f64,
+) -> u64 {
+    let mut print = files;
     let settings = format!(
-        "{} {}x{} {} {} {aovs:?} {:e} {} {:?}",
+        "{} {}x{} {} {} {aovs:?} {:e} {} {:?} t={:e}",
         env!("CARGO_PKG_VERSION"),
         settings.width,
         settings.height,
@@ -329,10 +376,11 @@ fn checkpoint_fingerprint(
         settings.max_depth,
         settings.adc_bailout,
         settings.max_rays_per_sample,
-        settings.adaptive
+        settings.adaptive,
+        time
     );
     print.add(settings.as_bytes());
-    Ok(print.finish())
+    print.finish()
 }
 
 /// Loads a scene, printing what the loader skipped or changed as warnings
@@ -355,12 +403,17 @@ fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, St
     Ok(compiled)
 }
 
-fn default_output(scene: &Path) -> PathBuf {
-    let stem = scene
+/// The scene's name with `.png` in the current directory, with `.####`
+/// before it for several frames.
+fn default_output(scene: &Path, numbered: bool) -> PathBuf {
+    let mut stem = scene
         .file_stem()
         .map_or_else(|| "render".into(), |s| s.to_os_string());
+    if numbered {
+        stem.push(".####");
+    }
     let mut name = PathBuf::from(stem);
-    name.set_extension("png");
+    name.as_mut_os_string().push(".png");
     name
 }
 
@@ -418,24 +471,13 @@ fn channels(aovs: AovSet) -> u32 {
 }
 
 fn run_render(args: &RenderArgs) -> Result<(), Failure> {
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.scene));
     // Refuse a bad output before spending time on the render.
-    let output_format = OutputFormat::from_path(&output).map_err(|e| format!("error: {e}"))?;
-    let aovs = args.aov.unwrap_or_default();
-    if aovs.any() && output_format != OutputFormat::Exr {
-        return Err(Failure::Error(format!(
-            "error: {}: --aov needs an .exr output, the other formats hold colour only",
-            output.display()
-        )));
+    if let Some(output) = &args.output {
+        check_output(output, args)?;
     }
-
     // Installed first: a signal from here on stops the render cleanly.
     let cancel = install_interrupt_handler();
     let options = args.limits.load_options()?;
-    let limits = options.limits;
     // A field the command line replaces is checked only once replaced: the
     // file's own value, never rendered, may be over the limit.
     let mut file_options = options.clone();
@@ -445,8 +487,293 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     if args.samples.is_some() {
         file_options.limits.max_samples = u32::MAX;
     }
-    let mut graph = load(&args.scene, &file_options, args.quiet)?;
-    let s = &mut graph.settings;
+    let mut source =
+        SceneSource::open(&args.scene, &file_options).map_err(|e| describe_load_error(&e))?;
+    let clock = source.clock();
+    let numbered = args.output.as_deref().is_none_or(frames::is_numbered);
+    let plan = frames::Plan::choose(args.frames, args.frame, args.time, clock, numbered)
+        .map_err(|m| Failure::Usage(format!("error: {m}")))?;
+    let output = match &args.output {
+        Some(path) => path.clone(),
+        None => {
+            let output = default_output(&args.scene, plan.count() > 1);
+            check_output(&output, args)?;
+            output
+        }
+    };
+    if plan.count() > 1 {
+        if !frames::is_numbered(&output) {
+            return Err(Failure::Usage(format!(
+                "error: {}: {} frames need an output name with `#` for the frame number, \
+                 as out.####.png",
+                output.display(),
+                plan.count()
+            )));
+        }
+        if args.checkpoint.is_some() || args.resume.is_some() {
+            return Err(Failure::Usage(
+                "error: --checkpoint and --resume keep one frame; a sequence is continued \
+                 with --skip-existing, which renders only the frames not written yet"
+                    .into(),
+            ));
+        }
+    }
+    let mut sequence = Sequence {
+        args,
+        limits: options.limits,
+        cancel,
+        said: std::collections::HashSet::new(),
+        still: None,
+        files_print: None,
+    };
+    let pictures = plan.pictures(clock);
+    let several = pictures.len() > 1;
+    for (frame, time) in pictures {
+        let path = match frame {
+            Some(f) => frames::numbered(&output, f),
+            None => output.clone(),
+        };
+        if args.skip_existing && path.exists() {
+            if !args.quiet {
+                eprintln!("frame {}: {} exists, skipped", frame.unwrap_or(0), path.display());
+            }
+            continue;
+        }
+        let label = if several {
+            format!("frame {}: ", frame.unwrap_or(0))
+        } else {
+            String::new()
+        };
+        sequence.picture(&mut source, frame, time, &path, &label)?;
+    }
+    Ok(())
+}
+
+/// Refuses an output the render could not write: an unknown format, or
+/// AOVs for a format without channels for them.
+fn check_output(output: &Path, args: &RenderArgs) -> Result<(), Failure> {
+    let output_format =
+        OutputFormat::from_path(output).map_err(|e| Failure::Usage(format!("error: {e}")))?;
+    if args.aov.is_some_and(|a| a.any()) && output_format != OutputFormat::Exr {
+        return Err(Failure::Usage(format!(
+            "error: {}: --aov needs an .exr output, the other formats hold colour only",
+            output.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The pictures of one `strahl render`, made one after another.
+struct Sequence<'a> {
+    args: &'a RenderArgs,
+    limits: Limits,
+    cancel: Arc<AtomicBool>,
+    /// The warnings said so far, each said once for the whole sequence.
+    said: std::collections::HashSet<String>,
+    /// The compiled scene and the files it was made from, kept for the next
+    /// frame when nothing in the scene moves.
+    still: Option<(Scene, Vec<PathBuf>)>,
+    /// The fingerprint of the scene file and the files it reads, and the
+    /// files it covers.
+    files_print: Option<(Vec<PathBuf>, Fingerprint)>,
+}
+
+impl Sequence<'_> {
+    /// Renders the scene at `time` (frame `frame` of the clock) into `output`.
+    fn picture(
+        &mut self,
+        source: &mut SceneSource,
+        frame: Option<u32>,
+        time: f64,
+        output: &Path,
+        label: &str,
+    ) -> Result<(), Failure> {
+        let args = self.args;
+        let limits = self.limits;
+        let aovs = args.aov.unwrap_or_default();
+        let (scene, sources) = match self.still.take() {
+            Some(still) => still,
+            None => {
+                let mut graph = source.at(time).map_err(|e| describe_load_error(&e))?;
+                if !args.quiet {
+                    for note in &graph.notes {
+                        if self.said.insert(note.clone()) {
+                            eprintln!("warning: {}", crate::text::escape(note, 2000, false));
+                        }
+                    }
+                }
+                apply_overrides(&mut graph.settings, args, &limits);
+                let s = graph.settings;
+                limits
+                    .check_image(s.width, s.height, s.samples)
+                    .map_err(|e| format!("error: {e}"))?;
+                limits
+                    .check_frame_memory(s.width, s.height, channels(aovs))
+                    .map_err(|e| format!("error: {e}"))?;
+                let sources = std::mem::take(&mut graph.sources);
+                self.check_roles(output, &sources)?;
+                (compile(graph, &args.scene, &limits)?, sources)
+            }
+        };
+        let settings = scene.settings;
+
+        // A checkpoint belongs to the exact bytes of the scene file and of the
+        // model files it names, and to everything else that changes the picture.
+        let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
+        let print = match checkpoint_path {
+            Some(_) => self.fingerprint(&sources, settings, aovs, time)?,
+            None => 0,
+        };
+        let resume = match &args.resume {
+            Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
+            None => None,
+        };
+        let options = RenderOptions {
+            threads: args.threads.map(|n| n as usize),
+            progress: !args.quiet,
+            aovs,
+            cancel: Some(self.cancel.clone()),
+            checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
+                path: path.clone(),
+                interval: args.checkpoint_interval,
+                fingerprint: print,
+            }),
+            resume,
+        };
+        let (frame_image, stats) = render(&scene, &options).map_err(|e| format!("error: {e}"))?;
+        if !source.changes_over_time() {
+            self.still = Some((scene, sources));
+        }
+        if stats.rays.over_budget > 0 && !args.quiet {
+            eprintln!(
+                "warning: {label}{} camera samples reached the limit of {} reflected and \
+                 refracted rays; their deeper bounces were left out (raise it with \
+                 --max-rays-per-sample, or lower max_depth)",
+                stats.rays.over_budget, settings.max_rays_per_sample
+            );
+        }
+        if stats.interrupted {
+            let mut message = format!(
+                "interrupted {}after {} of {} rows",
+                frame.map_or_else(String::new, |f| format!("in frame {f} ")),
+                stats.rows_done,
+                settings.height
+            );
+            if let Some(path) = &checkpoint_path {
+                message.push_str(&format!("; continue with --resume {}", path.display()));
+            }
+            if args.partial {
+                save(&frame_image, output)?;
+                message.push_str(&format!(
+                    "; the rows rendered so far are in {}",
+                    output.display()
+                ));
+            } else {
+                message.push_str("; nothing written (--partial writes the rows rendered so far)");
+            }
+            if frame.is_some() && !label.is_empty() {
+                message.push_str(
+                    "; the frames finished before it are written, and --skip-existing \
+                     renders the rest",
+                );
+            }
+            return Err(Failure::Interrupted(message));
+        }
+        save(&frame_image, output)?;
+        if let Some(path) = &checkpoint_path {
+            // The render is complete: its checkpoint has served.
+            let _ = std::fs::remove_file(path);
+        }
+        if !args.quiet {
+            let resumed = if stats.rows_resumed > 0 {
+                format!(", {} rows resumed", stats.rows_resumed)
+            } else {
+                String::new()
+            };
+            eprintln!(
+                "{label}rendered {}x{} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+                settings.width,
+                settings.height,
+                samples_taken(&settings, &stats),
+                stats.elapsed.as_secs_f64(),
+                stats.rays.total(),
+                stats.rays_per_second() / 1e6,
+                stats.threads,
+                output.display()
+            );
+            eprintln!("  rays: {}", rays_by_kind(&stats));
+        }
+        Ok(())
+    }
+
+    /// Nothing the render writes or removes may be one of its inputs, or
+    /// another of its outputs.
+    fn check_roles(&self, output: &Path, sources: &[PathBuf]) -> Result<(), Failure> {
+        let args = self.args;
+        let mut roles = vec![
+            Role {
+                path: output,
+                what: "the output",
+                written: true,
+            },
+            Role {
+                path: &args.scene,
+                what: "the scene",
+                written: false,
+            },
+        ];
+        if let Some(path) = &args.checkpoint {
+            roles.push(Role {
+                path,
+                what: "--checkpoint",
+                written: true,
+            });
+        }
+        if let Some(path) = &args.resume {
+            roles.push(Role {
+                path,
+                what: "--resume",
+                // Saved to again unless --checkpoint names another file.
+                written: args.checkpoint.is_none(),
+            });
+        }
+        roles.extend(sources.iter().map(|path| Role {
+            path,
+            what: "the model file",
+            written: false,
+        }));
+        check_paths(&roles).map_err(Failure::Usage)
+    }
+
+    /// The fingerprint of the picture at `time`: the bytes of the scene file
+    /// and of the files it reads (hashed once for the sequence while they
+    /// stay the same), and the settings that change the picture.
+    fn fingerprint(
+        &mut self,
+        sources: &[PathBuf],
+        settings: crate::scene::RenderSettings,
+        aovs: AovSet,
+        time: f64,
+    ) -> Result<u64, String> {
+        let files = match &self.files_print {
+            Some((covered, print)) if covered.as_slice() == sources => *print,
+            _ => {
+                let print = files_fingerprint(&self.args.scene, sources, self.limits.max_scene_bytes)?;
+                self.files_print = Some((sources.to_vec(), print));
+                print
+            }
+        };
+        Ok(settings_fingerprint(files, settings, aovs, time))
+    }
+}
+
+/// Writes a picture, its failure the output's (exit status 3).
+fn save(frame: &image::Frame, output: &Path) -> Result<(), Failure> {
+    image::save(frame, output).map_err(|e| Failure::Output(format!("error: {e}")))
+}
+
+/// The command line's replacements for the scene's image settings.
+fn apply_overrides(s: &mut crate::scene::RenderSettings, args: &RenderArgs, limits: &Limits) {
     s.width = args.width.unwrap_or(s.width);
     s.height = args.height.unwrap_or(s.height);
     s.samples = args.samples.unwrap_or(s.samples);
@@ -463,135 +790,6 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     }
     s.max_depth = args.max_depth.unwrap_or(s.max_depth);
     s.max_rays_per_sample = limits.max_rays_per_sample;
-    limits
-        .check_image(s.width, s.height, s.samples)
-        .map_err(|e| format!("error: {e}"))?;
-    limits
-        .check_frame_memory(s.width, s.height, channels(aovs))
-        .map_err(|e| format!("error: {e}"))?;
-    let settings = *s;
-    let sources = std::mem::take(&mut graph.sources);
-
-    // Nothing the render writes or removes may be one of its inputs, or
-    // another of its outputs.
-    let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
-    let mut roles = vec![
-        Role {
-            path: &output,
-            what: "the output",
-            written: true,
-        },
-        Role {
-            path: &args.scene,
-            what: "the scene",
-            written: false,
-        },
-    ];
-    if let Some(path) = &args.checkpoint {
-        roles.push(Role {
-            path,
-            what: "--checkpoint",
-            written: true,
-        });
-    }
-    if let Some(path) = &args.resume {
-        roles.push(Role {
-            path,
-            what: "--resume",
-            // Saved to again unless --checkpoint names another file.
-            written: args.checkpoint.is_none(),
-        });
-    }
-    roles.extend(sources.iter().map(|path| Role {
-        path,
-        what: "the model file",
-        written: false,
-    }));
-    check_paths(&roles)?;
-
-    let scene = compile(graph, &args.scene, &limits)?;
-
-    // A checkpoint belongs to the exact bytes of the scene file and of the
-    // model files it names, and to everything else that changes the picture.
-    let print = match checkpoint_path {
-        Some(_) => checkpoint_fingerprint(
-            &args.scene,
-            &sources,
-            settings,
-            aovs,
-            limits.max_scene_bytes,
-        )?,
-        None => 0,
-    };
-    let resume = match &args.resume {
-        Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
-        None => None,
-    };
-    let options = RenderOptions {
-        threads: args.threads.map(|n| n as usize),
-        progress: !args.quiet,
-        aovs,
-        cancel: Some(cancel),
-        checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
-            path: path.clone(),
-            interval: args.checkpoint_interval,
-            fingerprint: print,
-        }),
-        resume,
-    };
-    let (frame, stats) = render(&scene, &options).map_err(|e| format!("error: {e}"))?;
-    if stats.rays.over_budget > 0 && !args.quiet {
-        eprintln!(
-            "warning: {} camera samples reached the limit of {} reflected and refracted rays; \
-             their deeper bounces were left out (raise it with --max-rays-per-sample, or lower \
-             max_depth)",
-            stats.rays.over_budget, settings.max_rays_per_sample
-        );
-    }
-    if stats.interrupted {
-        let mut message = format!(
-            "interrupted after {} of {} rows",
-            stats.rows_done, settings.height
-        );
-        if let Some(path) = &checkpoint_path {
-            message.push_str(&format!("; continue with --resume {}", path.display()));
-        }
-        if args.partial {
-            image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
-            message.push_str(&format!(
-                "; the rows rendered so far are in {}",
-                output.display()
-            ));
-        } else {
-            message.push_str("; nothing written (--partial writes the rows rendered so far)");
-        }
-        return Err(Failure::Interrupted(message));
-    }
-    image::save(&frame, &output).map_err(|e| format!("error: {e}"))?;
-    if let Some(path) = &checkpoint_path {
-        // The render is complete: its checkpoint has served.
-        let _ = std::fs::remove_file(path);
-    }
-    if !args.quiet {
-        let resumed = if stats.rows_resumed > 0 {
-            format!(", {} rows resumed", stats.rows_resumed)
-        } else {
-            String::new()
-        };
-        eprintln!(
-            "rendered {}x{} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
-            settings.width,
-            settings.height,
-            samples_taken(&settings, &stats),
-            stats.elapsed.as_secs_f64(),
-            stats.rays.total(),
-            stats.rays_per_second() / 1e6,
-            stats.threads,
-            output.display()
-        );
-        eprintln!("  rays: {}", rays_by_kind(&stats));
-    }
-    Ok(())
 }
 
 /// The samples per pixel of the closing line: the fixed count, or the mean

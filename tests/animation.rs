@@ -1,0 +1,267 @@
+//! Animation as the scene format defines it: keyed values at chosen times
+//! for each interpolation, a moving sphere's depth against its keys, frames
+//! on the command line (alone equal to in a sequence, skipped when they
+//! exist), and the errors of bad keys and frames.
+
+use std::path::Path;
+use std::process::{Command, Output};
+use strahl::format::{LoadOptions, SceneSource};
+use strahl::image::AovSet;
+use strahl::render::{RenderOptions, render};
+use strahl::{Scene, SceneGraph};
+
+fn source(yaml: &str) -> SceneSource {
+    SceneSource::from_text(yaml.to_owned(), "test.yaml", &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn at(yaml: &str, time: f64) -> SceneGraph {
+    source(yaml).at(time).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn error(yaml: &str, time: f64) -> String {
+    match SceneSource::from_text(yaml.to_owned(), "test.yaml", &LoadOptions::default())
+        .and_then(|mut s| s.at(time))
+    {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => format!("{e}"),
+    }
+}
+
+/// A scene whose camera position is keyed as `keys` with `interpolation`.
+fn keyed_camera(keys: &str, interpolation: &str) -> String {
+    format!(
+        "animation: {{ frames: 10, fps: 2 }}
+camera: {{ position: {{ keys: {keys}, interpolation: {interpolation} }}, look_at: [0, 0, 10] }}
+objects: []
+"
+    )
+}
+
+fn camera_x(graph: &SceneGraph) -> f64 {
+    graph.camera.position().x
+}
+
+const KEYS: &str = "[[0, [0, 0, 0]], [1, [2, 0, 0]], [3, [0, 0, 0]]]";
+
+#[test]
+fn linear_keys_go_straight_and_hold_outside() {
+    let yaml = keyed_camera(KEYS, "linear");
+    for (t, x) in [
+        (-1.0, 0.0),
+        (0.0, 0.0),
+        (0.25, 0.5),
+        (1.0, 2.0),
+        (2.5, 0.5),
+        (7.0, 0.0),
+    ] {
+        assert_eq!(camera_x(&at(&yaml, t)), x, "at {t}");
+    }
+}
+
+#[test]
+fn step_keys_hold_until_the_next() {
+    let yaml = keyed_camera(KEYS, "step");
+    for (t, x) in [(0.5, 0.0), (0.999, 0.0), (1.0, 2.0), (2.9, 2.0), (3.0, 0.0)] {
+        assert_eq!(camera_x(&at(&yaml, t)), x, "at {t}");
+    }
+}
+
+#[test]
+fn smooth_keys_follow_catmull_rom() {
+    let yaml = keyed_camera(KEYS, "smooth");
+    // Hermite on 0..1 with tangents 2 (one-sided) and 0 (centred):
+    // 0.125 * 2 + 0.5 * 2 = 1.25 halfway; on 1..3 with tangents 0 and -1,
+    // h = 2: 0.5 * 2 + 0.125 * 2 = 1.25 halfway.
+    for (t, x) in [(0.5, 1.25), (2.0, 1.25), (1.0, 2.0)] {
+        assert!((camera_x(&at(&yaml, t)) - x).abs() < 1e-12, "at {t}");
+    }
+}
+
+#[test]
+fn numbers_colours_and_rotations_can_be_keyed() {
+    let yaml = "animation: { frames: 3 }
+camera: { position: [0, 0, -5], look_at: [0, 0, 0], fov: { keys: [[0, 30], [2, 50]] } }
+lights:
+  - point: { position: [0, 5, 0], color: { keys: [[0, [0, 0, 0]], [1, \"#ffffff\"]] } }
+objects:
+  - sphere: {}
+    transform: [{ rotate: { keys: [[0, { axis: [0, 0, 1], angle: 0 }], [1, { axis: [0, 0, 1], angle: 90 }]] } }]
+";
+    let g = at(yaml, 1.0);
+    let fov = g.camera.projection();
+    assert!(
+        matches!(fov, strahl::camera::Projection::Perspective { fov_y } if (fov_y.to_degrees() - 40.0).abs() < 1e-9),
+        "{fov:?}"
+    );
+    let half = at(yaml, 0.5);
+    assert!((half.lights[0].diffuse.x - 0.5).abs() < 1e-12);
+    // Halfway the sphere has turned 45° about z: x goes to (cos 45°, sin 45°).
+    let t = half.objects[0].transform();
+    let p = t.apply_point(strahl::math::DVec3::X);
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((p.x - c).abs() < 1e-12 && (p.y - c).abs() < 1e-12, "{p}");
+}
+
+/// A sphere moving away from an orthographic camera along z, keyed.
+const MOVING: &str = "animation: { frames: 5, fps: 4 }
+image: { width: 9, height: 9 }
+camera: { position: [0, 0, -10], look_at: [0, 0, 0], projection: orthographic, view_height: 4 }
+objects:
+  - sphere: { radius: 1 }
+    transform: [{ translate: { keys: [[0, [0, 0, 0]], [1, [0, 0, 4]]] } }]
+";
+
+#[test]
+fn a_moving_sphere_is_where_its_keys_say() {
+    let mut s = source(MOVING);
+    let clock = s.clock().unwrap();
+    for frame in 0..clock.frames {
+        let time = clock.time(frame);
+        let scene = Scene::new(s.at(time).unwrap()).unwrap();
+        let options = RenderOptions {
+            aovs: AovSet {
+                depth: true,
+                ..AovSet::default()
+            },
+            ..RenderOptions::default()
+        };
+        let (image, _) = render(&scene, &options).unwrap();
+        let depth = image.depth.unwrap()[4 * 9 + 4];
+        // The centre ray meets the sphere's near side at z = 4t - 1.
+        let expected = (4.0 * time - 1.0) + 10.0;
+        assert!(
+            (f64::from(depth) - expected).abs() < 1e-4,
+            "frame {frame}: depth {depth}, expected {expected}"
+        );
+    }
+}
+
+#[test]
+fn bad_keys_are_errors_with_their_place() {
+    let cases = [
+        (
+            "[[0, 1], [0, 2]]",
+            "keys must rise: key 1 at 0 s does not come after key 0 at 0 s",
+        ),
+        ("[[0, 1], [1, [1, 2]]]", "every key holds the same kind"),
+        ("[[0, \"red\"]]", "a keyed value is a number"),
+        ("[]", "at least one key"),
+        ("[[0]]", "expected a key `[time, value]`"),
+    ];
+    for (keys, says) in cases {
+        let yaml = format!(
+            "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], fov: {{ keys: {keys} }} }}\nobjects: []\n"
+        );
+        let e = error(&yaml, 0.0);
+        assert!(e.contains(says), "{keys}: {e}");
+        assert!(e.contains("test.yaml:1:"), "{keys}: {e}");
+    }
+    // A value of the wrong type for its key, once resolved.
+    let e = error(
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0], fov: { keys: [[0, [1, 2, 3]], [1, [1, 2, 3]]] } }\nobjects: []\n",
+        0.5,
+    );
+    assert!(e.contains("expected a number"), "{e}");
+    let e = error(
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0], fov: { keys: [[0, 30]], interpolation: smoth } }\nobjects: []\n",
+        0.0,
+    );
+    assert!(
+        e.contains("unknown interpolation `smoth`") && e.contains("smooth"),
+        "{e}"
+    );
+    let e = error(
+        "image: { width: { keys: [[0, 10]] } }\ncamera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects: []\n",
+        0.0,
+    );
+    assert!(e.contains("`image` settings cannot be keyed"), "{e}");
+    let e = error(
+        "animation: { frames: 0 }\ncamera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects: []\n",
+        0.0,
+    );
+    assert!(e.contains("animation.frames"), "{e}");
+}
+
+#[test]
+fn a_material_named_keys_is_a_material() {
+    let g = at(
+        "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }
+materials: { keys: { color: [1, 0, 0] } }
+objects: [{ sphere: {}, material: keys }]
+",
+        0.0,
+    );
+    assert_eq!(g.materials.len(), 2);
+}
+
+fn strahl(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn bounce() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes/bounce.yaml")
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+#[test]
+fn a_frame_alone_equals_the_same_frame_in_a_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = bounce();
+    let small = ["--width", "48", "--height", "27", "--samples", "2"];
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", scene.as_str()];
+        args.extend_from_slice(&small);
+        args.extend_from_slice(extra);
+        let out = strahl(&args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    run(&["--frames", "9..12", "-o", "seq.##.png", "--quiet"]);
+    run(&["--frame", "11", "-o", "alone.png", "--quiet"]);
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert_eq!(read("seq.11.png"), read("alone.png"));
+    assert_ne!(read("seq.09.png"), read("seq.10.png"), "the ball moves");
+    // --time at a frame's time is that frame (frame 11 at 24 fps).
+    run(&["--time", &format!("{}", 11.0 / 24.0), "-o", "timed.png", "--quiet"]);
+    assert_eq!(read("timed.png"), read("alone.png"));
+    // Existing frames are left alone.
+    std::fs::write(dir.path().join("seq.10.png"), b"kept").unwrap();
+    let out = run(&["--frames", "9..12", "-o", "seq.##.png", "--skip-existing"]);
+    assert_eq!(read("seq.10.png"), b"kept");
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("frame 10: seq.10.png exists, skipped"), "{said}");
+}
+
+#[test]
+fn frame_options_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = bounce();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--frame", "48"], "frame 48 is outside the animation: its frames are 0 to 47"),
+        (&["--frames", "0..3", "-o", "x.png"], "4 frames need an output name with `#`"),
+        (&["--frames", "..3", "-o", "x.#.png"], "a frame number is missing"),
+        (&["--frames", "0..2", "-o", "x.#.png", "--checkpoint", "c.ck"], "keep one frame"),
+        (&["--frame", "1", "--time", "2"], "cannot be used with"),
+    ];
+    for (extra, says) in cases {
+        let mut args = vec!["render", scene.as_str()];
+        args.extend_from_slice(extra);
+        let out = strahl(&args, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let said = String::from_utf8_lossy(&out.stderr);
+        assert!(said.contains(says), "{extra:?}: {said}");
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
