@@ -9,7 +9,11 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(mut graph) = strahl::format::load_str(text, "fuzz.yaml") else {
+    // Between keys, so that keyed values are interpolated, not just read.
+    let options = strahl::format::LoadOptions::default();
+    let Ok(mut graph) = strahl::format::SceneSource::from_text(text.to_owned(), "fuzz.yaml", &options)
+        .and_then(|mut source| source.at(0.37))
+    else {
         return;
     };
     // Keep every run short: a few pixels, few samples, shallow recursion.

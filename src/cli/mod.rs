@@ -5,7 +5,7 @@
 //! exactly as the binary does.
 
 use crate::checkpoint::{Checkpoint, Fingerprint};
-use crate::format::{self, LoadError, LoadOptions, SceneSource};
+use crate::format::{LoadError, LoadOptions, SceneSource};
 use crate::image::{self, AovSet, OutputFormat};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
@@ -276,6 +276,10 @@ impl Cli {
             args.max_depth = Some(args.max_depth.unwrap_or(max_depth).min(max_depth));
             args.threads = Some(1);
             args.quiet = true;
+            // Two frames at most: a sequence is its frames one after another.
+            if let Some((first, last)) = &mut args.frames {
+                *last = (*last).min(first.saturating_add(1));
+            }
         }
     }
 }
@@ -381,18 +385,6 @@ fn settings_fingerprint(
     );
     print.add(settings.as_bytes());
     print.finish()
-}
-
-/// Loads a scene, printing what the loader skipped or changed as warnings
-/// unless `quiet`.
-fn load(scene: &Path, options: &LoadOptions, quiet: bool) -> Result<SceneGraph, String> {
-    let graph = format::load_with_options(scene, options).map_err(|e| describe_load_error(&e))?;
-    if !quiet {
-        for note in &graph.notes {
-            eprintln!("warning: {}", crate::text::escape(note, 2000, false));
-        }
-    }
-    Ok(graph)
 }
 
 fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {
@@ -905,7 +897,12 @@ fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
     use std::fmt::Write as _;
     let options = args.load_options()?;
     let limits = &options.limits;
-    let graph = load(scene_path, &options, false)?;
+    let mut source =
+        SceneSource::open(scene_path, &options).map_err(|e| describe_load_error(&e))?;
+    let graph = source.at(0.0).map_err(|e| describe_load_error(&e))?;
+    for note in &graph.notes {
+        eprintln!("warning: {}", crate::text::escape(note, 2000, false));
+    }
     let scene = compile(graph, scene_path, limits)?;
     let summary = scene.summary();
     let s = scene.settings;
@@ -937,6 +934,20 @@ fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
         summary.stored_shapes,
         summary.instances
     );
+    if let Some(clock) = source.clock() {
+        let _ = writeln!(
+            out,
+            "  frames:  {} at {} fps ({:.4} s){}",
+            clock.frames,
+            clock.fps,
+            f64::from(clock.frames) / clock.fps,
+            if source.changes_over_time() {
+                ""
+            } else {
+                "; nothing in the scene moves"
+            }
+        );
+    }
     let _ = writeln!(out, "  camera:  {}", describe_camera(&scene));
     let _ = writeln!(out, "  lights:  {}", describe_lights(&scene));
     if let Some(fog) = &scene.fog {
