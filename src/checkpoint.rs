@@ -3,22 +3,25 @@
 //! still produce exactly the picture an uninterrupted one would.
 //!
 //! The file is binary, little-endian: the magic `STRAHLCK`, a format version,
-//! a fingerprint of the scene and settings, the picture's size and AOVs, then
-//! each finished row (its index and its samples), and last a CRC-32 of all
+//! a fingerprint of the scene and settings, the picture's size, the window of
+//! it being rendered (`--crop`, `--tile`; the whole picture otherwise) and
+//! the AOVs, then each finished row of the window (its index in the picture
+//! and its samples, the window's width of them), and last a CRC-32 of all
 //! that came before, so that a flipped bit or an edited row index is refused
 //! rather than resumed into a wrong picture. A checkpoint is only resumed by
-//! a render with the same fingerprint.
+//! a render with the same fingerprint and window.
 
-use crate::image::AovSet;
+use crate::image::{AovSet, Window};
 use std::io::{Read, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"STRAHLCK";
-const VERSION: u32 = 2;
+/// Version 3 added the window.
+const VERSION: u32 = 3;
 
 /// The bytes before the rows: magic, version, reserved word, fingerprint,
-/// width, height, AOV bits and row count.
-const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 4 * 4;
+/// width, height, the window's four edges, AOV bits and row count.
+const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 8 * 4;
 
 /// A writer that keeps the CRC-32 of what passes through it.
 struct Summing<W> {
@@ -61,9 +64,12 @@ pub struct Checkpoint {
     pub width: u32,
     /// Picture height.
     pub height: u32,
+    /// The part of the picture rendered (the whole of it unless `--crop`
+    /// or `--tile` asked for less); each row holds its width of pixels.
+    pub window: Window,
     /// The AOVs recorded.
     pub aovs: AovSet,
-    /// The finished rows, by row index.
+    /// The finished rows, by row index in the picture (inside the window).
     pub rows: Vec<(u32, RenderedRow)>,
 }
 
@@ -132,11 +138,14 @@ fn aov_bits(a: AovSet) -> u32 {
 }
 
 impl Checkpoint {
-    /// Writes a checkpoint of the given rows to `path`, atomically.
+    /// Writes a checkpoint of the given rows of `window` of a `width` ×
+    /// `height` picture to `path`, atomically. Each row is given by its index
+    /// in the picture, and holds the window's width of pixels.
     pub fn save<'r>(
         path: &Path,
         fingerprint: u64,
         (width, height): (u32, u32),
+        window: Window,
         aovs: AovSet,
         rows: impl Iterator<Item = (u32, &'r RenderedRow)>,
     ) -> Result<(), CheckpointError> {
@@ -151,7 +160,17 @@ impl Checkpoint {
                 out.write_all(&word.to_le_bytes())?;
             }
             out.write_all(&fingerprint.to_le_bytes())?;
-            for word in [width, height, aov_bits(aovs), rows.len() as u32] {
+            let Window { x0, y0, x1, y1 } = window;
+            for word in [
+                width,
+                height,
+                x0,
+                y0,
+                x1,
+                y1,
+                aov_bits(aovs),
+                rows.len() as u32,
+            ] {
                 out.write_all(&word.to_le_bytes())?;
             }
             for (y, row) in &rows {
@@ -225,8 +244,16 @@ impl Checkpoint {
         // Magic, version and the reserved word were checked above.
         let _checked = r.take(16);
         let fingerprint = r.u64().ok_or_else(|| damaged("too short"))?;
-        let header: Option<[u32; 4]> = (|| Some([r.u32()?, r.u32()?, r.u32()?, r.u32()?]))();
-        let [width, height, bits, count] = header.ok_or_else(|| damaged("too short"))?;
+        let header: Option<[u32; 8]> = (|| {
+            let mut words = [0; 8];
+            for word in &mut words {
+                *word = r.u32()?;
+            }
+            Some(words)
+        })();
+        let [width, height, x0, y0, x1, y1, bits, count] =
+            header.ok_or_else(|| damaged("too short"))?;
+        let window = Window { x0, y0, x1, y1 };
         let aovs = AovSet {
             normal: bits & 1 != 0,
             depth: bits & 2 != 0,
@@ -234,15 +261,18 @@ impl Checkpoint {
         };
         // The size these claim was checked against the file's length before
         // it was read (`expected_length`).
-        let w = width as usize;
+        let w = window.width() as usize;
         let mut rows = Vec::with_capacity(count as usize);
-        let mut seen = vec![false; height as usize];
+        let mut seen = vec![false; window.height() as usize];
         for _ in 0..count {
             let y = r.u32().ok_or_else(|| damaged("too short"))?;
-            if seen.get(y as usize).copied() != Some(false) {
+            let Some(at) = y.checked_sub(y0).map(|i| i as usize) else {
+                return Err(damaged("a row is out of range or repeated"));
+            };
+            if seen.get(at).copied() != Some(false) {
                 return Err(damaged("a row is out of range or repeated"));
             }
-            seen[y as usize] = true;
+            seen[at] = true;
             let mut triples = |n: usize| -> Option<Vec<[f32; 3]>> {
                 (0..n)
                     .map(|_| Some([r.f32()?, r.f32()?, r.f32()?]))
@@ -271,6 +301,7 @@ impl Checkpoint {
             fingerprint,
             width,
             height,
+            window,
             aovs,
             rows,
         })
@@ -284,13 +315,24 @@ impl Checkpoint {
     fn expected_length(head: &[u8; HEADER_BYTES]) -> Option<u64> {
         let word =
             |at: usize| u32::from_le_bytes([head[at], head[at + 1], head[at + 2], head[at + 3]]);
-        let (width, height, bits, count) = (word(24), word(28), word(32), word(36));
-        if count > height || width == 0 || width > crate::limits::MAX_IMAGE_SIDE {
+        let (width, height) = (word(24), word(28));
+        let window = Window {
+            x0: word(32),
+            y0: word(36),
+            x1: word(40),
+            y1: word(44),
+        };
+        let (bits, count) = (word(48), word(52));
+        if width > crate::limits::MAX_IMAGE_SIDE
+            || height > crate::limits::MAX_IMAGE_SIDE
+            || window.check_inside(width, height).is_err()
+            || count > window.height()
+        {
             return None;
         }
         let floats =
             3 * (1 + u64::from(bits & 1) + u64::from(bits >> 2 & 1)) + u64::from(bits >> 1 & 1);
-        let row = 4 + 4 * floats * u64::from(width);
+        let row = 4 + 4 * floats * u64::from(window.width());
         Some(HEADER_BYTES as u64 + u64::from(count) * row + 4)
     }
 }
@@ -342,11 +384,26 @@ mod tests {
             albedo: vec![[0.5, v, 1.0]; 3],
         };
         let rows = [(4, row(1.5)), (1, row(-0.25))];
-        Checkpoint::save(&path, 42, (3, 5), aovs, rows.iter().map(|(y, r)| (*y, r))).unwrap();
+        let full = Window::full(3, 5).unwrap();
+        Checkpoint::save(
+            &path,
+            42,
+            (3, 5),
+            full,
+            aovs,
+            rows.iter().map(|(y, r)| (*y, r)),
+        )
+        .unwrap();
         let back = Checkpoint::load(&path).unwrap();
         assert_eq!(
-            (back.fingerprint, back.width, back.height, back.aovs),
-            (42, 3, 5, aovs)
+            (
+                back.fingerprint,
+                back.width,
+                back.height,
+                back.window,
+                back.aovs
+            ),
+            (42, 3, 5, full, aovs)
         );
         assert_eq!(back.rows, rows.to_vec());
     }
@@ -371,6 +428,7 @@ mod tests {
             &path,
             7,
             (2, 2),
+            Window::full(2, 2).unwrap(),
             AovSet::default(),
             rows.iter().map(|(y, r)| (*y, r)),
         )
@@ -397,6 +455,7 @@ mod tests {
             &path,
             9,
             (2, 3),
+            Window::full(2, 3).unwrap(),
             AovSet::default(),
             rows.iter().map(|(y, r)| (*y, r)),
         )
@@ -419,6 +478,52 @@ mod tests {
         std::fs::write(&path, &moved).unwrap();
         let err = Checkpoint::load(&path).unwrap_err().to_string();
         assert!(err.contains("checksum"), "{err}");
+    }
+
+    #[test]
+    fn rows_of_a_window_are_saved_with_the_window() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("part.ckpt");
+        let window = Window::crop(2, 3, 5, 7, 8, 9).unwrap();
+        let row = |v: f32| RenderedRow {
+            color: vec![[v, 0.5, 0.25]; 3],
+            ..RenderedRow::default()
+        };
+        let rows = [(6u32, row(1.0)), (3, row(2.0))];
+        let save = |rows: &[(u32, RenderedRow)]| {
+            Checkpoint::save(
+                &path,
+                1,
+                (8, 9),
+                window,
+                AovSet::default(),
+                rows.iter().map(|(y, r)| (*y, r)),
+            )
+            .unwrap();
+        };
+        save(&rows);
+        let back = Checkpoint::load(&path).unwrap();
+        assert_eq!((back.width, back.height, back.window), (8, 9, window));
+        assert_eq!(back.rows, rows.to_vec());
+        // Rows outside the window are not the window's.
+        for y in [2, 7] {
+            save(&[(y, row(1.0))]);
+            let e = Checkpoint::load(&path).unwrap_err().to_string();
+            assert!(e.contains("out of range"), "{e}");
+        }
+        // Nor is a window outside the picture.
+        let outside = Window { x1: 9, ..window };
+        Checkpoint::save(
+            &path,
+            1,
+            (8, 9),
+            outside,
+            AovSet::default(),
+            std::iter::empty(),
+        )
+        .unwrap();
+        let e = Checkpoint::load(&path).unwrap_err().to_string();
+        assert!(e.contains("implausible size"), "{e}");
     }
 
     #[cfg(unix)]

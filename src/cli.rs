@@ -10,7 +10,7 @@ use crate::image::{self, AovSet, OutputFormat};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
-use crate::render::{CheckpointOptions, RenderOptions, RenderStats, render};
+use crate::render::{CheckpointOptions, Progress, RenderOptions, RenderStats, render};
 use crate::sampling::Adaptive;
 use crate::{Limits, Scene, SceneGraph};
 use clap::{Args, Parser, Subcommand};
@@ -529,7 +529,12 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     };
     let options = RenderOptions {
         threads: args.threads.map(|n| n as usize),
-        progress: !args.quiet,
+        progress: if args.quiet {
+            Progress::Hidden
+        } else {
+            Progress::Bar
+        },
+        window: None,
         aovs,
         cancel: Some(cancel),
         checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {

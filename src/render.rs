@@ -5,16 +5,23 @@
 //! the scene, its coordinates and the sample indices, so the picture is
 //! bit-identical for any thread count, and a render resumed from a checkpoint
 //! equals one that was never interrupted.
+//!
+//! A render may make a part of the picture only ([`RenderOptions::window`]):
+//! its pixels keep the coordinates they have in the whole picture, so each
+//! is the same to the bit as in a render of the whole, and parts put
+//! together ([`crate::image::merge`]) make the picture a render in one go
+//! makes.
 
 use crate::checkpoint::{Checkpoint, CheckpointError, RenderedRow};
 use crate::geometry::SurfaceCoords;
-use crate::image::{AovSet, Frame};
+use crate::image::{AovSet, Frame, Window};
 use crate::integrator::{FirstHit, RayCounts, Whitted};
 use crate::math::{DVec3, Ray, linear_to_srgb};
 use crate::sampling::{Adaptive, Dimension, PixelSample, ProgressiveOrder};
 use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -32,21 +39,51 @@ pub struct CheckpointOptions {
     pub fingerprint: u64,
 }
 
+/// What a render tells of its progress, on stderr.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Progress {
+    /// Nothing.
+    #[default]
+    Hidden,
+    /// A progress bar, shown once the render has taken a moment, cleared at
+    /// its end.
+    Bar,
+    /// For programs that watch renders (farm managers): a line
+    /// `{"frame":F,"done":D,"total":T}` when the render starts, after rows
+    /// are finished (at most every quarter of a second), and always when it
+    /// ends, finished or interrupted. `D` and `T` count the rows of the
+    /// window rendered, `D` those taken from a checkpoint included; `F` is
+    /// the number given here. Each line is written whole.
+    Json {
+        /// The frame's number, repeated in every line.
+        frame: u64,
+    },
+}
+
 /// How to render, beyond what the scene says.
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Whether to show a progress bar on stderr for renders that take a while.
-    pub progress: bool,
+    /// What to tell of the render's progress on stderr.
+    pub progress: Progress,
+    /// The part of the picture to render, in pixels of the whole picture
+    /// (`--crop`, `--tile`); `None` renders all of it. Its pixels are those
+    /// of a render of the whole, bit for bit, and the frame returned holds
+    /// them alone, with the window it covers.
+    pub window: Option<Window>,
     /// Which AOVs to record.
     pub aovs: AovSet,
     /// Set (from a Ctrl-C handler, say) to stop the render after the rows in
     /// progress; the rows not rendered stay black.
     pub cancel: Option<Arc<AtomicBool>>,
     /// Save the finished rows periodically, and when the render is stopped.
+    /// A render of a window saves the window's rows, and says which window
+    /// they are of.
     pub checkpoint: Option<CheckpointOptions>,
-    /// Rows finished by an earlier run, which are not rendered again.
+    /// Rows finished by an earlier run, which are not rendered again. The
+    /// checkpoint must be of the same window as this render (and picture
+    /// size and AOVs); a resumed part equals one never interrupted.
     pub resume: Option<Checkpoint>,
 }
 
@@ -59,8 +96,10 @@ pub struct RenderStats {
     pub rays: RayCounts,
     /// Threads used.
     pub threads: usize,
-    /// Rows finished, including those taken from a checkpoint.
+    /// Rows of the window finished, including those taken from a checkpoint.
     pub rows_done: u32,
+    /// Rows of the window in all.
+    pub rows_total: u32,
     /// Rows taken from a checkpoint.
     pub rows_resumed: u32,
     /// Whether the render was stopped before every row was finished.
@@ -89,6 +128,9 @@ pub enum RenderError {
     /// The checkpoint to resume does not belong to this render.
     #[error("{0}")]
     Mismatch(String),
+    /// The window asked for holds no pixels or reaches past the picture.
+    #[error("{0}")]
+    Window(String),
     /// A checkpoint could not be written.
     #[error("{0}")]
     Checkpoint(#[from] CheckpointError),
@@ -119,12 +161,25 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         message: e.to_string(),
     })?;
     let s = scene.settings;
-    let rows: Vec<OnceLock<RenderedRow>> = (0..s.height).map(|_| OnceLock::new()).collect();
+    let window = match options.window {
+        Some(w) => {
+            w.check_inside(s.width, s.height)
+                .map_err(RenderError::Window)?;
+            w
+        }
+        None => Window::full(s.width, s.height).map_err(RenderError::Window)?,
+    };
+    let rows: Vec<OnceLock<RenderedRow>> = (0..window.height()).map(|_| OnceLock::new()).collect();
     let mut rows_resumed = 0;
     if let Some(resumed) = &options.resume {
-        check_resume(resumed, scene, options)?;
+        check_resume(resumed, scene, window, options)?;
         for (y, row) in &resumed.rows {
-            if rows[*y as usize].set(row.clone()).is_ok() {
+            // The checkpoint's loader keeps its rows inside its window,
+            // which is this one.
+            if let Some(slot) = y.checked_sub(window.y0).and_then(|i| rows.get(i as usize))
+                && row.color.len() == window.width() as usize
+                && slot.set(row.clone()).is_ok()
+            {
                 rows_resumed += 1;
             }
         }
@@ -134,11 +189,12 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
     let job = Job {
         scene,
         options,
+        window,
         rows: &rows,
         rays: std::array::from_fn(|_| AtomicU64::new(0)),
-        progress: Progress::new(
+        progress: Reporter::new(
             options.progress,
-            u64::from(s.height),
+            u64::from(window.height()),
             u64::from(rows_resumed),
             start,
         ),
@@ -146,12 +202,14 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         save_error: Mutex::new(None),
     };
     pool.install(|| {
-        (0..s.height).into_par_iter().for_each(|y| job.row(y));
+        (window.y0..window.y1)
+            .into_par_iter()
+            .for_each(|y| job.row(y));
     });
     job.progress.finish();
 
     let rows_done = rows.iter().filter(|r| r.get().is_some()).count() as u32;
-    let interrupted = rows_done < s.height;
+    let interrupted = rows_done < window.height();
     if let Some(ck) = &options.checkpoint
         && interrupted
     {
@@ -175,20 +233,22 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         rays,
         threads: pool.current_num_threads(),
         rows_done,
+        rows_total: window.height(),
         rows_resumed,
         interrupted,
     };
-    let frame = assemble(scene, options.aovs, rows).ok_or(RenderError::OutOfMemory {
-        width: s.width,
-        height: s.height,
+    let frame = assemble(scene, window, options.aovs, rows).ok_or(RenderError::OutOfMemory {
+        width: window.width(),
+        height: window.height(),
     })?;
     Ok((frame, stats))
 }
 
-/// Refuses a checkpoint made for another scene, size or set of AOVs.
+/// Refuses a checkpoint made for another scene, size, window or set of AOVs.
 fn check_resume(
     resumed: &Checkpoint,
     scene: &Scene,
+    window: Window,
     options: &RenderOptions,
 ) -> Result<(), RenderError> {
     let s = scene.settings;
@@ -206,6 +266,21 @@ fn check_resume(
             resumed.width, resumed.height, resumed.aovs, s.width, s.height, options.aovs
         )));
     }
+    if resumed.window != window {
+        let part = |w: Window| {
+            if w.is_full(s.width, s.height) {
+                "the whole picture".to_owned()
+            } else {
+                format!("{} (--crop {w})", w.describe())
+            }
+        };
+        return Err(RenderError::Mismatch(format!(
+            "the checkpoint holds rows of {}, this render is of {}; resume it with the \
+             --crop or --tile it was made with",
+            part(resumed.window),
+            part(window)
+        )));
+    }
     Ok(())
 }
 
@@ -213,9 +288,11 @@ fn check_resume(
 struct Job<'a> {
     scene: &'a Scene,
     options: &'a RenderOptions,
+    /// The part rendered; `rows` holds its rows from its first.
+    window: Window,
     rows: &'a [OnceLock<RenderedRow>],
     rays: [AtomicU64; 6],
-    progress: Progress,
+    progress: Reporter,
     /// When the last save ended, and how long it took.
     last_save: Mutex<(Instant, Duration)>,
     save_error: Mutex<Option<CheckpointError>>,
@@ -223,7 +300,7 @@ struct Job<'a> {
 
 impl Job<'_> {
     fn row(&self, y: u32) {
-        let slot = &self.rows[y as usize];
+        let slot = &self.rows[(y - self.window.y0) as usize];
         let cancelled = self
             .options
             .cancel
@@ -234,10 +311,11 @@ impl Job<'_> {
         }
         let mut counts = RayCounts::default();
         // Hits carry texture coordinates only where a material reads them.
+        let columns = (self.window.x0, self.window.x1);
         let row = if self.scene.reads_uv() {
-            render_row::<SurfaceCoords>(self.scene, self.options.aovs, y, &mut counts)
+            render_row::<SurfaceCoords>(self.scene, self.options.aovs, y, columns, &mut counts)
         } else {
-            render_row::<()>(self.scene, self.options.aovs, y, &mut counts)
+            render_row::<()>(self.scene, self.options.aovs, y, columns, &mut counts)
         };
         let _ = slot.set(row);
         for (total, n) in self.rays.iter().zip([
@@ -282,15 +360,17 @@ impl Job<'_> {
 
     fn save(&self, ck: &CheckpointOptions) -> Result<(), CheckpointError> {
         let s = self.scene.settings;
+        let first = self.window.y0;
         let done = self
             .rows
             .iter()
-            .enumerate()
-            .filter_map(|(y, r)| r.get().map(|row| (y as u32, row)));
+            .zip(first..)
+            .filter_map(|(r, y)| r.get().map(|row| (y, row)));
         Checkpoint::save(
             &ck.path,
             ck.fingerprint,
             (s.width, s.height),
+            self.window,
             self.options.aovs,
             done,
         )
@@ -314,14 +394,24 @@ fn room_if<T>(wanted: bool, n: usize) -> Option<Option<Vec<T>>> {
     }
 }
 
-/// The frame from the finished rows; rows never rendered are black (and have
-/// no hit in the AOVs). `None` where the memory for it cannot be had.
-fn assemble(scene: &Scene, aovs: AovSet, rows: Vec<OnceLock<RenderedRow>>) -> Option<Frame> {
+/// The frame of the window from its finished rows; rows never rendered are
+/// black (and have no hit in the AOVs). `None` where the memory for it
+/// cannot be had.
+fn assemble(
+    scene: &Scene,
+    window: Window,
+    aovs: AovSet,
+    rows: Vec<OnceLock<RenderedRow>>,
+) -> Option<Frame> {
     let s = scene.settings;
-    let (w, pixels) = (s.width as usize, (s.width as usize) * (s.height as usize));
+    let w = window.width() as usize;
+    let pixels = usize::try_from(window.pixels()).ok()?;
     let mut frame = Frame {
-        width: s.width,
-        height: s.height,
+        width: window.width(),
+        height: window.height(),
+        window,
+        display: (s.width, s.height),
+        fingerprint: None,
         color: room_for(pixels)?,
         normal: room_if(aovs.normal, pixels)?,
         depth: room_if(aovs.depth, pixels)?,
@@ -444,10 +534,12 @@ impl<C: HitCoords> RowSampler<'_, C> {
     }
 }
 
+/// Renders columns `x0..x1` of row `y`.
 fn render_row<C: HitCoords>(
     scene: &Scene,
     aovs: AovSet,
     y: u32,
+    (x0, x1): (u32, u32),
     counts: &mut RayCounts,
 ) -> RenderedRow {
     let s = scene.settings;
@@ -458,12 +550,12 @@ fn render_row<C: HitCoords>(
         lens: scene.camera.aperture() > 0.0,
     };
     let mut row = RenderedRow {
-        color: Vec::with_capacity(s.width as usize),
+        color: Vec::with_capacity((x1 - x0) as usize),
         ..RenderedRow::default()
     };
     if let Some(adaptive) = &s.adaptive {
         let mut order = ProgressiveOrder::new(s.samples);
-        for x in 0..s.width {
+        for x in x0..x1 {
             order.start(x, y);
             adaptive_pixel(&sampler, adaptive, &mut order, x, counts).push_into(aovs, &mut row);
         }
@@ -474,8 +566,8 @@ fn render_row<C: HitCoords>(
     // and the square root does not depend on the trace before it, so the
     // processor works it out while that trace runs, instead of waiting for
     // it at the start of every pixel.
-    let mut next_ray = sampler.ray(0, 0);
-    for x in 0..s.width {
+    let mut next_ray = sampler.ray(x0, 0);
+    for x in x0..x1 {
         let mut sum = PixelSum::default();
         for i in 0..s.samples {
             let ray = next_ray;
@@ -484,7 +576,7 @@ fn render_row<C: HitCoords>(
             } else {
                 (x + 1, 0)
             };
-            if next_x < s.width {
+            if next_x < x1 {
                 next_ray = sampler.ray(next_x, next_i);
             }
             sum.add(sampler.trace(ray, x, i, counts));
@@ -547,43 +639,112 @@ fn adaptive_pixel<C: HitCoords>(
     Taken { sum, count: taken }
 }
 
-/// A progress bar that stays hidden until the render has taken a moment.
-struct Progress {
-    bar: Option<ProgressBar>,
-    shown: AtomicBool,
-    start: Instant,
+/// How often at most a JSON progress line is written.
+const JSON_INTERVAL: Duration = Duration::from_millis(250);
+
+/// What a render tells of its progress while it runs.
+enum Reporter {
+    Hidden,
+    /// A progress bar that stays hidden until the render has taken a moment.
+    Bar {
+        bar: ProgressBar,
+        shown: AtomicBool,
+        start: Instant,
+    },
+    /// JSON lines, spaced by `JSON_INTERVAL`.
+    Json {
+        frame: u64,
+        total: u64,
+        done: AtomicU64,
+        /// When the last line was written; held while one is written, so
+        /// that the counts written only grow.
+        last: Mutex<Instant>,
+    },
 }
 
-impl Progress {
-    fn new(enabled: bool, rows: u64, done: u64, start: Instant) -> Self {
-        let bar = enabled.then(|| {
-            let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
-            if let Ok(style) = ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {percent:>3}% rows, {eta} left",
-            ) {
-                bar.set_style(style.progress_chars("=> "));
+impl Reporter {
+    fn new(progress: Progress, rows: u64, done: u64, start: Instant) -> Self {
+        match progress {
+            Progress::Hidden => Reporter::Hidden,
+            Progress::Bar => {
+                let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
+                if let Ok(style) = ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {percent:>3}% rows, {eta} left",
+                ) {
+                    bar.set_style(style.progress_chars("=> "));
+                }
+                bar.set_position(done);
+                Reporter::Bar {
+                    bar,
+                    shown: AtomicBool::new(false),
+                    start,
+                }
             }
-            bar.set_position(done);
-            bar
-        });
-        Progress {
-            bar,
-            shown: AtomicBool::new(false),
-            start,
+            Progress::Json { frame } => {
+                write_json_line(frame, done, rows);
+                Reporter::Json {
+                    frame,
+                    total: rows,
+                    done: AtomicU64::new(done),
+                    last: Mutex::new(Instant::now()),
+                }
+            }
         }
     }
 
     fn row_done(&self) {
-        let Some(bar) = &self.bar else { return };
-        bar.inc(1);
-        if self.start.elapsed() > PROGRESS_DELAY && !self.shown.swap(true, Ordering::Relaxed) {
-            bar.set_draw_target(ProgressDrawTarget::stderr());
+        match self {
+            Reporter::Hidden => {}
+            Reporter::Bar { bar, shown, start } => {
+                bar.inc(1);
+                if start.elapsed() > PROGRESS_DELAY && !shown.swap(true, Ordering::Relaxed) {
+                    bar.set_draw_target(ProgressDrawTarget::stderr());
+                }
+            }
+            Reporter::Json {
+                frame,
+                total,
+                done,
+                last,
+            } => {
+                done.fetch_add(1, Ordering::Relaxed);
+                // A thread that finds another writing leaves the line to it.
+                if let Ok(mut last) = last.try_lock()
+                    && last.elapsed() >= JSON_INTERVAL
+                {
+                    write_json_line(*frame, done.load(Ordering::Relaxed), *total);
+                    *last = Instant::now();
+                }
+            }
         }
     }
 
     fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
+        match self {
+            Reporter::Hidden => {}
+            Reporter::Bar { bar, .. } => bar.finish_and_clear(),
+            Reporter::Json {
+                frame,
+                total,
+                done,
+                last,
+            } => {
+                let _writing = last.lock();
+                write_json_line(*frame, done.load(Ordering::Relaxed), *total);
+            }
         }
     }
+}
+
+/// A JSON progress line, newline included.
+fn json_line(frame: u64, done: u64, total: u64) -> String {
+    format!("{{\"frame\":{frame},\"done\":{done},\"total\":{total}}}\n")
+}
+
+/// Writes a JSON progress line to stderr in one write under its lock, so
+/// that no other output cuts into it; a closed stderr is no error of the
+/// render's.
+fn write_json_line(frame: u64, done: u64, total: u64) {
+    let line = json_line(frame, done, total);
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
 }

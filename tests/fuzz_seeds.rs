@@ -101,6 +101,7 @@ fn checkpoint_seeds_load_and_save_back_the_same() {
             &path,
             loaded.fingerprint,
             (loaded.width, loaded.height),
+            loaded.window,
             loaded.aovs,
             loaded.rows.iter().map(|(y, r)| (*y, r)),
         )

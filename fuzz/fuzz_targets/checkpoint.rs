@@ -12,6 +12,7 @@ fn saved(dir: &std::path::Path, name: &str, c: &Checkpoint) -> Vec<u8> {
         &path,
         c.fingerprint,
         (c.width, c.height),
+        c.window,
         c.aovs,
         c.rows.iter().map(|(y, r)| (*y, r)),
     )

@@ -2,6 +2,11 @@ use super::Frame;
 use std::io::Write;
 use std::path::Path;
 
+/// The EXR header attribute that holds a frame's fingerprint, as 16
+/// lower-case hexadecimal digits; [`super::merge`] takes only parts that
+/// have it, and the same.
+pub const FINGERPRINT_ATTRIBUTE: &str = "strahlFingerprint";
+
 /// The file formats a frame can be saved in, chosen by the file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
@@ -70,6 +75,11 @@ impl OutputFormat {
 
 /// Writes the frame to `path` in the format its extension names, atomically:
 /// into a temporary file beside it, then renamed over it.
+///
+/// A part of a picture is written as its pixels alone to PNG and PPM; an
+/// EXR file keeps the whole picture as its display window and the part as
+/// its data window. An EXR file holds the frame's fingerprint, if it has
+/// one, in the attribute [`FINGERPRINT_ATTRIBUTE`].
 pub fn save(frame: &Frame, path: &Path) -> Result<(), ImageError> {
     let format = OutputFormat::from_path(path)?;
     let has_aovs = frame.normal.is_some() || frame.depth.is_some() || frame.albedo.is_some();
@@ -152,13 +162,27 @@ fn write_exr(
         channels.push(AnyChannel::new("albedo.B", component(a, 2)));
     }
     let size = (frame.width as usize, frame.height as usize);
+    let mut attributes = LayerAttributes::named("strahl");
+    // Sides are at most `MAX_IMAGE_SIDE`, far inside `i32`.
+    let corner = |x: u32| i32::try_from(x).unwrap_or(i32::MAX);
+    attributes.layer_position = Vec2(corner(frame.window.x0), corner(frame.window.y0));
+    // One custom attribute only: the crate keeps them in a hash map, and
+    // more than one would come out in an order that differs between runs.
+    if let Some(print) = frame.fingerprint {
+        attributes.other.insert(
+            Text::from(FINGERPRINT_ATTRIBUTE),
+            AttributeValue::Text(Text::from(format!("{print:016x}").as_str())),
+        );
+    }
     let layer = Layer::new(
         size,
-        LayerAttributes::named("strahl"),
+        attributes,
         Encoding::SMALL_LOSSLESS,
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
-    Image::from_layer(layer)
+    let (width, height) = frame.display;
+    let display = IntegerBounds::new(Vec2(0, 0), Vec2(width as usize, height as usize));
+    Image::new(ImageAttributes::new(display), layer)
         .write()
         .to_buffered(out)
         .map_err(|e| ImageError::Encode {

@@ -2,13 +2,23 @@
 //! encodings: `.png` (8-bit sRGB, clamped), `.exr` (linear 32-bit float, with
 //! optional AOV channels) and `.ppm` (binary 8-bit sRGB).
 //!
+//! A frame may be a part of a picture (a [`Window`] of it, `--crop` or
+//! `--tile`): an `.exr` part keeps the whole picture as its display window,
+//! the part as its data window and the scene's fingerprint in its header, and
+//! [`merge`] puts such parts back together into the picture a render in one
+//! go makes, bit for bit.
+//!
 //! Files are written to a temporary file in the target folder and renamed into
 //! place, so a failed write never leaves a truncated picture nor destroys an
 //! existing one.
 
 mod encode;
+mod merge;
+mod window;
 
-pub use encode::{ImageError, OutputFormat, save};
+pub use encode::{FINGERPRINT_ATTRIBUTE, ImageError, OutputFormat, save};
+pub use merge::{MergeError, merge};
+pub use window::Window;
 // The transfer functions live with the other colour mathematics.
 pub use crate::math::{linear_to_srgb, srgb_to_linear};
 
@@ -55,14 +65,27 @@ impl AovSet {
     }
 }
 
-/// A rendered picture: linear RGB and the AOVs that were asked for, row by row
-/// from the top-left pixel.
+/// A rendered picture, or a part of one: linear RGB and the AOVs that were
+/// asked for, row by row from the top-left pixel of the part.
+///
+/// `width` and `height` are those of `window`, the pixels held; `display` is
+/// the size of the whole picture they are part of. A whole picture has
+/// `window` = [`Window::full`] of `display`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
-    /// Width in pixels.
+    /// Width in pixels of what is held (the window's).
     pub width: u32,
-    /// Height in pixels.
+    /// Height in pixels of what is held (the window's).
     pub height: u32,
+    /// Where the pixels held sit in the whole picture (an EXR file's data
+    /// window).
+    pub window: Window,
+    /// The whole picture's width and height (an EXR file's display window).
+    pub display: (u32, u32),
+    /// What the picture is made from (the scene's files and the settings,
+    /// as the command line works it out), written into EXR files so that
+    /// [`merge`] puts together only parts of one picture; `None` writes none.
+    pub fingerprint: Option<u64>,
     /// Linear RGB per pixel.
     pub color: Vec<[f32; 3]>,
     /// World-space unit normal of the first hit, averaged over samples (0 where nothing is hit).
@@ -74,10 +97,27 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// The colour of pixel `(x, y)`.
+    /// The colour of pixel `(x, y)` of those held, counted from the
+    /// window's top-left corner (for a whole picture, the picture's).
     #[must_use]
     pub fn pixel(&self, x: u32, y: u32) -> [f32; 3] {
         self.color[(y * self.width + x) as usize]
+    }
+
+    /// The AOVs it holds.
+    #[must_use]
+    pub fn aovs(&self) -> AovSet {
+        AovSet {
+            normal: self.normal.is_some(),
+            depth: self.depth.is_some(),
+            albedo: self.albedo.is_some(),
+        }
+    }
+
+    /// Whether it holds only a part of its picture.
+    #[must_use]
+    pub fn is_part(&self) -> bool {
+        !self.window.is_full(self.display.0, self.display.1)
     }
 
     /// The colour as 8-bit sRGB, row by row, three bytes a pixel.
@@ -154,6 +194,9 @@ mod tests {
         let frame = Frame {
             width,
             height,
+            window: Window::full(width, height).unwrap(),
+            display: (width, height),
+            fingerprint: None,
             color: color.clone(),
             normal: None,
             depth: None,
