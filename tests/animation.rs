@@ -234,14 +234,23 @@ fn a_frame_alone_equals_the_same_frame_in_a_sequence() {
     assert_eq!(read("seq.11.png"), read("alone.png"));
     assert_ne!(read("seq.09.png"), read("seq.10.png"), "the ball moves");
     // --time at a frame's time is that frame (frame 11 at 24 fps).
-    run(&["--time", &format!("{}", 11.0 / 24.0), "-o", "timed.png", "--quiet"]);
+    run(&[
+        "--time",
+        &format!("{}", 11.0 / 24.0),
+        "-o",
+        "timed.png",
+        "--quiet",
+    ]);
     assert_eq!(read("timed.png"), read("alone.png"));
     // Existing frames are left alone.
     std::fs::write(dir.path().join("seq.10.png"), b"kept").unwrap();
     let out = run(&["--frames", "9..12", "-o", "seq.##.png", "--skip-existing"]);
     assert_eq!(read("seq.10.png"), b"kept");
     let said = String::from_utf8_lossy(&out.stderr);
-    assert!(said.contains("frame 10: seq.10.png exists, skipped"), "{said}");
+    assert!(
+        said.contains("frame 10: seq.10.png exists, skipped"),
+        "{said}"
+    );
 }
 
 #[test]
@@ -249,10 +258,22 @@ fn frame_options_are_checked() {
     let dir = tempfile::tempdir().unwrap();
     let scene = bounce();
     let cases: [(&[&str], &str); 5] = [
-        (&["--frame", "48"], "frame 48 is outside the animation: its frames are 0 to 47"),
-        (&["--frames", "0..3", "-o", "x.png"], "4 frames need an output name with `#`"),
-        (&["--frames", "..3", "-o", "x.#.png"], "a frame number is missing"),
-        (&["--frames", "0..2", "-o", "x.#.png", "--checkpoint", "c.ck"], "keep one frame"),
+        (
+            &["--frame", "48"],
+            "frame 48 is outside the animation: its frames are 0 to 47",
+        ),
+        (
+            &["--frames", "0..3", "-o", "x.png"],
+            "4 frames need an output name with `#`",
+        ),
+        (
+            &["--frames", "..3", "-o", "x.#.png"],
+            "a frame number is missing",
+        ),
+        (
+            &["--frames", "0..2", "-o", "x.#.png", "--checkpoint", "c.ck"],
+            "keep one frame",
+        ),
         (&["--frame", "1", "--time", "2"], "cannot be used with"),
     ];
     for (extra, says) in cases {

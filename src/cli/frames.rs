@@ -139,11 +139,7 @@ pub(super) fn numbered(path: &Path, frame: u32) -> PathBuf {
         Some((start, end)) => {
             let text = path.to_str().expect("checked by hashes");
             let width = end - start;
-            PathBuf::from(format!(
-                "{}{frame:0width$}{}",
-                &text[..start],
-                &text[end..]
-            ))
+            PathBuf::from(format!("{}{frame:0width$}{}", &text[..start], &text[end..]))
         }
         None => path.to_path_buf(),
     }

@@ -6,11 +6,11 @@
 
 use crate::checkpoint::{Checkpoint, Fingerprint};
 use crate::format::{LoadError, LoadOptions, SceneSource};
-use crate::image::{self, AovSet, OutputFormat};
+use crate::image::{self, AovSet, OutputFormat, Window};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
-use crate::render::{CheckpointOptions, RenderOptions, RenderStats, render};
+use crate::render::{CheckpointOptions, Progress, RenderOptions, RenderStats, render};
 use crate::sampling::Adaptive;
 use crate::{Limits, Scene, SceneGraph};
 use clap::{Args, Parser, Subcommand};
@@ -36,6 +36,20 @@ pub struct Cli {
 enum Command {
     /// Render a scene to an image (.png, .exr or .ppm).
     Render(RenderArgs),
+    /// Join the .exr parts of a picture (from --tile or --crop) into the
+    /// whole, exactly as one render would have made it.
+    Merge {
+        /// The picture to write (.png, .exr or .ppm).
+        output: PathBuf,
+        /// The parts, in any order.
+        #[arg(required = true, value_name = "PARTS")]
+        parts: Vec<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Validate a scene and print a summary, without rendering.
     Check {
         /// The scene file (.yaml, .yml or .json).
@@ -151,6 +165,20 @@ struct RenderArgs {
     /// Leave the frames whose output exists alone (to continue a sequence).
     #[arg(long)]
     skip_existing: bool,
+    /// Render the I-th (from 0) of N equal bands of rows (`--tile
+    /// $SLURM_ARRAY_TASK_ID/16`); write parts to .exr and join them with
+    /// `strahl merge`.
+    #[arg(long, value_name = "I/N", value_parser = Window::parse_tile, conflicts_with = "crop")]
+    tile: Option<(u32, u32)>,
+    /// Render only columns X0..X1 and rows Y0..Y1 (pixels of the full
+    /// image, the right and bottom edges excluded).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = Window::parse_crop)]
+    crop: Option<[u32; 4]>,
+    /// How progress is shown on stderr: a bar, or for farm managers one
+    /// line of JSON per update, `{"frame":F,"done":D,"total":T}` (rows),
+    /// which --quiet does not silence.
+    #[arg(long, value_name = "KIND", value_enum, default_value_t = ProgressArg::Bar)]
+    progress: ProgressArg,
     /// Reflection/refraction bounces (overrides image.max_depth).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
@@ -181,6 +209,15 @@ struct RenderArgs {
     resume: Option<PathBuf>,
     #[command(flatten)]
     limits: LimitArgs,
+}
+
+/// The kinds of `--progress`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum ProgressArg {
+    /// A progress bar, shown once a render takes a moment.
+    Bar,
+    /// One line of JSON per update.
+    Json,
 }
 
 fn parse_threshold(text: &str) -> Result<f64, String> {
@@ -289,6 +326,12 @@ pub fn run(cli: &Cli) -> ExitCode {
     let result = match &cli.command {
         Command::Render(args) => run_render(args),
         Command::Check { scene, limits } => run_check(scene, limits).map_err(Failure::Error),
+        Command::Merge {
+            output,
+            parts,
+            limits,
+            quiet,
+        } => run_merge(output, parts, &limits.limits(), *quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -527,7 +570,11 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
         };
         if args.skip_existing && path.exists() {
             if !args.quiet {
-                eprintln!("frame {}: {} exists, skipped", frame.unwrap_or(0), path.display());
+                eprintln!(
+                    "frame {}: {} exists, skipped",
+                    frame.unwrap_or(0),
+                    path.display()
+                );
             }
             continue;
         }
@@ -599,8 +646,9 @@ impl Sequence<'_> {
                 limits
                     .check_image(s.width, s.height, s.samples)
                     .map_err(|e| format!("error: {e}"))?;
+                let window = window(args, s.width, s.height)?;
                 limits
-                    .check_frame_memory(s.width, s.height, channels(aovs))
+                    .check_frame_memory(window.width(), window.height(), channels(aovs))
                     .map_err(|e| format!("error: {e}"))?;
                 let sources = std::mem::take(&mut graph.sources);
                 self.check_roles(output, &sources)?;
@@ -608,13 +656,18 @@ impl Sequence<'_> {
             }
         };
         let settings = scene.settings;
+        let window = window(args, settings.width, settings.height)?;
+        let exr = OutputFormat::from_path(output).ok() == Some(OutputFormat::Exr);
 
         // A checkpoint belongs to the exact bytes of the scene file and of the
         // model files it names, and to everything else that changes the picture.
         let checkpoint_path = args.checkpoint.clone().or_else(|| args.resume.clone());
-        let print = match checkpoint_path {
-            Some(_) => self.fingerprint(&sources, settings, aovs, time)?,
-            None => 0,
+        // So does an EXR picture, so that `strahl merge` can tell whether
+        // parts belong together.
+        let print = if checkpoint_path.is_some() || exr {
+            self.fingerprint(&sources, settings, aovs, time)?
+        } else {
+            0
         };
         let resume = match &args.resume {
             Some(path) => Some(Checkpoint::load(path).map_err(|e| format!("error: {e}"))?),
@@ -622,7 +675,14 @@ impl Sequence<'_> {
         };
         let options = RenderOptions {
             threads: args.threads.map(|n| n as usize),
-            progress: !args.quiet,
+            progress: match args.progress {
+                ProgressArg::Json => Progress::Json {
+                    frame: u64::from(frame.unwrap_or(0)),
+                },
+                ProgressArg::Bar if args.quiet => Progress::Hidden,
+                ProgressArg::Bar => Progress::Bar,
+            },
+            window: (!window.is_full(settings.width, settings.height)).then_some(window),
             aovs,
             cancel: Some(self.cancel.clone()),
             checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
@@ -632,7 +692,11 @@ impl Sequence<'_> {
             }),
             resume,
         };
-        let (frame_image, stats) = render(&scene, &options).map_err(|e| format!("error: {e}"))?;
+        let (mut frame_image, stats) =
+            render(&scene, &options).map_err(|e| format!("error: {e}"))?;
+        if exr {
+            frame_image.fingerprint = Some(print);
+        }
         if !source.changes_over_time() {
             self.still = Some((scene, sources));
         }
@@ -649,7 +713,7 @@ impl Sequence<'_> {
                 "interrupted {}after {} of {} rows",
                 frame.map_or_else(String::new, |f| format!("in frame {f} ")),
                 stats.rows_done,
-                settings.height
+                stats.rows_total
             );
             if let Some(path) = &checkpoint_path {
                 message.push_str(&format!("; continue with --resume {}", path.display()));
@@ -682,11 +746,16 @@ impl Sequence<'_> {
             } else {
                 String::new()
             };
+            let part = if window.is_full(settings.width, settings.height) {
+                String::new()
+            } else {
+                format!(" (part {window})")
+            };
             eprintln!(
-                "{label}rendered {}x{} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+                "{label}rendered {}x{}{part} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
                 settings.width,
                 settings.height,
-                samples_taken(&settings, &stats),
+                samples_taken(&settings, &stats, window.width()),
                 stats.elapsed.as_secs_f64(),
                 stats.rays.total(),
                 stats.rays_per_second() / 1e6,
@@ -750,13 +819,24 @@ impl Sequence<'_> {
         let files = match &self.files_print {
             Some((covered, print)) if covered.as_slice() == sources => *print,
             _ => {
-                let print = files_fingerprint(&self.args.scene, sources, self.limits.max_scene_bytes)?;
+                let print =
+                    files_fingerprint(&self.args.scene, sources, self.limits.max_scene_bytes)?;
                 self.files_print = Some((sources.to_vec(), print));
                 print
             }
         };
         Ok(settings_fingerprint(files, settings, aovs, time))
     }
+}
+
+/// The part of the picture `--tile` or `--crop` asks for, or the whole.
+fn window(args: &RenderArgs, width: u32, height: u32) -> Result<Window, Failure> {
+    let window = match (args.tile, args.crop) {
+        (Some((index, count)), _) => Window::tile(index, count, width, height),
+        (None, Some([x0, y0, x1, y1])) => Window::crop(x0, y0, x1, y1, width, height),
+        (None, None) => Window::full(width, height),
+    };
+    window.map_err(|m| Failure::Usage(format!("error: {m}")))
 }
 
 /// Writes a picture, its failure the output's (exit status 3).
@@ -784,13 +864,63 @@ fn apply_overrides(s: &mut crate::scene::RenderSettings, args: &RenderArgs, limi
     s.max_rays_per_sample = limits.max_rays_per_sample;
 }
 
+/// `strahl merge`: the parts checked to belong together and to cover the
+/// picture once, joined, and written.
+fn run_merge(
+    output: &Path,
+    parts: &[PathBuf],
+    limits: &Limits,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let format =
+        OutputFormat::from_path(output).map_err(|e| Failure::Usage(format!("error: {e}")))?;
+    let mut roles = vec![Role {
+        path: output,
+        what: "the output",
+        written: true,
+    }];
+    roles.extend(parts.iter().map(|path| Role {
+        path,
+        what: "the part",
+        written: false,
+    }));
+    check_paths(&roles).map_err(Failure::Usage)?;
+    let mut frame = image::merge(parts, limits).map_err(|e| format!("error: {e}"))?;
+    if format != OutputFormat::Exr && frame.aovs().any() {
+        if !quiet {
+            eprintln!(
+                "warning: {} holds colour only: the parts' AOVs are left out (merge to .exr to keep them)",
+                output.display()
+            );
+        }
+        frame.normal = None;
+        frame.depth = None;
+        frame.albedo = None;
+    }
+    save(&frame, output)?;
+    if !quiet {
+        eprintln!(
+            "merged {} parts into {}x{} -> {}",
+            parts.len(),
+            frame.width,
+            frame.height,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
 /// The samples per pixel of the closing line: the fixed count, or the mean
 /// an adaptive render took.
-fn samples_taken(settings: &crate::scene::RenderSettings, stats: &RenderStats) -> String {
+fn samples_taken(
+    settings: &crate::scene::RenderSettings,
+    stats: &RenderStats,
+    width: u32,
+) -> String {
     let Some(adaptive) = &settings.adaptive else {
         return format!("{} spp", settings.samples);
     };
-    let pixels = u64::from(settings.width) * u64::from(stats.rows_done - stats.rows_resumed);
+    let pixels = u64::from(width) * u64::from(stats.rows_done - stats.rows_resumed);
     let mean = stats.rays.samples as f64 / pixels.max(1) as f64;
     format!(
         "adaptive: {mean:.2} of {} spp on average, at least {}, threshold {}",

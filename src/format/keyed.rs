@@ -282,10 +282,7 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
                     item,
                     path,
                     &at(i, None),
-                    format!(
-                        "expected a key `[time, value]`, found {}",
-                        item.describe()
-                    ),
+                    format!("expected a key `[time, value]`, found {}", item.describe()),
                 ));
             }
         };
@@ -320,7 +317,10 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
                 v_node,
                 path,
                 &at(i, Some(1)),
-                format!("a keyed value is {VALUE_KINDS}, found {}", v_node.describe()),
+                format!(
+                    "a keyed value is {VALUE_KINDS}, found {}",
+                    v_node.describe()
+                ),
             )
         })?;
         if let Some(first) = keys.first() {

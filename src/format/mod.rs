@@ -117,9 +117,7 @@ impl SceneSource {
         if !SCENE_EXTENSIONS.contains(&ext.as_str()) {
             return Err(LoadError::file(
                 &shown,
-                format!(
-                    "unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"
-                ),
+                format!("unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"),
             ));
         }
         // Read through the opened handle, bounded: a FIFO, a device or a file
@@ -227,7 +225,11 @@ impl SceneSource {
 }
 
 /// The file's text as a tree of positioned nodes.
-fn parse<'t>(text: &'t str, shown: &str, limits: &Limits) -> Result<tree::Tree<'t>, Box<LoadError>> {
+fn parse<'t>(
+    text: &'t str,
+    shown: &str,
+    limits: &Limits,
+) -> Result<tree::Tree<'t>, Box<LoadError>> {
     if text.trim().is_empty() {
         return Err(LoadError::file(
             shown,
@@ -246,7 +248,10 @@ fn not_utf8(shown: &str, bytes: &[u8], e: std::str::Utf8Error) -> Box<LoadError>
     let valid = &bytes[..e.valid_up_to()];
     let line = valid.iter().filter(|b| **b == b'\n').count() + 1;
     let line_start = valid.iter().rposition(|b| *b == b'\n').map_or(0, |p| p + 1);
-    let column = String::from_utf8_lossy(&valid[line_start..]).chars().count() + 1;
+    let column = String::from_utf8_lossy(&valid[line_start..])
+        .chars()
+        .count()
+        + 1;
     let mut err = LoadError::file(shown, "the file is not valid UTF-8 text");
     err.location = Some(Location {
         line: line as u32,

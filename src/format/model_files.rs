@@ -213,9 +213,7 @@ impl<'c> Models<'c> {
                         for mesh in &file.meshes {
                             graph.notes.extend(report_note(&shown, mesh));
                         }
-                        let files = std::iter::once(resolved)
-                            .chain(file.also_read)
-                            .collect();
+                        let files = std::iter::once(resolved).chain(file.also_read).collect();
                         let cached = Cached {
                             value: Arc::new(file.meshes),
                             files,
@@ -297,7 +295,11 @@ impl<'c> Pictures<'c> {
     pub(super) fn heightfield(&mut self, file: &str, path: &Path) -> Result<Arc<Heightfield>> {
         let resolved = self.files.base.join(file);
         let id = FileId::of(&resolved).ok();
-        if let Some(cached) = id.as_ref().and_then(|id| self.files.fields.get(id)).cloned() {
+        if let Some(cached) = id
+            .as_ref()
+            .and_then(|id| self.files.fields.get(id))
+            .cloned()
+        {
             self.add_source(&cached.files[0]);
             return Ok(cached.value);
         }
@@ -335,7 +337,11 @@ impl<'c> Pictures<'c> {
         let id = FileId::of(&resolved).ok();
         let srgb = matches!(encoding, Encoding::Srgb);
         let key = id.map(|id| (id, srgb));
-        if let Some(cached) = key.as_ref().and_then(|k| self.files.textures.get(k)).cloned() {
+        if let Some(cached) = key
+            .as_ref()
+            .and_then(|k| self.files.textures.get(k))
+            .cloned()
+        {
             self.add_source(&cached.files[0]);
             return Ok(cached.value);
         }

@@ -2,12 +2,12 @@
 //! lights, materials and transforms, each checked and built.
 
 use super::ast;
-use crate::animation::Clock;
 use super::checks::{
     BuildError, Result, count, fail, optional_color, positive, unit_interval, vec3,
 };
 use super::model_files::Models;
 use super::path::Path;
+use crate::animation::Clock;
 use crate::camera::{Camera, Projection};
 use crate::limits::{MAX_DEPTH, MAX_IMAGE_SIDE};
 
