@@ -238,8 +238,8 @@ pub(super) fn material_textures(material: &gltf::json::Material) -> Vec<(&'stati
 /// file or binary chunk.
 pub(super) type Buffer = std::sync::Arc<Vec<u8>>;
 
-/// What a mesh primitive's accessor is read as, and the types the format
-/// allows for it.
+/// What an accessor is read as (by a mesh primitive or an animation
+/// sampler), and the types the format allows for it.
 #[derive(Clone, Copy)]
 pub(super) enum Use {
     Positions,
@@ -247,6 +247,14 @@ pub(super) enum Use {
     Indices,
     TexCoords,
     Tangents,
+    /// An animation sampler's key times.
+    KeyTimes,
+    /// An animation sampler's translations.
+    Translations,
+    /// An animation sampler's rotations.
+    Rotations,
+    /// An animation sampler's scales.
+    Scales,
 }
 
 impl Use {
@@ -257,6 +265,10 @@ impl Use {
             Use::Indices => "indices",
             Use::TexCoords => "TEXCOORD_0",
             Use::Tangents => "TANGENT",
+            Use::KeyTimes => "key times",
+            Use::Translations => "translations",
+            Use::Rotations => "rotations",
+            Use::Scales => "scales",
         }
     }
 
@@ -291,6 +303,13 @@ impl Use {
                 accessor.dimensions() == Dimensions::Vec4
                     && (data == F32
                         || quantized && accessor.normalized() && matches!(data, I8 | I16))
+            }
+            Use::KeyTimes => accessor.dimensions() == Dimensions::Scalar && data == F32,
+            Use::Translations | Use::Scales => vec3 && data == F32,
+            // Floats, or normalized integers of 8 or 16 bits.
+            Use::Rotations => {
+                accessor.dimensions() == Dimensions::Vec4
+                    && (data == F32 || accessor.normalized() && matches!(data, I8 | U8 | I16 | U16))
             }
         }
     }

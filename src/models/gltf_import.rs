@@ -36,6 +36,16 @@
 //! is its glTF colour times its intensity, at most 1; spot lights shine in all
 //! directions.
 //!
+//! Animations play, all of them at once from time 0, a later channel on the
+//! same node and property overriding an earlier one (the rules, and the
+//! checks on samplers, are in `gltf_animation`): a node that one moves keeps
+//! its rest and its keys, and [`GltfNode::transform_at`] poses it at a time;
+//! cameras and lights on moving nodes, or below them, are placed at a time by
+//! [`GltfScene::cameras_at`] and [`GltfScene::lights_at`]. The fields hold the
+//! poses at time 0, as the first frame of the program that made the file
+//! shows them. Skins, morph targets and the channels of morph target weights
+//! are not used (a note says how many there were): meshes are not deformed.
+//!
 //! Values are checked as the scene format checks them, within glTF's own
 //! ranges (factors and light colours from 0 to 1, intensities from 0, an
 //! index of refraction of at least 1; 0, which KHR_materials_ior allows for
@@ -48,6 +58,7 @@
 //! once. Each accessor is decoded once and primitives of the same accessors
 //! share one mesh.
 
+use super::gltf_animation::{self, Local, Motion, Moving, Placement, Rest};
 use super::gltf_checks;
 pub use super::gltf_meshes::GltfMesh;
 use super::gltf_meshes::{load_buffers, read_meshes};
@@ -59,6 +70,7 @@ use crate::material::{Material, Textures, mean_channel};
 use crate::math::{DMat4, DVec3, Rgb, Transform};
 use crate::text::{NAME_CHARS, for_terminal};
 use crate::texture::PhongInput;
+use glam::DVec4;
 use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
@@ -86,15 +98,63 @@ pub struct GltfScene {
     pub nodes: Vec<GltfNode>,
     /// The file's materials, mapped to Phong.
     pub materials: Vec<Material>,
-    /// The cameras, in the file's order.
+    /// The cameras, in the file's order, placed as at time 0
+    /// ([`GltfScene::cameras_at`]).
     pub cameras: Vec<GltfCamera>,
-    /// The punctual lights.
+    /// The punctual lights, placed as at time 0 ([`GltfScene::lights_at`]).
     pub lights: Vec<Light>,
     /// What was skipped or changed.
     pub notes: Vec<String>,
     /// The buffer and image files beside it that were read (each once),
     /// which a checkpoint's fingerprint covers too.
     pub also_read: Vec<PathBuf>,
+    /// Every camera of the scene's nodes, to be placed at a time.
+    camera_rigs: Vec<CameraRig>,
+    /// Every light of the scene's nodes, to be placed at a time.
+    light_rigs: Vec<LightRig>,
+    /// The last key time of the channels that move its nodes.
+    duration: f64,
+    /// Whether some node of the scene moves.
+    animated: bool,
+}
+
+impl GltfScene {
+    /// The cameras at `time` seconds, in the file's order: those on moving
+    /// nodes (or below them) where the animations have them then. A camera
+    /// whose node, or a node above it, is singular at `time` (not drawn)
+    /// is left out, as one whose view direction has no length.
+    #[must_use]
+    pub fn cameras_at(&self, time: f64) -> Vec<GltfCamera> {
+        self.camera_rigs
+            .iter()
+            .filter_map(|rig| rig.at(time))
+            .collect()
+    }
+
+    /// The punctual lights at `time` seconds, placed as the animations
+    /// have them then; left out as [`GltfScene::cameras_at`] leaves out
+    /// cameras.
+    #[must_use]
+    pub fn lights_at(&self, time: f64) -> Vec<Light> {
+        self.light_rigs
+            .iter()
+            .filter_map(|rig| rig.at(time))
+            .collect()
+    }
+
+    /// The time in seconds of the last key of the animation channels that
+    /// move the scene's nodes (0 if none do); after it, everything holds
+    /// still.
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Whether an animation moves some node of the scene.
+    #[must_use]
+    pub fn is_animated(&self) -> bool {
+        self.animated
+    }
 }
 
 /// A node of a glTF scene: its meshes and child nodes, in its own space.
@@ -102,12 +162,101 @@ pub struct GltfScene {
 pub struct GltfNode {
     /// Its name in the file, if it has one.
     pub name: Option<String>,
-    /// Where its space sits in its parent's.
+    /// Where its space sits in its parent's: at time 0 for a moving node
+    /// (the identity if its pose is singular then, when
+    /// [`GltfNode::transform_at`] says `None`).
     pub transform: Transform,
     /// The primitives of its mesh.
     pub meshes: Vec<GltfMesh>,
     /// Its children, in the file's order.
     pub children: Vec<GltfNode>,
+    /// How it moves, if an animation moves it.
+    motion: Option<Arc<Motion>>,
+}
+
+impl GltfNode {
+    /// Where its space sits in its parent's at `time` seconds: its
+    /// [`transform`](GltfNode::transform) if no animation moves it, else
+    /// its pose then, or `None` where that pose is singular (a scale keyed
+    /// to 0): the node and all below it are not drawn at that time.
+    #[must_use]
+    pub fn transform_at(&self, time: f64) -> Option<Transform> {
+        match &self.motion {
+            None => Some(self.transform),
+            Some(motion) => motion.transform_at(time),
+        }
+    }
+
+    /// Whether an animation moves this node (not counting its ancestors).
+    #[must_use]
+    pub fn is_animated(&self) -> bool {
+        self.motion.is_some()
+    }
+}
+
+/// A camera as a node holds it, placed at a time by the node's placement.
+#[derive(Clone, Debug)]
+struct CameraRig {
+    name: String,
+    projection: Projection,
+    placement: Placement,
+}
+
+impl CameraRig {
+    /// The camera at `time`, if its node is drawn then and its directions
+    /// have lengths.
+    fn at(&self, time: f64) -> Option<GltfCamera> {
+        let world = self.placement.world_at(time)?;
+        Some(GltfCamera {
+            name: self.name.clone(),
+            position: world.transform_point3(DVec3::ZERO),
+            forward: world.transform_vector3(-DVec3::Z).try_normalize()?,
+            up: world.transform_vector3(DVec3::Y).try_normalize()?,
+            projection: self.projection,
+        })
+    }
+}
+
+/// What kind of light a node holds, in the node's space.
+#[derive(Clone, Copy, Debug)]
+enum LocalLight {
+    Directional,
+    Point,
+    /// The half-angles of its cone, checked.
+    Spot {
+        inner: f64,
+        outer: f64,
+    },
+}
+
+/// A light as a node holds it, placed at a time by the node's placement.
+#[derive(Clone, Debug)]
+struct LightRig {
+    kind: LocalLight,
+    color: Rgb,
+    placement: Placement,
+}
+
+impl LightRig {
+    /// The light at `time`, if its node is drawn then and its direction has
+    /// a length.
+    fn at(&self, time: f64) -> Option<Light> {
+        let world = self.placement.world_at(time)?;
+        let kind = match self.kind {
+            LocalLight::Directional => LightKind::Directional {
+                direction: world.transform_vector3(-DVec3::Z).try_normalize()?,
+            },
+            LocalLight::Point => LightKind::Point {
+                position: world.transform_point3(DVec3::ZERO),
+            },
+            LocalLight::Spot { inner, outer } => {
+                let position = world.transform_point3(DVec3::ZERO);
+                let axis = world.transform_vector3(-DVec3::Z);
+                LightKind::Spot(SpotLight::new(position, axis, inner, outer, 0.0)?)
+            }
+        };
+        Some(Light::new(kind, self.color))
+    }
 }
 
 /// Reads the glTF file at `path` with the default [`ModelOptions`].
@@ -127,9 +276,8 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
     let buffers = load_buffers(path, &mut gltf, options)?;
     let shown = path.display().to_string();
     let mut notes = Vec::new();
-    // What a still ray-traced picture cannot show: said once, by name.
+    // What strahl does not show: said once, by name.
     let unused: Vec<String> = [
-        ("animations", gltf.animations().len()),
         ("skins", gltf.skins().len()),
         (
             "morph targets",
@@ -137,6 +285,10 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
                 .flat_map(|m| m.primitives())
                 .map(|p| p.morph_targets().len())
                 .sum(),
+        ),
+        (
+            "animation channels of morph target weights",
+            gltf_animation::weight_channels(&gltf),
         ),
     ]
     .into_iter()
@@ -168,34 +320,54 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
         .default_scene()
         .or_else(|| gltf.scenes().next())
         .ok_or_else(|| ModelError::new(path, None, "the file has no scene"))?;
+    let moving = if gltf.animations().len() > 0 {
+        let in_scene = gltf_animation::scene_members(&scene, gltf.nodes().len());
+        let held = file_bytes.saturating_add(buffers.files_bytes);
+        gltf_animation::read_animations(path, &gltf, &buffers.data, held, &in_scene)?
+    } else {
+        Moving::new()
+    };
     let mut import = Import {
         path,
         meshes: &meshes,
+        moving,
         cameras: Vec::new(),
         lights: Vec::new(),
         notes,
         visited: vec![false; gltf.nodes().len()],
+        duration: 0.0,
+        animated: false,
     };
     let nodes = scene
         .nodes()
-        .map(|node| import.node(&node, &DMat4::IDENTITY, 0))
+        .map(|node| import.node(&node, &Placement::default(), 0))
         .collect::<Result<_, _>>()?;
     Ok(GltfScene {
         nodes,
         materials,
-        cameras: import.cameras,
-        lights: import.lights,
+        cameras: import.cameras.iter().filter_map(|c| c.at(0.0)).collect(),
+        lights: import.lights.iter().filter_map(|l| l.at(0.0)).collect(),
         notes: import.notes,
         also_read,
+        camera_rigs: import.cameras,
+        light_rigs: import.lights,
+        duration: import.duration,
+        animated: import.animated,
     })
 }
 
 struct Import<'a> {
     path: &'a Path,
     meshes: &'a HashMap<usize, Vec<GltfMesh>>,
-    cameras: Vec<GltfCamera>,
-    lights: Vec<Light>,
+    /// The tracks of the nodes that animations move, taken as they are
+    /// placed.
+    moving: Moving,
+    cameras: Vec<CameraRig>,
+    lights: Vec<LightRig>,
     notes: Vec<String>,
+    /// The last key time of the motions placed, and whether there is one.
+    duration: f64,
+    animated: bool,
     /// The nodes placed so far, by index: glTF nodes form trees, so a node
     /// reached twice (two parents, or listed twice) is an error. Without the
     /// check, a chain of nodes each naming the next twice doubles the scene
@@ -204,12 +376,12 @@ struct Import<'a> {
 }
 
 impl Import<'_> {
-    /// A glTF node and its descendants; `parent` is the world matrix above
-    /// it (for cameras and lights).
+    /// A glTF node and its descendants; `parent` is the placement of the
+    /// space above it (for cameras and lights).
     fn node(
         &mut self,
         node: &gltf::Node,
-        parent: &DMat4,
+        parent: &Placement,
         depth: usize,
     ) -> Result<GltfNode, ModelError> {
         let place = || {
@@ -233,26 +405,50 @@ impl Import<'_> {
                 "the node hierarchy is too deep (or has a cycle)",
             ));
         }
-        let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
-        let world = *parent * local;
-        let transform = match Transform::from_matrix(local) {
-            Ok(t) => t,
-            Err(e) => {
-                let name = for_terminal(node.name().unwrap_or("unnamed"), NAME_CHARS);
-                self.notes.push(format!(
-                    "{}: node {} ({name}): {e}; it is not drawn",
-                    self.path.display(),
-                    node.index()
-                ));
-                // An empty node, as a node without content would be.
-                return Ok(GltfNode::default());
+        let (transform, local, motion) = match self.moving.remove(&node.index()) {
+            Some((tracks, channel)) => {
+                let rest = rest_pose(node).ok_or_else(|| {
+                    ModelError::new(
+                        self.path,
+                        Some(Place::Key(format!("nodes[{}].matrix", node.index()))),
+                        format!(
+                            "the node is animated ({channel}), and its matrix is not a \
+                             translation, rotation and scale, which is all the format \
+                             allows an animated node"
+                        ),
+                    )
+                })?;
+                let motion = Arc::new(Motion::new(rest, tracks));
+                self.duration = self.duration.max(motion.end());
+                self.animated = true;
+                // A pose singular at time 0 is not drawn then (`transform_at`).
+                let transform = motion.transform_at(0.0).unwrap_or_default();
+                (transform, Local::Moving(motion.clone()), Some(motion))
+            }
+            None => {
+                let local =
+                    DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+                match Transform::from_matrix(local) {
+                    Ok(t) => (t, Local::Fixed(local), None),
+                    Err(e) => {
+                        let name = for_terminal(node.name().unwrap_or("unnamed"), NAME_CHARS);
+                        self.notes.push(format!(
+                            "{}: node {} ({name}): {e}; it is not drawn",
+                            self.path.display(),
+                            node.index()
+                        ));
+                        // An empty node, as a node without content would be.
+                        return Ok(GltfNode::default());
+                    }
+                }
             }
         };
+        let placement = parent.then(local);
         if let Some(camera) = node.camera() {
-            self.camera(&camera, &world);
+            self.camera(&camera, &placement);
         }
         if let Some(light) = node.light() {
-            self.light(&light, &world)?;
+            self.light(&light, &placement)?;
         }
         let meshes = node
             .mesh()
@@ -261,19 +457,21 @@ impl Import<'_> {
             .unwrap_or_default();
         let children = node
             .children()
-            .map(|child| self.node(&child, &world, depth + 1))
+            .map(|child| self.node(&child, &placement, depth + 1))
             .collect::<Result<_, _>>()?;
         Ok(GltfNode {
             name: node.name().map(str::to_owned),
             transform,
             meshes,
             children,
+            motion,
         })
     }
 
-    /// Collects a camera as the file has it; it is checked (by
-    /// [`crate::camera::Camera::look_at`]) only if the scene uses it.
-    fn camera(&mut self, camera: &gltf::Camera, world: &DMat4) {
+    /// Collects a camera as the file has it, on a node placed by
+    /// `placement`; it is checked (by [`crate::camera::Camera::look_at`])
+    /// only if the scene uses it.
+    fn camera(&mut self, camera: &gltf::Camera, placement: &Placement) {
         let name = camera
             .name()
             .map_or_else(|| format!("camera {}", camera.index()), str::to_owned);
@@ -285,25 +483,18 @@ impl Import<'_> {
                 view_height: 2.0 * f64::from(o.ymag()),
             },
         };
-        let (Some(forward), Some(up)) = (
-            world.transform_vector3(-DVec3::Z).try_normalize(),
-            world.transform_vector3(DVec3::Y).try_normalize(),
-        ) else {
-            return;
-        };
-        self.cameras.push(GltfCamera {
+        self.cameras.push(CameraRig {
             name,
-            position: world.transform_point3(DVec3::ZERO),
-            forward,
-            up,
             projection,
+            placement: placement.clone(),
         });
     }
 
+    /// Collects and checks a light, on a node placed by `placement`.
     fn light(
         &mut self,
         light: &gltf::khr_lights_punctual::Light,
-        world: &DMat4,
+        placement: &Placement,
     ) -> Result<(), ModelError> {
         use gltf::khr_lights_punctual::Kind;
         let at = format!("extensions.KHR_lights_punctual.lights[{}]", light.index());
@@ -322,13 +513,8 @@ impl Import<'_> {
             .map_err(fault("intensity"))?;
         let color = Rgb::from_array(given) * intensity.min(1.0);
         let kind = match light.kind() {
-            Kind::Directional => match world.transform_vector3(-DVec3::Z).try_normalize() {
-                Some(direction) => LightKind::Directional { direction },
-                None => return Ok(()),
-            },
-            Kind::Point => LightKind::Point {
-                position: world.transform_point3(DVec3::ZERO),
-            },
+            Kind::Directional => LocalLight::Directional,
+            Kind::Point => LocalLight::Point,
             Kind::Spot {
                 inner_cone_angle,
                 outer_cone_angle,
@@ -341,24 +527,63 @@ impl Import<'_> {
                         "expected 0 <= innerConeAngle <= outerConeAngle <= π/2, found {inner} and {outer}"
                     )));
                 }
-                let position = world.transform_point3(DVec3::ZERO);
-                let axis = world.transform_vector3(-DVec3::Z);
-                match SpotLight::new(position, axis, inner, outer, 0.0) {
-                    Some(spot) => LightKind::Spot(spot),
-                    None => return Ok(()),
-                }
+                LocalLight::Spot { inner, outer }
             }
         };
-        let light = Light::new(kind, color);
-        values::check_light(&light).map_err(|f| {
+        // Its colours, which are all `check_light` reads, are the same
+        // wherever it stands.
+        let stand_in = Light::new(
+            LightKind::Point {
+                position: DVec3::ZERO,
+            },
+            color,
+        );
+        values::check_light(&stand_in).map_err(|f| {
             ModelError::new(
                 self.path,
                 Some(Place::Key(at.clone())),
                 format!("{}: {}", f.field, f.message),
             )
         })?;
-        self.lights.push(light);
+        self.lights.push(LightRig {
+            kind,
+            color,
+            placement: placement.clone(),
+        });
         Ok(())
+    }
+}
+
+/// The translation, rotation and scale of `node` at rest, from its matrix
+/// if it has one (`None` if that matrix is not a translation × rotation ×
+/// scale).
+fn rest_pose(node: &gltf::Node) -> Option<Rest> {
+    match node.transform() {
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => Some(Rest {
+            translation: DVec3::from_array(translation.map(f64::from)),
+            rotation: DVec4::from_array(rotation.map(f64::from)),
+            scale: DVec3::from_array(scale.map(f64::from)),
+        }),
+        gltf::scene::Transform::Matrix { matrix } => {
+            let m = DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)));
+            let (scale, rotation, translation) = m.to_scale_rotation_translation();
+            let again = DMat4::from_scale_rotation_translation(scale, rotation, translation);
+            let size = m.to_cols_array().iter().fold(1.0f64, |a, x| a.max(x.abs()));
+            let error = (again - m)
+                .to_cols_array()
+                .iter()
+                .fold(0.0f64, |a, x| a.max(x.abs()));
+            // Not a number (a singular matrix) fails too.
+            (error <= 1e-6 * size).then_some(Rest {
+                translation,
+                rotation: DVec4::from(rotation),
+                scale,
+            })
+        }
     }
 }
 

@@ -528,7 +528,7 @@ pub(super) fn load_buffers(
 /// coordinates) as they are or, for a normalized accessor, mapped to 0..1
 /// (unsigned) or -1..1 (signed) as the glTF specification says. `None` for
 /// a type no use allows.
-fn read_values<const N: usize>(
+pub(super) fn read_values<const N: usize>(
     accessor: &gltf::Accessor,
     buffers: &[Buffer],
 ) -> Result<Option<Vec<[f64; N]>>, String>

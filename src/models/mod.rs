@@ -5,6 +5,7 @@
 //! ply-rs, stl_io, gltf, image, exr) except NFF, whose grammar is a dozen
 //! lines.
 
+mod gltf_animation;
 mod gltf_checks;
 mod gltf_import;
 mod gltf_meshes;
