@@ -173,7 +173,8 @@ pub const MAX_MTL_LIBRARIES: usize = 1000;
 /// for each byte the file and its buffers hold. A file whose primitives share
 /// nothing comes to at most one (an index takes a byte or more, a vertex
 /// three); primitives that combine shared accessors differently decode them
-/// again, and past this many times a small file would take gigabytes.
+/// again, and past this many times a small file would take gigabytes. The
+/// keys of its animations share the same budget.
 pub const GLTF_DECODED_PER_BYTE: usize = 4;
 
 /// What any glTF file may decode to, however small.

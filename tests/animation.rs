@@ -286,3 +286,34 @@ fn frame_options_are_checked() {
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+#[test]
+fn a_gltf_file_moves_with_the_scene_clock() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let gltf = strahl::models::load_gltf(&data.join("animated.gltf")).unwrap();
+    let yaml = "animation: { frames: 25, fps: 12 }
+camera: { file: animated.gltf }
+lights: [{ import: { file: animated.gltf } }]
+objects: [{ import: { file: animated.gltf } }]
+";
+    let file = data.join("scene.yaml");
+    let mut s = SceneSource::from_text(
+        yaml.to_owned(),
+        file.to_str().unwrap(),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let mut bounds = Vec::new();
+    for t in [0.0, 0.5, 1.0] {
+        let graph = s.at(t).unwrap();
+        let camera = &gltf.cameras_at(t)[0];
+        assert!(
+            (graph.camera.position() - camera.position).length() < 1e-9,
+            "camera at {t}"
+        );
+        assert_eq!(graph.lights, gltf.lights_at(t), "lights at {t}");
+        bounds.push(Scene::new(graph).unwrap().summary().bounds.unwrap());
+    }
+    assert!(s.changes_over_time());
+    assert_ne!(bounds[0], bounds[1], "the meshes move");
+}

@@ -369,7 +369,7 @@ fn add_accessor(gltf: &mut Value, dir: &Path, kind: &str, values: &[f32]) -> usi
 #[test]
 fn samplers_and_channels_that_break_the_rules_are_errors_naming_them() {
     type Edit = fn(&mut Value, &Path);
-    let cases: [(Edit, &str, &str); 17] = [
+    let cases: [(Edit, &str, &str); 16] = [
         (
             |g, d| {
                 g["animations"][0]["samplers"][0]["input"] =
@@ -462,17 +462,6 @@ fn samplers_and_channels_that_break_the_rules_are_errors_naming_them() {
             "node 99 does not exist, the file has 7",
         ),
         (
-            |g, _| {
-                g["nodes"]
-                    .as_array_mut()
-                    .unwrap()
-                    .push(json!({"name": "offstage"}));
-                g["animations"][1]["channels"][1]["target"]["node"] = 7.into();
-            },
-            "animations[1].channels[1].target.node",
-            "node 7 is not in the scene read",
-        ),
-        (
             |g, _| g["animations"][0]["channels"][2]["target"]["path"] = "pointer".into(),
             "animations[0].channels[2].target.path",
             "expected translation, rotation, scale or weights",
@@ -499,4 +488,18 @@ fn samplers_and_channels_that_break_the_rules_are_errors_naming_them() {
             "case {k}: {e}"
         );
     }
+}
+
+#[test]
+fn channels_of_nodes_outside_the_scene_move_nothing() {
+    // Blender writes files with several scenes; a node that is not drawn
+    // may still be animated.
+    let dir = tempfile::tempdir().unwrap();
+    let mut gltf = animated_json();
+    gltf["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"name": "offstage"}));
+    gltf["animations"][1]["channels"][1]["target"]["node"] = 7.into();
+    assert!(load_edited(dir.path(), &gltf).is_ok());
 }

@@ -79,7 +79,7 @@ fn build_graph(
         match light_def {
             ast::LightDef::Import(f) => {
                 let scene = models.gltf(&f.file, &path.key("import").key("file"))?;
-                graph.lights.extend(scene.lights.iter().copied());
+                graph.lights.extend(scene.lights_at(models.time));
             }
             other => graph.lights.push(light(other, &path)?),
         }

@@ -87,7 +87,7 @@ impl FileCache {
     /// Whether a model file read so far moves over time.
     #[must_use]
     pub fn animated(&self) -> bool {
-        false
+        self.models.gltf.values().any(|g| g.value.is_animated())
     }
 
     /// The model files and the pictures, to be read through at once.

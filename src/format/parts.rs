@@ -143,23 +143,21 @@ fn pinhole(def: &ast::CameraDef, path: &Path, models: &mut Models) -> Result<Cam
             );
         }
         let scene = models.gltf(file, &path.key("file"))?;
+        // Placed as the file's animations have it at the scene's time.
+        let cameras = scene.cameras_at(models.time);
         let chosen = match &def.name {
-            Some(name) => scene
-                .cameras
-                .iter()
-                .find(|c| &c.name == name)
-                .ok_or_else(|| {
-                    let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
-                    BuildError::Invalid {
-                        path: path.key("name").segments(),
-                        message: format!(
-                            "`{file}` has no camera `{name}` (it has {})",
-                            super::error::one_of(&names)
-                        ),
-                        suggestion: closest(name, names.iter().copied()).map(str::to_owned),
-                    }
-                })?,
-            None => scene.cameras.first().ok_or_else(|| {
+            Some(name) => cameras.iter().find(|c| &c.name == name).ok_or_else(|| {
+                let names: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
+                BuildError::Invalid {
+                    path: path.key("name").segments(),
+                    message: format!(
+                        "`{file}` has no camera `{name}` (it has {})",
+                        super::error::one_of(&names)
+                    ),
+                    suggestion: closest(name, names.iter().copied()).map(str::to_owned),
+                }
+            })?,
+            None => cameras.first().ok_or_else(|| {
                 BuildError::invalid(&path.key("file"), format!("`{file}` has no camera"))
             })?,
         };

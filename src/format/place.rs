@@ -31,20 +31,34 @@ pub fn nff_graph(nff: NffScene) -> SceneGraph {
 
 /// Adds a glTF file's materials to `graph` and returns its scene as one
 /// group, its nodes' materials pointing into the graph's table.
-pub(super) fn gltf_root(scene: &GltfScene, graph: &mut SceneGraph, _time: f64) -> Node {
+pub(super) fn gltf_root(scene: &GltfScene, graph: &mut SceneGraph, time: f64) -> Node {
     let ids = add_materials(graph, scene.materials.iter().cloned());
-    Node::group(scene.nodes.iter().map(|n| gltf_node(n, &ids)).collect())
+    Node::group(
+        scene
+            .nodes
+            .iter()
+            .map(|n| gltf_node(n, &ids, time))
+            .collect(),
+    )
 }
 
-/// A glTF node as a group of its meshes, then its children.
-fn gltf_node(node: &GltfNode, ids: &[MaterialId]) -> Node {
+/// A glTF node, posed at `time`, as a group of its meshes, then its
+/// children; a node whose pose is singular then (scaled to nothing) is
+/// drawn with nothing below it.
+fn gltf_node(node: &GltfNode, ids: &[MaterialId], time: f64) -> Node {
+    let Some(transform) = node.transform_at(time) else {
+        return Node::group(Vec::new());
+    };
     let meshes = node.meshes.iter().map(|part| {
         let mut shape = Node::shape(Primitive::Mesh(part.mesh.clone()));
         shape.material = id(ids, part.material);
         shape
     });
-    let children = node.children.iter().map(|child| gltf_node(child, ids));
-    let mut group = Node::group(meshes.chain(children).collect()).with_transform(node.transform);
+    let children = node
+        .children
+        .iter()
+        .map(|child| gltf_node(child, ids, time));
+    let mut group = Node::group(meshes.chain(children).collect()).with_transform(transform);
     group.name.clone_from(&node.name);
     group
 }

@@ -376,14 +376,10 @@ pub(super) fn read_animations(
                     ));
                 }
             };
+            // A node of another scene is not drawn, so its channel moves
+            // nothing (Blender writes files with several scenes).
             if !in_scene.get(node).copied().unwrap_or(false) {
-                return Err(fail(
-                    "target.node",
-                    format!(
-                        "node {node} is not in the scene read (the file's default scene, \
-                         or its first); only that scene's nodes can be animated"
-                    ),
-                ));
+                continue;
             }
             // Checked by the crate's validation (`Gltf` is validated).
             let s = channel.sampler.value();
