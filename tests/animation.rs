@@ -144,7 +144,14 @@ fn bad_keys_are_errors_with_their_place() {
             "[[0, 1], [0, 2]]",
             "keys must rise: key 1 at 0 s does not come after key 0 at 0 s",
         ),
-        ("[[0, 1], [1, [1, 2]]]", "every key holds the same kind"),
+        (
+            "[[0, [1, 2, 3]], [1, [1, 2]]]",
+            "key 0 holds a list of 3, this one a list of 2",
+        ),
+        (
+            "[[0, 1], [1, { axis: [0, 1, 0], angle: 3 }]]",
+            "every key holds the same kind",
+        ),
         ("[[0, \"red\"]]", "a keyed value is a number"),
         ("[]", "at least one key"),
         ("[[0]]", "expected a key `[time, value]`"),
@@ -316,4 +323,40 @@ objects: [{ import: { file: animated.gltf } }]
     }
     assert!(s.changes_over_time());
     assert_ne!(bounds[0], bounds[1], "the meshes move");
+}
+
+#[test]
+fn a_moving_camera_over_still_shapes_renders_each_frame_as_alone() {
+    // Only the view is keyed: the shapes are compiled once for the sequence.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("flyby.yaml");
+    std::fs::write(
+        &scene,
+        "animation: { frames: 4, fps: 2 }
+image: { width: 24, height: 16 }
+camera: { position: { keys: [[0, [0, 1, -5]], [1.5, [3, 2, -4]]], interpolation: smooth }, look_at: [0, 0, 0] }
+lights: [{ point: { position: [0, 5, -5], color: { keys: [[0, 1], [1.5, [1, 0.5, 0]]] } } }]
+fog: { color: 0.5, distance: { keys: [[0, 50], [1.5, 5]] } }
+objects: [{ sphere: {} }, { plane: { normal: [0, 1, 0], point: [0, -1, 0] } }]
+",
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", scene, "--quiet"];
+        args.extend_from_slice(extra);
+        let out = strahl(&args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["-o", "f.#.png"]);
+    for f in 0..4 {
+        let alone = format!("alone{f}.png");
+        run(&["--frame", &f.to_string(), "-o", &alone]);
+        let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+        assert_eq!(read(&format!("f.{f}.png")), read(&alone), "frame {f}");
+    }
 }

@@ -610,7 +610,8 @@ struct Sequence<'a> {
     /// The warnings said so far, each said once for the whole sequence.
     said: std::collections::HashSet<String>,
     /// The compiled scene and the files it was made from, kept for the next
-    /// frame when nothing in the scene moves.
+    /// frame when its shapes and materials do not move (the camera, lights,
+    /// fog and background of each frame are put in).
     still: Option<(Scene, Vec<PathBuf>)>,
     /// The fingerprint of the scene file and the files it reads, and the
     /// files it covers.
@@ -631,16 +632,23 @@ impl Sequence<'_> {
         let limits = self.limits;
         let aovs = args.aov.unwrap_or_default();
         let (scene, sources) = match self.still.take() {
-            Some(still) => still,
+            Some((mut scene, sources)) => {
+                if source.changes_over_time() {
+                    // Only what sees and lights the shapes moves.
+                    let view = source.view_at(time).map_err(|e| describe_load_error(&e))?;
+                    self.warn(&view.notes);
+                    scene.camera = view.camera;
+                    scene.lights = view.lights;
+                    scene.fog = view.fog;
+                    scene.background = view.background;
+                    scene.ambient = view.ambient;
+                }
+                self.check_roles(output, &sources)?;
+                (scene, sources)
+            }
             None => {
                 let mut graph = source.at(time).map_err(|e| describe_load_error(&e))?;
-                if !args.quiet {
-                    for note in &graph.notes {
-                        if self.said.insert(note.clone()) {
-                            eprintln!("warning: {}", crate::text::escape(note, 2000, false));
-                        }
-                    }
-                }
+                self.warn(&graph.notes);
                 apply_overrides(&mut graph.settings, args, &limits);
                 let s = graph.settings;
                 limits
@@ -697,7 +705,7 @@ impl Sequence<'_> {
         if exr {
             frame_image.fingerprint = Some(print);
         }
-        if !source.changes_over_time() {
+        if !source.shapes_change_over_time() {
             self.still = Some((scene, sources));
         }
         if stats.rays.over_budget > 0 && !args.quiet {
@@ -765,6 +773,18 @@ impl Sequence<'_> {
             eprintln!("  rays: {}", rays_by_kind(&stats));
         }
         Ok(())
+    }
+
+    /// Says each warning once for the whole sequence, unless quiet.
+    fn warn(&mut self, notes: &[String]) {
+        if self.args.quiet {
+            return;
+        }
+        for note in notes {
+            if self.said.insert(note.clone()) {
+                eprintln!("warning: {}", crate::text::escape(note, 2000, false));
+            }
+        }
     }
 
     /// Nothing the render writes or removes may be one of its inputs, or

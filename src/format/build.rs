@@ -26,6 +26,15 @@ use std::collections::BTreeMap;
 
 /// Validates the file and composes its scene graph. `root` is the file's tree:
 /// `define` and `objects` are decoded from it one entry at a time.
+/// How much of the file a build reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Scope {
+    /// All of it.
+    Everything,
+    /// The settings, camera, lights, fog, background and ambient only.
+    View,
+}
+
 /// `files` holds the model files and pictures read by earlier builds of
 /// the same scene (the frames before); `time` is the scene's time, at
 /// which animated model files are posed.
@@ -35,8 +44,9 @@ pub(crate) fn build(
     limits: &Limits,
     files: &mut FileCache,
     time: f64,
+    scope: Scope,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root, limits, files, time).map_err(|e| e.located(root))
+    build_graph(file, root, limits, files, time, scope).map_err(|e| e.located(root))
 }
 
 fn build_graph(
@@ -45,6 +55,7 @@ fn build_graph(
     limits: &Limits,
     files: &mut FileCache,
     time: f64,
+    scope: Scope,
 ) -> Result<SceneGraph> {
     let top = Path::Root;
     // Two views of the cache: the model files, and the pictures shapes and
@@ -85,6 +96,11 @@ fn build_graph(
         }
     }
 
+    if scope == Scope::View {
+        graph.notes.append(&mut models.notes);
+        graph.sources = models.sources;
+        return Ok(graph);
+    }
     let mut builder = Builder {
         graph,
         material_names: BTreeMap::new(),

@@ -15,15 +15,31 @@ use crate::math::DVec3;
 /// samples and the clock itself stay the same through a sequence.
 const UNKEYED: [&str; 2] = ["image", "animation"];
 
-/// Whether the file keys any value (so that its frames differ).
-pub(super) fn has_keys(root: NodeRef) -> bool {
-    let mut found = false;
+/// The top-level keys whose keyed values change only the view of the scene
+/// (what lights it and sees it), not its shapes or materials.
+const VIEW: [&str; 5] = ["camera", "lights", "fog", "background", "ambient"];
+
+/// What the file keys: something of the view (camera, lights, fog,
+/// background, ambient), and something else (shapes, transforms,
+/// materials).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(super) struct KeyedParts {
+    pub view: bool,
+    pub geometry: bool,
+}
+
+/// What the file keys.
+pub(super) fn keyed_parts(root: NodeRef) -> KeyedParts {
+    let mut parts = KeyedParts::default();
     // A misplaced key is reported when the frame is resolved.
-    let _ = walk(root, &mut Vec::new(), &mut Vec::new(), &mut |_, _| {
-        found = true;
+    let _ = walk(root, &mut Vec::new(), &mut Vec::new(), &mut |_, path| {
+        match path.first() {
+            Some(Segment::Key(top)) if VIEW.contains(&top.as_str()) => parts.view = true,
+            _ => parts.geometry = true,
+        }
         Ok(())
     });
-    found
+    parts
 }
 
 /// Replaces every keyed value of `tree` by its value at `time` (seconds).
@@ -273,6 +289,7 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
         ));
     }
     let mut keys: Vec<Key<'t>> = Vec::with_capacity(items.len());
+    let mut widest = 1;
     for i in 0..items.len() {
         let item = items.get(i).expect("index in range");
         let pair = match item.value() {
@@ -324,8 +341,12 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
             )
         })?;
         if let Some(first) = keys.first() {
+            // A single number stands for as many as the others hold (a grey
+            // level beside colours, a uniform scale beside vectors).
             let same = match (&first.value, &value) {
-                (KeyValue::Numbers(a), KeyValue::Numbers(b)) => a.len() == b.len(),
+                (KeyValue::Numbers(a), KeyValue::Numbers(b)) => {
+                    a.len() == b.len() || a.len() == 1 || b.len() == 1
+                }
                 (KeyValue::Rotation(..), KeyValue::Rotation(..)) => true,
                 _ => false,
             };
@@ -342,11 +363,33 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
                 ));
             }
         }
+        if let KeyValue::Numbers(v) = &value {
+            if widest > 1 && v.len() > 1 && v.len() != widest {
+                return Err(error(
+                    v_node,
+                    path,
+                    &at(i, Some(1)),
+                    format!(
+                        "every key holds the same kind of value: earlier keys hold {widest} \
+                         numbers, this one {}",
+                        v.len()
+                    ),
+                ));
+            }
+            widest = widest.max(v.len());
+        }
         keys.push(Key {
             time,
             node: v_node,
             value,
         });
+    }
+    for key in &mut keys {
+        if let KeyValue::Numbers(v) = &mut key.value
+            && v.len() == 1
+        {
+            *v = vec![v[0]; widest];
+        }
     }
     Ok(keys)
 }

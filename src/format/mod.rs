@@ -92,7 +92,10 @@ pub struct SceneSource {
     limits: Limits,
     files: FileCache,
     clock: Option<Clock>,
-    keyed: bool,
+    keyed: keyed::KeyedParts,
+    /// The file's tree as read when it was opened: each frame of an
+    /// animated scene starts from a copy instead of from the text.
+    tree: Option<tree::Tree<'static>>,
 }
 
 impl SceneSource {
@@ -157,21 +160,25 @@ impl SceneSource {
             max_texture_pixels: limits.max_texture_pixels,
             allowed: options.allowed.clone(),
         };
-        let mut source = SceneSource {
+        let (clock, keyed, tree) = match nff {
+            Some(_) => (None, keyed::KeyedParts::default(), None),
+            None => {
+                let tree = parse(&text, shown, &limits)?;
+                let (clock, keyed) =
+                    read_clock(&tree).map_err(|e| e.into_load_error(shown, &text))?;
+                (clock, keyed, Some(tree.into_owned()))
+            }
+        };
+        Ok(SceneSource {
             shown: shown.to_owned(),
             text,
             nff,
             limits,
             files: FileCache::new(base, model_options),
-            clock: None,
-            keyed: false,
-        };
-        if source.nff.is_none() {
-            let (clock, keyed) = source.read_clock()?;
-            source.clock = clock;
-            source.keyed = keyed;
-        }
-        Ok(source)
+            clock,
+            keyed,
+            tree,
+        })
     }
 
     /// The scene's `animation`, if it has one.
@@ -184,44 +191,74 @@ impl SceneSource {
     /// value, or a model file it has read so far is animated.
     #[must_use]
     pub fn changes_over_time(&self) -> bool {
-        self.keyed || self.files.animated()
+        self.keyed.view || self.shapes_change_over_time()
+    }
+
+    /// Whether the scene's shapes or materials may differ from one time to
+    /// another: it keys a value outside the camera, lights, fog, background
+    /// and ambient, or a model file it has read so far is animated. Where
+    /// not, [`SceneSource::view_at`] gives all that changes.
+    #[must_use]
+    pub fn shapes_change_over_time(&self) -> bool {
+        self.keyed.geometry || self.files.animated()
+    }
+
+    /// The view of the scene at `time` seconds: a graph with its settings,
+    /// camera, lights, fog, background and ambient, and no materials or
+    /// objects (which are not read). A scene whose shapes do not change takes
+    /// these into its compiled form for each frame.
+    pub fn view_at(&mut self, time: f64) -> Result<SceneGraph, Box<LoadError>> {
+        self.build_at(time, build::Scope::View)
     }
 
     /// The scene at `time` seconds, validated.
     pub fn at(&mut self, time: f64) -> Result<SceneGraph, Box<LoadError>> {
+        self.build_at(time, build::Scope::Everything)
+    }
+
+    fn build_at(&mut self, time: f64, scope: build::Scope) -> Result<SceneGraph, Box<LoadError>> {
         if let Some(path) = &self.nff {
             return load_nff(path, &self.text, &self.shown, &self.limits);
         }
         let text = self.text.as_str();
         let file = self.shown.as_str();
         let located = |e: error::NodeError| e.into_load_error(file, text);
-        let mut tree = parse(text, file, &self.limits)?;
+        // A scene that may be built at several times keeps its tree for the
+        // next; a still hands it over to its one build.
+        let animated = self.clock.is_some() || self.keyed.view || self.keyed.geometry;
+        let kept = if animated {
+            self.tree.clone()
+        } else {
+            self.tree.take()
+        };
+        let mut tree = match kept {
+            Some(tree) => tree,
+            None => parse(text, file, &self.limits)?,
+        };
         keyed::resolve(&mut tree, time).map_err(located)?;
         let root = tree.root();
         let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-        build::build(&ast, root, &self.limits, &mut self.files, time).map_err(located)
+        build::build(&ast, root, &self.limits, &mut self.files, time, scope).map_err(located)
     }
+}
 
-    /// The file's clock (checked) and whether it keys any value.
-    fn read_clock(&self) -> Result<(Option<Clock>, bool), Box<LoadError>> {
-        let located = |e: error::NodeError| e.into_load_error(&self.shown, &self.text);
-        let tree = parse(&self.text, &self.shown, &self.limits)?;
-        let root = tree.root();
-        let keyed = keyed::has_keys(root);
-        let tree::Value::Map(entries) = root.value() else {
-            // The build says what a scene file must hold.
-            return Ok((None, keyed));
-        };
-        let Some(node) = entries.find("animation") else {
-            return Ok((None, keyed));
-        };
-        let top = path::Path::Root;
-        let at = top.key("animation");
-        let def: ast::AnimationDef = de::decode(node, &at).map_err(located)?;
-        parts::clock(&def, &at)
-            .map(|c| (Some(c), keyed))
-            .map_err(|e| located(e.located(root)))
-    }
+/// The file's clock (checked) and what it keys.
+fn read_clock(tree: &tree::Tree) -> Result<(Option<Clock>, keyed::KeyedParts), error::NodeError> {
+    let root = tree.root();
+    let keyed = keyed::keyed_parts(root);
+    let tree::Value::Map(entries) = root.value() else {
+        // The build says what a scene file must hold.
+        return Ok((None, keyed));
+    };
+    let Some(node) = entries.find("animation") else {
+        return Ok((None, keyed));
+    };
+    let top = path::Path::Root;
+    let at = top.key("animation");
+    let def: ast::AnimationDef = de::decode(node, &at)?;
+    parts::clock(&def, &at)
+        .map(|c| (Some(c), keyed))
+        .map_err(|e| e.located(root))
 }
 
 /// The file's text as a tree of positioned nodes.

@@ -63,7 +63,7 @@ struct Slot {
 }
 
 /// A parsed document.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Tree<'a> {
     nodes: Vec<Slot>,
     children: Vec<u32>,
@@ -216,6 +216,23 @@ impl<'t> NodeRef<'t> {
             }
         }
         node
+    }
+}
+
+impl Tree<'_> {
+    /// The tree with its own copy of its strings (each distinct string is
+    /// stored once), so that it can outlive the text it was read from.
+    pub(super) fn into_owned(self) -> Tree<'static> {
+        Tree {
+            nodes: self.nodes,
+            children: self.children,
+            strings: self
+                .strings
+                .into_iter()
+                .map(|s| Cow::Owned(s.into_owned()))
+                .collect(),
+            root: self.root,
+        }
     }
 }
 
