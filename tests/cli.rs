@@ -408,3 +408,83 @@ fn default_output_is_named_after_the_scene() {
     assert!(result.status.success(), "{}", text(&result.stderr));
     assert!(dir.path().join("seed.png").exists());
 }
+
+#[test]
+fn tiles_merge_into_the_one_go_picture() {
+    let dir = temp();
+    let p = |name: &str| path_str(&dir.path().join(name)).to_owned();
+    let small = ["--width", "40", "--height", "30", "--samples", "2"];
+    let render = |extra: &[&str]| {
+        let mut args = vec!["render", "scenes/lights.yaml", "--quiet"];
+        args.extend_from_slice(&small);
+        args.extend_from_slice(extra);
+        let out = strahl(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        out
+    };
+    render(&["-o", &p("full.exr"), "--aov", "depth"]);
+    render(&["-o", &p("full.png")]);
+    for i in 0..3 {
+        let progress = render(&[
+            "-o",
+            &p(&format!("part{i}.exr")),
+            "--aov",
+            "depth",
+            "--tile",
+            &format!("{i}/3"),
+            "--progress",
+            "json",
+        ]);
+        let lines = text(&progress.stderr);
+        let last = lines.lines().last().unwrap();
+        assert_eq!(last, r#"{"frame":0,"done":10,"total":10}"#, "{lines}");
+    }
+    let parts = [p("part2.exr"), p("part0.exr"), p("part1.exr")];
+    for out in ["merged.exr", "merged.png"] {
+        let mut args = vec!["merge", "-q"];
+        let target = p(out);
+        args.push(&target);
+        args.extend(parts.iter().map(String::as_str));
+        let result = strahl(&args);
+        assert!(result.status.success(), "{}", text(&result.stderr));
+    }
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert_eq!(read("merged.exr"), read("full.exr"));
+    assert_eq!(read("merged.png"), read("full.png"));
+
+    // A gap, and parts of another render, are refused with status 1 and
+    // nothing written.
+    let gap = strahl(&["merge", &p("gap.png"), &parts[0], &parts[1]]);
+    assert_eq!(gap.status.code(), Some(1));
+    assert_says(&gap, "are in no part");
+    render(&[
+        "-o",
+        &p("other.exr"),
+        "--aov",
+        "depth",
+        "--tile",
+        "1/3",
+        "--max-depth",
+        "1",
+    ]);
+    let mixed = strahl(&[
+        "merge",
+        &p("mixed.png"),
+        &parts[0],
+        &parts[1],
+        &p("other.exr"),
+    ]);
+    assert_eq!(mixed.status.code(), Some(1));
+    assert_says(&mixed, "other.exr");
+    assert!(!dir.path().join("gap.png").exists() && !dir.path().join("mixed.png").exists());
+    // A tile or crop that does not exist is a usage error.
+    for bad in [["--tile", "3/3"], ["--crop", "0,0,41,5"]] {
+        let mut args = vec!["render", "scenes/lights.yaml", "-o"];
+        let out = p("bad.exr");
+        args.push(&out);
+        args.extend_from_slice(&small);
+        args.extend_from_slice(&bad);
+        let result = strahl(&args);
+        assert_eq!(result.status.code(), Some(2), "{bad:?}");
+    }
+}

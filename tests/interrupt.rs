@@ -319,3 +319,71 @@ fn a_checkpoint_is_refused_once_a_model_file_it_used_has_changed() {
     assert!(resumed.status.success(), "{}", text(&resumed.stderr));
     assert!(text(&resumed.stderr).contains("rows resumed"));
 }
+
+#[test]
+fn ctrl_c_in_a_sequence_keeps_the_finished_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f.##.png");
+    let args = [
+        "render",
+        "scenes/bounce.yaml",
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--samples",
+        "64",
+        "--frames",
+        "0..5",
+        "--threads",
+        "2",
+        "--progress",
+        "json",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    let mut child = strahl().args(args).stderr(Stdio::piped()).spawn().unwrap();
+    // Stop it once frame 1 is written (frame 2 has begun).
+    let second = dir.path().join("f.01.png");
+    let start = Instant::now();
+    while !second.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sequence ended early"
+        );
+        assert!(start.elapsed() < Duration::from_secs(120), "no frame 1");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let result = finish(child);
+    let stderr = text(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("--skip-existing renders the rest"),
+        "{stderr}"
+    );
+    let written: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(
+        written
+            .iter()
+            .all(|n| n.starts_with("f.") && n.ends_with(".png")),
+        "{written:?}"
+    );
+    assert!(written.len() >= 2 && written.len() < 6, "{written:?}");
+    // Every frame written is whole, and the rest follow with --skip-existing.
+    let whole = std::fs::read(&second).unwrap();
+    let rerun = strahl().args(args).arg("--skip-existing").output().unwrap();
+    assert!(rerun.status.success(), "{}", text(&rerun.stderr));
+    assert_eq!(std::fs::read(&second).unwrap(), whole);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 6);
+}

@@ -557,6 +557,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
         args,
         limits: options.limits,
         cancel,
+        animated: clock.is_some(),
         said: std::collections::HashSet::new(),
         still: None,
         files_print: None,
@@ -607,6 +608,8 @@ struct Sequence<'a> {
     args: &'a RenderArgs,
     limits: Limits,
     cancel: Arc<AtomicBool>,
+    /// Whether the scene has an `animation` (so that its pictures are frames).
+    animated: bool,
     /// The warnings said so far, each said once for the whole sequence.
     said: std::collections::HashSet<String>,
     /// The compiled scene and the files it was made from, kept for the next
@@ -719,7 +722,9 @@ impl Sequence<'_> {
         if stats.interrupted {
             let mut message = format!(
                 "interrupted {}after {} of {} rows",
-                frame.map_or_else(String::new, |f| format!("in frame {f} ")),
+                frame
+                    .filter(|_| self.animated)
+                    .map_or_else(String::new, |f| format!("in frame {f} ")),
                 stats.rows_done,
                 stats.rows_total
             );
