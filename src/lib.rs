@@ -41,6 +41,7 @@ pub mod bvh;
 pub mod camera;
 pub mod checkpoint;
 pub mod cli;
+pub mod exr_file;
 pub mod format;
 pub mod geometry;
 pub mod image;

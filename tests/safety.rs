@@ -28,8 +28,18 @@ fn stderr(o: &Output) -> String {
 }
 
 fn assert_refused(o: &Output, needle: &str) {
+    assert_refused_with(o, needle, 1);
+}
+
+/// Refused as a command line that cannot work (status 2): paths that name
+/// one file twice.
+fn assert_clash(o: &Output, needle: &str) {
+    assert_refused_with(o, needle, 2);
+}
+
+fn assert_refused_with(o: &Output, needle: &str, status: i32) {
     let text = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert_eq!(o.status.code(), Some(status), "{text}");
     assert!(text.contains(needle), "expected {needle:?} in: {text}");
     assert!(!text.contains("panicked"), "{text}");
 }
@@ -113,7 +123,7 @@ fn outputs_that_are_inputs_or_each_other_are_refused_naming_both() {
         let mut args = vec!["render", "s.yaml", "--quiet"];
         args.extend_from_slice(extra);
         let out = strahl_in(&dir, &args);
-        assert_refused(&out, needle);
+        assert_clash(&out, needle);
         assert!(stderr(&out).contains("name the same file"));
         unchanged(&dir);
         assert!(!dir.join("x.png").exists(), "{args:?} rendered");
@@ -132,11 +142,11 @@ fn outputs_that_are_inputs_or_each_other_are_refused_naming_both() {
                 "link.ckpt",
             ],
         );
-        assert_refused(&out, "the scene s.yaml and --checkpoint link.ckpt");
+        assert_clash(&out, "the scene s.yaml and --checkpoint link.ckpt");
         unchanged(&dir);
         std::os::unix::fs::symlink("s.yaml", dir.join("link.png")).unwrap();
         let out = strahl_in(&dir, &["render", "s.yaml", "-o", "link.png"]);
-        assert_refused(&out, "the output link.png and the scene s.yaml");
+        assert_clash(&out, "the output link.png and the scene s.yaml");
         unchanged(&dir);
     }
     // Going on saving to the checkpoint resumed from is the one pairing meant.

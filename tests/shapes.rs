@@ -248,7 +248,11 @@ fn the_program_checks_and_renders_the_new_shapes() {
     assert!(dir.path().join("out.png").exists());
     // The picture is an input like any model file: never overwritten.
     let result = strahl(&["render", scene, "-o", "heights16.png", "-q"]);
-    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(
+        result.status.code(),
+        Some(2),
+        "a command line that cannot work"
+    );
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(stderr.contains("name the same file"), "{stderr}");
     let picture = std::fs::read(dir.path().join("heights16.png")).unwrap();

@@ -12,7 +12,7 @@ use super::{AovSet, Frame, Window};
 use crate::limits::{Limits, MAX_IMAGE_SIDE};
 use exr::meta::attribute::{AttributeValue, IntegerBounds, SampleType};
 use exr::meta::header::LayerAttributes;
-use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
+use exr::prelude::FlatSamples;
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
 
@@ -587,15 +587,8 @@ fn read_into(
         return Err(MergeError::Changed { path: shown(path) });
     }
     drop(meta);
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .pedantic()
-        .from_buffered(Cursor::new(bytes))
-        .map_err(|e| unreadable(damaged(&e)))?;
+    let image =
+        crate::exr_file::first_flat_layer(&bytes, true).map_err(|e| unreadable(damaged(&e)))?;
     let layer = &image.layer_data;
     let list = &layer.channel_data.list;
     let channels: Vec<ChannelInfo> = list

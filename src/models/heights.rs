@@ -131,7 +131,6 @@ fn png_heights(bytes: &[u8]) -> Result<Heights, String> {
 }
 
 fn exr_heights(bytes: &[u8]) -> Result<Heights, String> {
-    use exr::prelude::{ReadChannels, ReadLayers};
     let not_exr = |e: exr::error::Error| format!("not an OpenEXR picture that can be read: {e}");
     // Every layer's size before any samples are read: the reader takes the
     // first layer, and sizes its buffers from the header.
@@ -141,14 +140,7 @@ fn exr_heights(bytes: &[u8]) -> Result<Heights, String> {
         let size = header.layer_size;
         check_size(size.0 as u64, size.1 as u64)?;
     }
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_buffered(Cursor::new(bytes))
-        .map_err(not_exr)?;
+    let image = crate::exr_file::first_flat_layer(bytes, false).map_err(not_exr)?;
     let layer = &image.layer_data;
     let list = &layer.channel_data.list;
     let named = |name: &str| list.iter().find(|c| c.name.eq(name));

@@ -230,7 +230,7 @@ fn decode_jpeg(bytes: &[u8], encoding: Encoding, max_pixels: u64) -> Result<Deco
 
 /// An OpenEXR file's texture, from its first layer.
 fn decode_exr(bytes: &[u8], max_pixels: u64) -> Result<Decoded, String> {
-    use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
+    use exr::prelude::FlatSamples;
     let not_exr = |e: exr::error::Error| format!("not an OpenEXR picture that can be read: {e}");
 
     let meta =
@@ -246,15 +246,9 @@ fn decode_exr(bytes: &[u8], max_pixels: u64) -> Result<Decoded, String> {
         return Err("the OpenEXR picture's first layer holds deep data, not a flat picture".into());
     }
 
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_buffered(Cursor::new(bytes))
-        .map_err(not_exr)?;
-    let layer = image.layer_data;
+    let layer = crate::exr_file::first_flat_layer(bytes, false)
+        .map_err(not_exr)?
+        .layer_data;
     let list = &layer.channel_data.list;
     let find = |name: &str| list.iter().position(|c| c.name.eq(name));
     let picked: Vec<usize> = match (find("R"), find("G"), find("B"), find("Y"), find("A")) {
