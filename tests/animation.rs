@@ -360,3 +360,122 @@ objects: [{ sphere: {} }, { plane: { normal: [0, 1, 0], point: [0, -1, 0] } }]
         assert_eq!(read(&format!("f.{f}.png")), read(&alone), "frame {f}");
     }
 }
+
+#[test]
+fn still_objects_compiled_once_give_the_frames_rendered_alone() {
+    // Keys only inside objects: the other objects are compiled by the first
+    // frame and shared by the rest. Among them a plane, a define, a CSG
+    // object and a pattern bound to a moved node's space; an animated glTF
+    // import moves with its file.
+    let dir = tempfile::tempdir().unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    std::fs::copy(data.join("animated.gltf"), dir.path().join("animated.gltf")).unwrap();
+    let scene = dir.path().join("mixed.yaml");
+    std::fs::write(
+        &scene,
+        "animation: { frames: 4, fps: 4 }
+image: { width: 32, height: 24, samples: 2 }
+camera: { position: [0, 3, -9], look_at: [0, 0.5, 0] }
+lights: [{ point: { position: [-4, 6, -5] } }]
+materials:
+  tiles: { color: { checker: [[1, 1, 1], [0.2, 0.3, 0.4]] } }
+define:
+  post: { group: [{ cylinder: { base: [0, 0, 0], apex: [0, 2, 0], radius: 0.2 } }, { sphere: { center: [0, 2, 0], radius: 0.3 } }] }
+objects:
+  - plane: { normal: [0, 1, 0], point: [0, 0, 0] }
+    material: tiles
+  - instance: post
+    transform: [{ translate: [-2, 0, 1] }]
+  - difference: [{ box: { min: [-0.5, 0, -0.5], max: [0.5, 1, 0.5] } }, { sphere: { center: [0, 1, 0], radius: 0.6 } }]
+    transform: [{ rotate: [0, 30, 0] }, { translate: [2, 0, 1] }]
+  - sphere: { radius: 0.5 }
+    material: tiles
+    transform: [{ scale: 0.5 }, { translate: [0, 1.5, 2] }]
+  - sphere: { radius: 0.5 }
+    material: { color: { keys: [[0, [1, 0, 0]], [1, [0, 0, 1]]] } }
+    transform: [{ translate: { keys: [[0, [-1, 0.5, -1]], [1, [1, 0.5, -1]]], interpolation: smooth } }]
+  - import: { file: animated.gltf }
+    transform: [{ scale: 0.5 }, { translate: [0, 0.1, -2] }]
+",
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", scene, "--quiet"];
+        args.extend_from_slice(extra);
+        let out = strahl(&args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["-o", "f.#.exr", "--aov", "depth"]);
+    let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    for f in 0..4 {
+        let alone = format!("alone{f}.exr");
+        run(&["--frame", &f.to_string(), "-o", &alone, "--aov", "depth"]);
+        assert_eq!(read(&format!("f.{f}.exr")), read(&alone), "frame {f}");
+    }
+    assert_ne!(read("f.0.exr"), read("f.3.exr"), "the sphere moves");
+    let mut s = SceneSource::open(Path::new(scene), &LoadOptions::default()).unwrap();
+    let graph = s.at(0.5).unwrap();
+    assert_eq!(
+        graph.moving,
+        Some(vec![false, false, false, false, true, true])
+    );
+    // Frame 0 draws what the same scene written as a still at time 0 draws
+    // (compiled without the split).
+    let text = std::fs::read_to_string(scene).unwrap();
+    let still = text
+        .replace("animation: { frames: 4, fps: 4 }\n", "")
+        .replace("{ keys: [[0, [1, 0, 0]], [1, [0, 0, 1]]] }", "[1, 0, 0]")
+        .replace(
+            "{ keys: [[0, [-1, 0.5, -1]], [1, [1, 0.5, -1]]], interpolation: smooth }",
+            "[-1, 0.5, -1]",
+        );
+    assert!(!still.contains("keys"));
+    std::fs::write(dir.path().join("still.yaml"), still).unwrap();
+    let out = strahl(
+        &[
+            "render",
+            "still.yaml",
+            "-q",
+            "-o",
+            "still.exr",
+            "--aov",
+            "depth",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success());
+    let pixels = |name: &str| {
+        let scene = Scene::new(strahl::format::load(&dir.path().join(name)).unwrap()).unwrap();
+        scene.summary().bounds
+    };
+    assert_eq!(pixels("still.yaml"), pixels("mixed.yaml"));
+    let frame = |name: &str| exr_values(&dir.path().join(name));
+    let (a, b) = (frame("f.0.exr"), frame("still.exr"));
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "frame 0 differs from the still by {worst}");
+}
+
+/// Every sample of every channel of an EXR file strahl wrote.
+fn exr_values(path: &Path) -> Vec<f32> {
+    use exr::prelude::*;
+    let image = read_all_flat_layers_from_file(path).unwrap();
+    let mut values = Vec::new();
+    for layer in &image.layer_data {
+        for channel in &layer.channel_data.list {
+            if let FlatSamples::F32(v) = &channel.sample_data {
+                values.extend(v.iter().map(|x| if x.is_finite() { *x } else { 1e30 }));
+            }
+        }
+    }
+    values
+}

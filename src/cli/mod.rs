@@ -431,7 +431,23 @@ fn settings_fingerprint(
 }
 
 fn compile(graph: SceneGraph, scene: &Path, limits: &Limits) -> Result<Scene, String> {
-    let compiled = Scene::new(graph).map_err(|e| format!("error: {}: {e}", scene.display()))?;
+    compile_sharing(
+        graph,
+        scene,
+        limits,
+        &mut crate::scene::StillShapes::default(),
+    )
+}
+
+/// [`compile`] for a frame of a sequence, its still objects kept in `still`.
+fn compile_sharing(
+    graph: SceneGraph,
+    scene: &Path,
+    limits: &Limits,
+    still: &mut crate::scene::StillShapes,
+) -> Result<Scene, String> {
+    let compiled =
+        Scene::new_sharing(graph, still).map_err(|e| format!("error: {}: {e}", scene.display()))?;
     limits
         .check_scene(compiled.summary().drawn(), compiled.summary().overlap)
         .map_err(|e| format!("error: {}: {e}", scene.display()))?;
@@ -560,6 +576,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
         animated: clock.is_some(),
         said: std::collections::HashSet::new(),
         still: None,
+        still_shapes: crate::scene::StillShapes::default(),
         files_print: None,
     };
     let pictures = plan.pictures(clock);
@@ -616,6 +633,8 @@ struct Sequence<'a> {
     /// frame when its shapes and materials do not move (the camera, lights,
     /// fog and background of each frame are put in).
     still: Option<(Scene, Vec<PathBuf>)>,
+    /// The objects that do not move, compiled by the first frame.
+    still_shapes: crate::scene::StillShapes,
     /// The fingerprint of the scene file and the files it reads, and the
     /// files it covers.
     files_print: Option<(Vec<PathBuf>, Fingerprint)>,
@@ -663,7 +682,8 @@ impl Sequence<'_> {
                     .map_err(|e| format!("error: {e}"))?;
                 let sources = std::mem::take(&mut graph.sources);
                 self.check_roles(output, &sources)?;
-                (compile(graph, &args.scene, &limits)?, sources)
+                let scene = compile_sharing(graph, &args.scene, &limits, &mut self.still_shapes)?;
+                (scene, sources)
             }
         };
         let settings = scene.settings;

@@ -108,6 +108,9 @@ fn build_graph(
         models,
         shapes: ShapeCache::new(Pictures::new(picture_files)),
         unchecked: Vec::new(),
+        object: None,
+        animated_objects: Vec::new(),
+        animated_in_define: false,
     };
     let materials_path = top.key("materials");
     for (name, def) in &file.materials {
@@ -158,10 +161,20 @@ fn build_graph(
         let path = objects_path.index(i);
         let item = items.get(i).expect("index in range");
         let def: NodeDef = decode(item, &path).map_err(BuildError::Decode)?;
+        builder.object = Some(i);
         let built = builder.node(&def, &path, 1)?;
         builder.graph.objects.push(built);
     }
     let mut graph = builder.graph;
+    // Which objects an animated model file moves (the format adds those
+    // with keyed values); unknown where a define holds such a file.
+    graph.moving = (!builder.animated_in_define).then(|| {
+        let mut moving = vec![false; graph.objects.len()];
+        for i in builder.animated_objects {
+            moving[i] = true;
+        }
+        moving
+    });
     graph.notes.append(&mut builder.models.notes);
     graph.sources = builder.models.sources;
     graph.sources.append(&mut builder.shapes.pictures.sources);
@@ -210,6 +223,12 @@ struct Builder<'c> {
     /// CSG operands that instance a define not built when they were read,
     /// with their paths and operation: checked to be solid once all are.
     unchecked: Vec<(Node, Vec<Segment>, &'static str)>,
+    /// The top-level object being built (`None` while building defines).
+    object: Option<usize>,
+    /// The top-level objects that import an animated glTF file.
+    animated_objects: Vec<usize>,
+    /// Whether a define imports an animated glTF file.
+    animated_in_define: bool,
 }
 
 /// Whether `node` instances a define at or past `built` (not built yet).
@@ -269,6 +288,14 @@ impl Builder<'_> {
                 &path.key("mesh").key("file"),
             )?)
         } else if let Some(f) = &def.import {
+            let import_path = path.key("import");
+            let file_path = import_path.key("file");
+            if self.models.gltf(&f.file, &file_path)?.is_animated() {
+                match self.object {
+                    Some(i) => self.animated_objects.push(i),
+                    None => self.animated_in_define = true,
+                }
+            }
             let root = self.models.import_root(
                 &mut self.graph,
                 &f.file,

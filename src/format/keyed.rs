@@ -22,10 +22,15 @@ const VIEW: [&str; 5] = ["camera", "lights", "fog", "background", "ambient"];
 /// What the file keys: something of the view (camera, lights, fog,
 /// background, ambient), and something else (shapes, transforms,
 /// materials).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub(super) struct KeyedParts {
     pub view: bool,
     pub geometry: bool,
+    /// Whether a material or a define is keyed (so that what uses it may
+    /// change anywhere in the scene).
+    pub shared: bool,
+    /// The top-level objects with a keyed value inside, by index, rising.
+    pub objects: Vec<usize>,
 }
 
 /// What the file keys.
@@ -33,9 +38,18 @@ pub(super) fn keyed_parts(root: NodeRef) -> KeyedParts {
     let mut parts = KeyedParts::default();
     // A misplaced key is reported when the frame is resolved.
     let _ = walk(root, &mut Vec::new(), &mut Vec::new(), &mut |_, path| {
-        match path.first() {
-            Some(Segment::Key(top)) if VIEW.contains(&top.as_str()) => parts.view = true,
-            _ => parts.geometry = true,
+        match path {
+            [Segment::Key(top), ..] if VIEW.contains(&top.as_str()) => parts.view = true,
+            [Segment::Key(top), Segment::Index(i), ..] if top == "objects" => {
+                parts.geometry = true;
+                if parts.objects.last() != Some(i) {
+                    parts.objects.push(*i);
+                }
+            }
+            _ => {
+                parts.geometry = true;
+                parts.shared = true;
+            }
         }
         Ok(())
     });

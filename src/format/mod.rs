@@ -238,7 +238,23 @@ impl SceneSource {
         keyed::resolve(&mut tree, time).map_err(located)?;
         let root = tree.root();
         let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-        build::build(&ast, root, &self.limits, &mut self.files, time, scope).map_err(located)
+        let mut graph = build::build(&ast, root, &self.limits, &mut self.files, time, scope)
+            .map_err(located)?;
+        // The objects that may move between frames: those with a keyed value
+        // inside, and those an animated model file moves; not known where a
+        // material or a define is keyed, nor asked for a still.
+        graph.moving = match graph.moving.take() {
+            Some(mut moving) if self.clock.is_some() && !self.keyed.shared => {
+                for &i in &self.keyed.objects {
+                    if let Some(m) = moving.get_mut(i) {
+                        *m = true;
+                    }
+                }
+                Some(moving)
+            }
+            _ => None,
+        };
+        Ok(graph)
     }
 }
 

@@ -229,6 +229,11 @@ pub struct SceneGraph {
     /// first read: with the scene file, what its picture is
     /// made from (a checkpoint's fingerprint covers them).
     pub sources: Vec<std::path::PathBuf>,
+    /// For an animated scene, which of `objects` may move from one frame to
+    /// the next; the others are compiled once for a sequence (see
+    /// [`crate::scene::StillShapes`]). `None` where that is not known (every
+    /// object is compiled with every frame).
+    pub moving: Option<Vec<bool>>,
 }
 
 impl SceneGraph {
@@ -247,6 +252,7 @@ impl SceneGraph {
             objects: Vec::new(),
             notes: Vec::new(),
             sources: Vec::new(),
+            moving: None,
         }
     }
 

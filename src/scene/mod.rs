@@ -12,11 +12,13 @@ mod graph;
 mod intersection;
 mod overlap;
 mod shadow_media;
+mod still;
 
 pub use aggregate::{Aggregate, Instance, Object, Shadow};
 pub use csg::{Csg, operand_problem};
 pub use graph::{CsgOp, DefineId, Node, NodeContent, RenderSettings, SceneGraph};
 pub use intersection::{HitCoords, HitFace, Intersection};
+pub use still::StillShapes;
 
 use crate::camera::Camera;
 use crate::geometry::Primitive;
@@ -125,19 +127,48 @@ impl Scene {
 
     /// Compiles a scene graph.
     pub fn new(graph: SceneGraph) -> Result<Scene, SceneError> {
+        Scene::new_sharing(graph, &mut StillShapes::default())
+    }
+
+    /// Compiles a frame of a sequence: where the graph says which objects
+    /// move ([`SceneGraph::moving`]), the others are compiled into one
+    /// collection, kept in `still` for the next frame, and placed beside the
+    /// moving ones. The frames given one `still` must be of one scene, in
+    /// which the objects marked still and the materials they use are the
+    /// same in every frame (as the scene format marks them); a frame then
+    /// compiles to the same scene whatever `still` held.
+    pub fn new_sharing(graph: SceneGraph, still: &mut StillShapes) -> Result<Scene, SceneError> {
         let mut compiler = Compiler::new(&graph);
         let mut instances = Vec::new();
+        let mask = graph
+            .moving
+            .as_ref()
+            .filter(|m| m.len() == graph.objects.len() && m.contains(&false) && m.contains(&true));
+        // The bounds of the still objects, which their collection (taken
+        // as unbounded where it holds a plane) does not give its parent.
+        let mut still_bounds = None;
+        if let Some(mask) = mask {
+            let shared = still.take_or_compile(&graph, mask, &mut compiler)?;
+            still_bounds = Some(shared.bounds());
+            instances.push(Instance::placed(
+                Object::Aggregate(shared),
+                &Transform::IDENTITY,
+                None,
+            ));
+        }
         for (i, node) in graph.objects.iter().enumerate() {
-            let first = instances.len();
-            let identity = Transform::IDENTITY;
-            compiler.flatten(node, &identity, &identity, None, 0, &mut instances)?;
-            if compiler.overflowed || instances[first..].iter().any(|m| !finite_bounds(m)) {
-                return Err(SceneError::Overflow(i));
+            if mask.is_some_and(|m| !m[i]) {
+                continue;
             }
+            compiler.flatten_object(i, node, &mut instances)?;
         }
         let mut summary = summarise(&graph);
         let root = Aggregate::new(instances);
-        summary.bounds = (!root.bounds().is_empty()).then(|| root.bounds());
+        let bounds = match still_bounds {
+            Some(b) => root.bounds().union(&b),
+            None => root.bounds(),
+        };
+        summary.bounds = (!bounds.is_empty()).then_some(bounds);
         summary.overlap = overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED);
         let bound = std::mem::take(&mut compiler.bound);
         // Bound copies read what their originals read.
@@ -350,6 +381,23 @@ fn finite_bounds(instance: &Instance) -> bool {
 }
 
 impl Compiler<'_> {
+    /// Flattens top-level object `i` into `out`, refusing one whose
+    /// placement overflows.
+    fn flatten_object(
+        &mut self,
+        i: usize,
+        node: &Node,
+        out: &mut Vec<Instance>,
+    ) -> Result<(), SceneError> {
+        let first = out.len();
+        let identity = Transform::IDENTITY;
+        self.flatten(node, &identity, &identity, None, 0, out)?;
+        if self.overflowed || out[first..].iter().any(|m| !finite_bounds(m)) {
+            return Err(SceneError::Overflow(i));
+        }
+        Ok(())
+    }
+
     fn new(graph: &SceneGraph) -> Compiler<'_> {
         Compiler {
             graph,
