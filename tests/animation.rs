@@ -264,7 +264,7 @@ fn a_frame_alone_equals_the_same_frame_in_a_sequence() {
 fn frame_options_are_checked() {
     let dir = tempfile::tempdir().unwrap();
     let scene = bounce();
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (
             &["--frame", "48"],
             "frame 48 is outside the animation: its frames are 0 to 47",
@@ -282,6 +282,10 @@ fn frame_options_are_checked() {
             "keep one frame",
         ),
         (&["--frame", "1", "--time", "2"], "cannot be used with"),
+        (
+            &["--frames", "0..2", "-o", "x.#.png", "--partial"],
+            "--partial goes with one frame",
+        ),
     ];
     for (extra, says) in cases {
         let mut args = vec!["render", scene.as_str()];

@@ -35,7 +35,7 @@ pub struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene to an image (.png, .exr or .ppm).
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Join the .exr parts of a picture (from --tile or --crop) into the
     /// whole, exactly as one render would have made it.
     Merge {
@@ -565,6 +565,12 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
             return Err(Failure::Usage(
                 "error: --checkpoint and --resume keep one frame; a sequence is continued \
                  with --skip-existing, which renders only the frames not written yet"
+                    .into(),
+            ));
+        }
+        if args.partial {
+            return Err(Failure::Usage(
+                "error: --partial goes with one frame: a stopped frame written under its                  name would pass for finished with --skip-existing"
                     .into(),
             ));
         }

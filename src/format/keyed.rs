@@ -33,14 +33,26 @@ pub(super) struct KeyedParts {
     pub objects: Vec<usize>,
 }
 
-/// What the file keys.
-pub(super) fn keyed_parts(root: NodeRef) -> KeyedParts {
-    let mut parts = KeyedParts::default();
-    // A misplaced key is reported when the frame is resolved.
-    let _ = walk(root, &mut Vec::new(), &mut Vec::new(), &mut |_, path| {
+/// The keyed values of a file: where each is, and what they key.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Keyed {
+    /// Each keyed mapping's node (its index in the tree as read from the
+    /// text, which copies of the tree keep) and its scene path.
+    values: Vec<(u32, Vec<Segment>)>,
+    /// What they key.
+    pub parts: KeyedParts,
+}
+
+/// Finds the keyed values of a file once, refusing one under `image` or
+/// `animation`; each frame then only evaluates them ([`resolve`]).
+pub(super) fn find(root: NodeRef) -> Result<Keyed, NodeError> {
+    let mut keyed = Keyed::default();
+    let parts = &mut keyed.parts;
+    let values = &mut keyed.values;
+    walk(root, &mut Vec::new(), &mut Vec::new(), &mut |node, path| {
         match path {
-            [Segment::Key(top), ..] if VIEW.contains(&top.as_str()) => parts.view = true,
-            [Segment::Key(top), Segment::Index(i), ..] if top == "objects" => {
+            [Step::Key(top), ..] if VIEW.contains(top) => parts.view = true,
+            [Step::Key("objects"), Step::Index(i), ..] => {
                 parts.geometry = true;
                 if parts.objects.last() != Some(i) {
                     parts.objects.push(*i);
@@ -51,21 +63,18 @@ pub(super) fn keyed_parts(root: NodeRef) -> KeyedParts {
                 parts.shared = true;
             }
         }
+        values.push((node.id(), segments(path)));
         Ok(())
-    });
-    parts
+    })?;
+    Ok(keyed)
 }
 
-/// Replaces every keyed value of `tree` by its value at `time` (seconds).
-pub(super) fn resolve(tree: &mut Tree, time: f64) -> Result<(), NodeError> {
-    let mut plan = Vec::new();
-    {
-        let root = tree.root();
-        let mut seen = Vec::new();
-        walk(root, &mut Vec::new(), &mut seen, &mut |node, path| {
-            plan.push((node.id(), evaluate(node, path, time)?));
-            Ok(())
-        })?;
+/// Replaces the keyed values of `tree` (found by [`find`] in the same
+/// file) by their values at `time` (seconds).
+pub(super) fn resolve(tree: &mut Tree, keyed: &Keyed, time: f64) -> Result<(), NodeError> {
+    let mut plan = Vec::with_capacity(keyed.values.len());
+    for (id, path) in &keyed.values {
+        plan.push((*id, evaluate(tree.node(*id), path, time)?));
     }
     for (index, value) in plan {
         match value {
@@ -90,14 +99,31 @@ enum Resolved {
     AxisAngle(DVec3, f64),
 }
 
+/// A step of the path to a node, borrowed from the tree: the walk visits
+/// every node, and owned segments are made only for what it finds.
+#[derive(Clone, Copy)]
+enum Step<'t> {
+    Key(&'t str),
+    Index(usize),
+}
+
+fn segments(path: &[Step]) -> Vec<Segment> {
+    path.iter()
+        .map(|s| match *s {
+            Step::Key(k) => Segment::Key(k.to_owned()),
+            Step::Index(i) => Segment::Index(i),
+        })
+        .collect()
+}
+
 /// Calls `found` on every keyed mapping below `node`, once each however
 /// many aliases share it; a keyed value under `image` or `animation` is an
 /// error.
 fn walk<'t>(
     node: NodeRef<'t>,
-    path: &mut Vec<Segment>,
+    path: &mut Vec<Step<'t>>,
     seen: &mut Vec<bool>,
-    found: &mut impl FnMut(NodeRef<'t>, &[Segment]) -> Result<(), NodeError>,
+    found: &mut impl FnMut(NodeRef<'t>, &[Step<'t>]) -> Result<(), NodeError>,
 ) -> Result<(), NodeError> {
     let id = node.id() as usize;
     if seen.len() <= id {
@@ -109,31 +135,31 @@ fn walk<'t>(
     match node.value() {
         Value::Map(entries) => {
             if is_keyed(node) {
-                if let Some(Segment::Key(top)) = path.first()
-                    && UNKEYED.contains(&top.as_str())
+                if let Some(Step::Key(top)) = path.first()
+                    && UNKEYED.contains(top)
                 {
                     return Err(NodeError::new(format!(
                         "`{top}` settings cannot be keyed: the picture's size, samples and the \
                          clock stay the same through a sequence"
                     ))
-                    .at(node.location(), || format_segments(path)));
+                    .at(node.location(), || format_segments(&segments(path))));
                 }
                 return found(node, path);
             }
             for i in 0..entries.len() {
                 let (key, value) = entries.get(i).expect("index in range");
                 let name = match key.value() {
-                    Value::Str(s) => s.to_owned(),
-                    _ => "?".to_owned(),
+                    Value::Str(s) => s,
+                    _ => "?",
                 };
-                path.push(Segment::Key(name));
+                path.push(Step::Key(name));
                 walk(value, path, seen, found)?;
                 path.pop();
             }
         }
         Value::Seq(items) => {
             for i in 0..items.len() {
-                path.push(Segment::Index(i));
+                path.push(Step::Index(i));
                 walk(items.get(i).expect("index in range"), path, seen, found)?;
                 path.pop();
             }

@@ -92,7 +92,7 @@ pub struct SceneSource {
     limits: Limits,
     files: FileCache,
     clock: Option<Clock>,
-    keyed: keyed::KeyedParts,
+    keyed: keyed::Keyed,
     /// The file's tree as read when it was opened: each frame of an
     /// animated scene starts from a copy instead of from the text.
     tree: Option<tree::Tree<'static>>,
@@ -161,7 +161,7 @@ impl SceneSource {
             allowed: options.allowed.clone(),
         };
         let (clock, keyed, tree) = match nff {
-            Some(_) => (None, keyed::KeyedParts::default(), None),
+            Some(_) => (None, keyed::Keyed::default(), None),
             None => {
                 let tree = parse(&text, shown, &limits)?;
                 let (clock, keyed) =
@@ -191,7 +191,7 @@ impl SceneSource {
     /// value, or a model file it has read so far is animated.
     #[must_use]
     pub fn changes_over_time(&self) -> bool {
-        self.keyed.view || self.shapes_change_over_time()
+        self.keyed.parts.view || self.shapes_change_over_time()
     }
 
     /// Whether the scene's shapes or materials may differ from one time to
@@ -200,7 +200,7 @@ impl SceneSource {
     /// not, [`SceneSource::view_at`] gives all that changes.
     #[must_use]
     pub fn shapes_change_over_time(&self) -> bool {
-        self.keyed.geometry || self.files.animated()
+        self.keyed.parts.geometry || self.files.animated()
     }
 
     /// The view of the scene at `time` seconds: a graph with its settings,
@@ -225,7 +225,7 @@ impl SceneSource {
         let located = |e: error::NodeError| e.into_load_error(file, text);
         // A scene that may be built at several times keeps its tree for the
         // next; a still hands it over to its one build.
-        let animated = self.clock.is_some() || self.keyed.view || self.keyed.geometry;
+        let animated = self.clock.is_some() || self.keyed.parts.view || self.keyed.parts.geometry;
         let kept = if animated {
             self.tree.clone()
         } else {
@@ -235,7 +235,7 @@ impl SceneSource {
             Some(tree) => tree,
             None => parse(text, file, &self.limits)?,
         };
-        keyed::resolve(&mut tree, time).map_err(located)?;
+        keyed::resolve(&mut tree, &self.keyed, time).map_err(located)?;
         let root = tree.root();
         let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
         let mut graph = build::build(&ast, root, &self.limits, &mut self.files, time, scope)
@@ -244,8 +244,8 @@ impl SceneSource {
         // inside, and those an animated model file moves; not known where a
         // material or a define is keyed, nor asked for a still.
         graph.moving = match graph.moving.take() {
-            Some(mut moving) if self.clock.is_some() && !self.keyed.shared => {
-                for &i in &self.keyed.objects {
+            Some(mut moving) if self.clock.is_some() && !self.keyed.parts.shared => {
+                for &i in &self.keyed.parts.objects {
                     if let Some(m) = moving.get_mut(i) {
                         *m = true;
                     }
@@ -258,10 +258,10 @@ impl SceneSource {
     }
 }
 
-/// The file's clock (checked) and what it keys.
-fn read_clock(tree: &tree::Tree) -> Result<(Option<Clock>, keyed::KeyedParts), error::NodeError> {
+/// The file's clock (checked) and its keyed values.
+fn read_clock(tree: &tree::Tree) -> Result<(Option<Clock>, keyed::Keyed), error::NodeError> {
     let root = tree.root();
-    let keyed = keyed::keyed_parts(root);
+    let keyed = keyed::find(root)?;
     let tree::Value::Map(entries) = root.value() else {
         // The build says what a scene file must hold.
         return Ok((None, keyed));

@@ -293,6 +293,11 @@ impl<'a> Tree<'a> {
         }
     }
 
+    /// The node at `index` (from [`NodeRef::id`]).
+    pub(super) fn node(&'a self, index: u32) -> NodeRef<'a> {
+        NodeRef { tree: self, index }
+    }
+
     /// The top-level node.
     pub fn root(&'a self) -> NodeRef<'a> {
         NodeRef {
