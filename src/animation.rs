@@ -71,7 +71,8 @@ pub enum Span {
 #[must_use]
 pub fn span(times: &[f64], time: f64) -> Span {
     let last = times.len() - 1;
-    if time <= times[0] {
+    // A time that is not a number holds the first key.
+    if time.is_nan() || time <= times[0] {
         return Span::At(0);
     }
     if time >= times[last] {
@@ -107,22 +108,25 @@ pub fn numbers_at(
             Interpolation::Smooth => {
                 let (m0, m1) = (tangent(times, values, k), tangent(times, values, k + 1));
                 let h = times[k + 1] - times[k];
-                let (s2, s3) = (s * s, s * s * s);
-                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-                let h10 = s3 - 2.0 * s2 + s;
-                let h01 = -2.0 * s3 + 3.0 * s2;
-                let h11 = s3 - s2;
                 (0..values[k].len())
-                    .map(|j| {
-                        h00 * values[k][j]
-                            + h10 * h * m0[j]
-                            + h01 * values[k + 1][j]
-                            + h11 * h * m1[j]
-                    })
+                    .map(|j| hermite(values[k][j], h * m0[j], values[k + 1][j], h * m1[j], s))
                     .collect()
             }
         },
     }
+}
+
+/// The cubic Hermite curve from `p0` (leaving with tangent `m0`, per unit
+/// of `s`) to `p1` (arriving with tangent `m1`) at the fraction `s`.
+pub fn hermite<T>(p0: T, m0: T, p1: T, m1: T, s: f64) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+{
+    let (s2, s3) = (s * s, s * s * s);
+    p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + m0 * (s3 - 2.0 * s2 + s)
+        + p1 * (-2.0 * s3 + 3.0 * s2)
+        + m1 * (s3 - s2)
 }
 
 /// The Catmull–Rom tangent at key `k` (per second): the slope between its
@@ -200,6 +204,9 @@ mod tests {
         assert_eq!(span(&TIMES, 2.0), Span::Between(1, 0.5));
         assert_eq!(span(&TIMES, 9.0), Span::At(2));
         assert_eq!(span(&[5.0], 0.0), Span::At(0));
+        assert_eq!(span(&[5.0], 7.0), Span::At(0));
+        assert_eq!(span(&TIMES, f64::NAN), Span::At(0));
+        assert_eq!(span(&TIMES, f64::INFINITY), Span::At(2));
     }
 
     #[test]

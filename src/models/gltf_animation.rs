@@ -40,6 +40,7 @@
 use super::gltf_checks::{self, Buffer, Use};
 use super::gltf_meshes::read_values;
 use super::{ModelError, Place};
+use crate::animation::{Span, hermite, span};
 use crate::limits::{GLTF_DECODED_PER_BYTE, GLTF_MIN_DECODED};
 use crate::math::{DMat4, DVec3, Transform};
 use glam::{DQuat, DVec4};
@@ -78,35 +79,6 @@ impl<T> Track<T> {
     }
 }
 
-/// Where a time falls among a track's keys.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Span {
-    /// At a key, or held at the first or the last.
-    Key(usize),
-    /// Inside the segment from `key` to the next, at the fraction `s` of
-    /// its `length` in seconds.
-    Between { key: usize, s: f64, length: f64 },
-}
-
-/// Where `time` falls among `times` (rising, not empty). A time that is not
-/// a number holds the first key.
-fn locate(times: &[f64], time: f64) -> Span {
-    let after = times.partition_point(|&k| k <= time);
-    if after == 0 {
-        return Span::Key(0);
-    }
-    let key = after - 1;
-    if after == times.len() || times[key] == time {
-        return Span::Key(key);
-    }
-    let length = times[after] - times[key];
-    Span::Between {
-        key,
-        s: (time - times[key]) / length,
-        length,
-    }
-}
-
 /// The value of the keys at `time`: `times` rising and not empty, `values`
 /// one a key (three with `CubicSpline`: in-tangent, value, out-tangent),
 /// `linear` the mix of two values by a fraction.
@@ -122,33 +94,23 @@ where
 {
     let cubic = interpolation == Interpolation::CubicSpline;
     let value = |k: usize| if cubic { values[3 * k + 1] } else { values[k] };
-    match locate(times, time) {
-        Span::Key(k) => value(k),
-        Span::Between { key, s, length } => match interpolation {
+    match span(times, time) {
+        Span::At(k) => value(k),
+        Span::Between(key, s) => match interpolation {
             Interpolation::Step => value(key),
             Interpolation::Linear => linear(value(key), value(key + 1), s),
-            Interpolation::CubicSpline => hermite(
-                value(key),
-                values[3 * key + 2] * length,
-                value(key + 1),
-                values[3 * (key + 1)] * length,
-                s,
-            ),
+            Interpolation::CubicSpline => {
+                let length = times[key + 1] - times[key];
+                hermite(
+                    value(key),
+                    values[3 * key + 2] * length,
+                    value(key + 1),
+                    values[3 * (key + 1)] * length,
+                    s,
+                )
+            }
         },
     }
-}
-
-/// The cubic Hermite curve from `p0` (leaving with tangent `m0`) to `p1`
-/// (arriving with tangent `m1`) at the fraction `s`.
-fn hermite<T>(p0: T, m0: T, p1: T, m1: T, s: f64) -> T
-where
-    T: Copy + Add<Output = T> + Mul<f64, Output = T>,
-{
-    let (s2, s3) = (s * s, s * s * s);
-    p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
-        + m0 * (s3 - 2.0 * s2 + s)
-        + p1 * (-2.0 * s3 + 3.0 * s2)
-        + m1 * (s3 - s2)
 }
 
 /// The linear mix of `a` and `b` at the fraction `s`.
@@ -714,36 +676,6 @@ mod tests {
     /// The quaternion (x, y, z, w) of a turn by `angle` about unit `axis`.
     fn turn(axis: DVec3, angle: f64) -> DVec4 {
         (axis * (angle / 2.0).sin()).extend((angle / 2.0).cos())
-    }
-
-    #[test]
-    fn times_are_located_in_their_segments_and_held_outside() {
-        assert_eq!(locate(&TIMES, 0.0), Span::Key(0));
-        assert_eq!(locate(&TIMES, -5.0), Span::Key(0));
-        assert_eq!(locate(&TIMES, f64::NAN), Span::Key(0));
-        assert_eq!(locate(&TIMES, 1.0), Span::Key(0));
-        assert_eq!(
-            locate(&TIMES, 1.25),
-            Span::Between {
-                key: 0,
-                s: 0.25,
-                length: 1.0
-            }
-        );
-        assert_eq!(locate(&TIMES, 2.0), Span::Key(1));
-        assert_eq!(
-            locate(&TIMES, 3.0),
-            Span::Between {
-                key: 1,
-                s: 0.5,
-                length: 2.0
-            }
-        );
-        assert_eq!(locate(&TIMES, 4.0), Span::Key(2));
-        assert_eq!(locate(&TIMES, 1e9), Span::Key(2));
-        assert_eq!(locate(&TIMES, f64::INFINITY), Span::Key(2));
-        assert_eq!(locate(&[0.5], 0.0), Span::Key(0));
-        assert_eq!(locate(&[0.5], 7.0), Span::Key(0));
     }
 
     #[test]
