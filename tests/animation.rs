@@ -210,6 +210,19 @@ fn strahl(args: &[&str], dir: &Path) -> Output {
         .expect("the binary runs")
 }
 
+/// Runs `strahl render SCENE EXTRA...` in `dir`, which must succeed.
+fn render_ok(dir: &Path, scene: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["render", scene];
+    args.extend_from_slice(extra);
+    let out = strahl(&args, dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn bounce() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes/bounce.yaml")
@@ -223,18 +236,7 @@ fn a_frame_alone_equals_the_same_frame_in_a_sequence() {
     let dir = tempfile::tempdir().unwrap();
     let scene = bounce();
     let small = ["--width", "48", "--height", "27", "--samples", "2"];
-    let run = |extra: &[&str]| {
-        let mut args = vec!["render", scene.as_str()];
-        args.extend_from_slice(&small);
-        args.extend_from_slice(extra);
-        let out = strahl(&args, dir.path());
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out
-    };
+    let run = |extra: &[&str]| render_ok(dir.path(), &scene, &[&small, extra].concat());
     run(&["--frames", "9..12", "-o", "seq.##.png", "--quiet"]);
     run(&["--frame", "11", "-o", "alone.png", "--quiet"]);
     let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
@@ -346,16 +348,7 @@ objects: [{ sphere: {} }, { plane: { normal: [0, 1, 0], point: [0, -1, 0] } }]
     )
     .unwrap();
     let scene = scene.to_str().unwrap();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["render", scene, "--quiet"];
-        args.extend_from_slice(extra);
-        let out = strahl(&args, dir.path());
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let run = |extra: &[&str]| render_ok(dir.path(), scene, &[&["--quiet"], extra].concat());
     run(&["-o", "f.#.png"]);
     for f in 0..4 {
         let alone = format!("alone{f}.png");
@@ -404,16 +397,7 @@ objects:
     )
     .unwrap();
     let scene = scene.to_str().unwrap();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["render", scene, "--quiet"];
-        args.extend_from_slice(extra);
-        let out = strahl(&args, dir.path());
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let run = |extra: &[&str]| render_ok(dir.path(), scene, &[&["--quiet"], extra].concat());
     run(&["-o", "f.#.exr", "--aov", "depth"]);
     let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
     for f in 0..4 {
