@@ -129,6 +129,27 @@ pub fn write_atomically(
     Ok(())
 }
 
+/// Whether a file could be written at `path` (through a symlink, as
+/// [`write_atomically`] writes): its folder exists and takes a new file, and
+/// the path is no folder. Checked by making a temporary file there and
+/// removing it, so that a render finds out before it starts, not after.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    let target = crate::input::write_target(path);
+    if target.is_dir() {
+        return Err(std::io::Error::other("this is a folder, not a file"));
+    }
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".strahl-").suffix(".partial");
+    let (temp, registered) = Registered::create(&builder, dir)?;
+    drop(temp);
+    drop(registered);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

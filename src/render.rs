@@ -20,10 +20,9 @@ use crate::math::{DVec3, Ray, linear_to_srgb};
 use crate::sampling::{Adaptive, Dimension, PixelSample, ProgressiveOrder};
 use crate::scene::{HitCoords, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::io::Write as _;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -201,10 +200,18 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<(Frame, RenderSt
         last_save: Mutex::new((Instant::now(), Duration::ZERO)),
         save_error: Mutex::new(None),
     };
-    pool.install(|| {
-        (window.y0..window.y1)
-            .into_par_iter()
-            .for_each(|y| job.row(y));
+    // Rows are handed out top to bottom, one at a time, so that the rows
+    // finished when a render is stopped are one piece from the top (less
+    // the few in progress), which is what `--partial` writes.
+    let next_row = AtomicU32::new(window.y0);
+    pool.broadcast(|_| {
+        loop {
+            let y = next_row.fetch_add(1, Ordering::Relaxed);
+            if y >= window.y1 {
+                break;
+            }
+            job.row(y);
+        }
     });
     job.progress.finish();
 

@@ -269,9 +269,18 @@ fn bad_outputs_are_refused_before_rendering() {
     let result = strahl(&render_args(path_str(&png), &["--aov", "depth"]));
     assert_eq!(result.status.code(), Some(2));
     assert!(text(&result.stderr).contains("--aov needs an .exr output"));
+    // Found before the render, not after it.
     let missing_dir = dir.path().join("no/such/dir/out.png");
-    let result = strahl(&render_args(path_str(&missing_dir), &["-q"]));
+    let result = strahl(&render_args(path_str(&missing_dir), &[]));
     assert_eq!(result.status.code(), Some(3));
+    assert!(text(&result.stderr).contains("the output cannot be written there"));
+    assert!(!text(&result.stderr).contains("rendered"));
+    let result = strahl(&render_args(
+        path_str(&dir.path().join("x.png")),
+        &["--checkpoint", path_str(&missing_dir)],
+    ));
+    assert_eq!(result.status.code(), Some(3));
+    assert!(text(&result.stderr).contains("the checkpoint cannot be written there"));
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,

@@ -218,10 +218,22 @@ fn partial_writes_what_was_rendered() {
     assert_eq!(result.status.code(), Some(130));
     let bytes = std::fs::read(&out).unwrap();
     assert!(bytes.starts_with(b"P6\n160 120\n255\n"));
-    // Some rows are rendered, the last ones are still black.
+    // Some rows are rendered, the last ones are still black, and those
+    // rendered are one piece from the top but for the two in progress (the
+    // scene's background is not black, so a rendered row is not).
     let pixels = &bytes[b"P6\n160 120\n255\n".len()..];
     assert!(pixels.iter().any(|b| *b != 0));
     assert!(pixels[pixels.len() - 160 * 3..].iter().all(|b| *b == 0));
+    let rendered: Vec<bool> = pixels
+        .chunks(160 * 3)
+        .map(|row| row.iter().any(|b| *b != 0))
+        .collect();
+    let last = rendered.iter().rposition(|r| *r).unwrap();
+    let holes = rendered[..last].iter().filter(|r| !**r).count();
+    assert!(
+        holes <= 2,
+        "{holes} rows missing above row {last}: {rendered:?}"
+    );
 }
 
 /// Resuming the slow render into `p.resumed` from `p.checkpoint`, with

@@ -56,7 +56,7 @@ enum Command {
     },
     /// Validate a scene and print a summary, without rendering.
     Check {
-        /// The scene file (.yaml, .yml or .json).
+        /// The scene file: strahl's format (.yaml, .yml, .json) or NFF (.nff).
         scene: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -130,7 +130,7 @@ impl LimitArgs {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (.yaml, .yml or .json).
+    /// The scene file: strahl's format (.yaml, .yml, .json) or NFF (.nff).
     scene: PathBuf,
     /// The image to write; the extension picks the format (.png, .exr, .ppm).
     /// Default: the scene's name with .png, in the current directory.
@@ -535,6 +535,23 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
                 "error: --partial goes with one frame: a stopped frame written under its                  name would pass for finished with --skip-existing"
                     .into(),
             ));
+        }
+    }
+    // A picture or checkpoint that could not be written is found now, not
+    // after the render.
+    let checkpoint = args.checkpoint.as_ref().or(args.resume.as_ref());
+    for (path, what) in [
+        (Some(&output), "the output"),
+        (checkpoint, "the checkpoint"),
+    ] {
+        if let Some(path) = path {
+            crate::atomic::check_writable(path).map_err(|e| {
+                Failure::Output(format!(
+                    "error: {}: {what} cannot be written there: {}",
+                    path.display(),
+                    crate::input::io_message(&e)
+                ))
+            })?;
         }
     }
     let mut sequence = Sequence::new(args, options.limits, cancel, clock.is_some());
