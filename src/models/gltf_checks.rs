@@ -8,7 +8,7 @@
 //! that an index out of range is named by its key.
 
 use super::{ModelError, Place};
-use crate::text::for_terminal;
+use crate::text::{NAME_CHARS, for_terminal};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::json::validation::Validate;
 use std::path::Path;
@@ -54,6 +54,7 @@ pub(super) fn open(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, ModelError> 
             root.asset.version
         )));
     }
+    check_required_extensions(path, root)?;
     check_attribute_accessors_exist(root).map_err(invalid)?;
     check_texture_references(root)
         .map_err(|(key, message)| ModelError::new(path, Some(Place::Key(key)), message))?;
@@ -117,6 +118,102 @@ const QUANTIZATION: &str = "KHR_mesh_quantization";
 /// normals of integer types.
 pub(super) fn quantized(gltf: &gltf::Gltf) -> bool {
     gltf.extensions_used().any(|e| e == QUANTIZATION)
+}
+
+/// The extensions strahl reads, which a file may require: those the `gltf`
+/// crate is built with (Cargo.toml's features) and [`QUANTIZATION`].
+const READ_EXTENSIONS: [&str; 5] = [
+    "KHR_lights_punctual",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_texture_transform",
+    QUANTIZATION,
+];
+
+/// What a required extension strahl does not read does to the file, and
+/// what to export instead, for the extensions exporters commonly require.
+fn unread_extension(name: &str) -> Option<(&'static str, &'static str)> {
+    Some(match name {
+        "KHR_draco_mesh_compression" => (
+            "its meshes are compressed",
+            "export without Draco compression",
+        ),
+        "EXT_meshopt_compression" => (
+            "its buffers are compressed",
+            "export without meshopt compression",
+        ),
+        "KHR_texture_basisu" => (
+            "its textures are KTX2 (Basis Universal) pictures",
+            "export with PNG or JPEG textures",
+        ),
+        "EXT_texture_webp" | "EXT_texture_avif" | "MSFT_texture_dds" => (
+            "its textures are pictures strahl does not decode",
+            "export with PNG or JPEG textures",
+        ),
+        "KHR_materials_pbrSpecularGlossiness" => (
+            "its materials are specular-glossiness ones",
+            "export metallic-roughness materials",
+        ),
+        "EXT_mesh_gpu_instancing" => (
+            "its meshes are placed by the extension",
+            "export without GPU instancing",
+        ),
+        _ => return None,
+    })
+}
+
+/// What to do about a required extension strahl knows nothing of.
+const UNKNOWN_EXTENSION: &str = "export without it, or with it optional (in `extensionsUsed` only)";
+
+/// Refuses a file that requires (`extensionsRequired`) an extension strahl
+/// does not read, naming each such extension and what to export instead:
+/// the crate's own refusal says only "Unsupported extension", and calls the
+/// file invalid, which it is not.
+fn check_required_extensions(path: &Path, root: &gltf::json::Root) -> Result<(), ModelError> {
+    let unread: Vec<(usize, &String)> = root
+        .extensions_required
+        .iter()
+        .enumerate()
+        .filter(|(_, name)| !READ_EXTENSIONS.contains(&name.as_str()))
+        .collect();
+    let Some(&(first, _)) = unread.first() else {
+        return Ok(());
+    };
+    let shown = |name: &str| format!("`{}`", for_terminal(name, NAME_CHARS));
+    let message = match unread.as_slice() {
+        [(_, name)] => {
+            let why = match unread_extension(name) {
+                Some((effect, fix)) => format!(" ({effect}); {fix}"),
+                None => format!("; {UNKNOWN_EXTENSION}"),
+            };
+            format!(
+                "the file requires the extension {}, which strahl does not read{why}",
+                shown(name)
+            )
+        }
+        _ => {
+            let each: Vec<String> = unread
+                .iter()
+                .map(|(_, name)| {
+                    let why = match unread_extension(name) {
+                        Some((effect, fix)) => format!("{effect}; {fix}"),
+                        None => UNKNOWN_EXTENSION.to_owned(),
+                    };
+                    format!("{} ({why})", shown(name))
+                })
+                .collect();
+            format!(
+                "the file requires {} extensions that strahl does not read: {}",
+                unread.len(),
+                each.join(", ")
+            )
+        }
+    };
+    Err(ModelError::new(
+        path,
+        Some(Place::Key(format!("extensionsRequired[{first}]"))),
+        message,
+    ))
 }
 
 /// The crate's validation looks up each primitive's POSITION accessor without

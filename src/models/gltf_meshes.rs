@@ -1,6 +1,7 @@
 //! The meshes of a glTF file: its buffers read, its accessors checked and
 //! decoded (each once, within a budget), its primitives made triangle meshes
-//! (primitives of the same accessors sharing one) with their texture
+//! (primitives of the same accessors sharing one; triangle lists, strips and
+//! fans, with points and lines noted and not drawn) with their texture
 //! coordinates (`TEXCOORD_0`, turned to v up: v = 1 − the file's v) and
 //! tangents (`TANGENT`; computed from the coordinates where the file has
 //! none).
@@ -231,16 +232,18 @@ impl Decoded<'_> {
                     (0..count).map(|t| [corner(3 * t), corner(3 * t + 1), corner(3 * t + 2)]),
                 );
             }
-            gltf::mesh::Mode::TriangleStrip => {
-                triangles.extend((2..corners).map(|i| {
-                    if i % 2 == 0 {
-                        [corner(i - 2), corner(i - 1), corner(i)]
-                    } else {
-                        [corner(i - 1), corner(i - 2), corner(i)]
-                    }
-                }));
-            }
-            _ => triangles.extend((2..corners).map(|i| [corner(0), corner(i - 1), corner(i)])),
+            // The orders of the glTF spec (3.7.2.1): triangle i of a strip
+            // is v(i), v(i + 1 + i % 2), v(i + 2 - i % 2), so every other
+            // one turns back and all face one way. A triangle of a strip
+            // that repeats an index is how strips are joined into one (and
+            // keep their parity): dropped here, not counted as a flaw.
+            gltf::mesh::Mode::TriangleStrip => triangles.extend(
+                (0..count)
+                    .map(|i| [corner(i), corner(i + 1 + i % 2), corner(i + 2 - i % 2)])
+                    .filter(|&[a, b, c]| a != b && b != c && a != c),
+            ),
+            // Triangle i of a fan is v(i + 1), v(i + 2), v(0).
+            _ => triangles.extend((0..count).map(|i| [corner(i + 1), corner(i + 2), corner(0)])),
         }
         let sources = Sources {
             positions: &positions,

@@ -2,7 +2,11 @@
 //! `nx ny nz` if present, and texture coordinates as `u v`, `s t`,
 //! `texture_u texture_v` or `texture_s texture_t`, v up) and the `face`
 //! element's `vertex_indices` (or `vertex_index`) lists, polygons cut into
-//! triangles. PLY has no materials.
+//! triangles, and the `tristrips` element's `vertex_indices` lists as
+//! triangle strips (the Stanford convention: -1 ends a strip and another
+//! begins; every other triangle of a strip turns back, so all face one way;
+//! triangles that repeat an index join strips and are dropped). PLY has no
+//! materials.
 
 use super::{
     LoadedMesh, ModelError, Place, Smoothing, VertexAttributes, build_textured_mesh, triangulate,
@@ -61,6 +65,45 @@ impl PropertyAccess for PlyFace {
     fn set_property(&mut self, name: String, property: Property) {
         if name == "vertex_indices" || name == "vertex_index" {
             self.indices = list(&property);
+        }
+    }
+}
+
+/// A `tristrips` element as read: its strips' vertex indices, -1 between
+/// strips.
+#[derive(Default)]
+struct PlyStrips {
+    indices: Option<Vec<i64>>,
+}
+
+impl PropertyAccess for PlyStrips {
+    fn new() -> Self {
+        PlyStrips::default()
+    }
+
+    fn set_property(&mut self, name: String, property: Property) {
+        if name == "vertex_indices" || name == "vertex_index" {
+            self.indices = signed_list(&property);
+        }
+    }
+}
+
+/// The triangles of the strips in `indices`, separated by -1, appended to
+/// `triangles`: triangle k of a strip is its corners k, k + 1, k + 2, the
+/// first two swapped where k is odd. Those that repeat an index are
+/// dropped, though they count for the parity (they are how strips are
+/// joined); an index out of range gives a triangle the mesh drops and
+/// counts as such.
+fn strip_triangles(indices: &[i64], triangles: &mut Vec<[u32; 3]>) {
+    let index = |i: i64| u32::try_from(i).unwrap_or(u32::MAX);
+    for strip in indices.split(|&i| i == -1) {
+        for (k, w) in strip.windows(3).enumerate() {
+            let [a, b, c] = [w[0], w[1], w[2]];
+            if a == b || b == c || a == c {
+                continue;
+            }
+            let (a, b) = if k % 2 == 0 { (a, b) } else { (b, a) };
+            triangles.push([index(a), index(b), index(c)]);
         }
     }
 }
@@ -356,6 +399,7 @@ pub(super) fn load(
     let mut uvs = Vec::new();
     let mut has_uvs = true;
     let mut faces = Faces::default();
+    let mut strips = Vec::new();
     for element in header.elements.values() {
         let (at, reader) = (&mut next_line, &mut reader);
         match element.name.as_str() {
@@ -401,6 +445,24 @@ pub(super) fn load(
                     };
                     faces.indices.extend(indices);
                     faces.ends.push(faces.indices.len());
+                    Ok(())
+                })?;
+            }
+            "tristrips" => {
+                read_element::<PlyStrips>(path, reader, &header, element, at, |i, s| {
+                    let Some(indices) = s.indices else {
+                        return Err(ModelError::new(
+                            path,
+                            Some(Place::Element {
+                                kind: "tristrips",
+                                index: i,
+                            }),
+                            "a triangle strip needs a list `vertex_indices`",
+                        ));
+                    };
+                    // The next element's strips start anew.
+                    strips.extend(indices);
+                    strips.push(-1);
                     Ok(())
                 })?;
             }
@@ -461,6 +523,8 @@ pub(super) fn load(
         }
     }
     drop(faces);
+    strip_triangles(&strips, &mut triangles);
+    drop(strips);
     let name = path
         .file_stem()
         .map_or_else(|| "ply".into(), |s| s.to_string_lossy().into_owned());
@@ -492,6 +556,24 @@ fn scalar(p: &Property) -> Option<f64> {
         Property::UInt(v) => f64::from(*v),
         Property::Float(v) => f64::from(*v),
         Property::Double(v) => *v,
+        _ => return None,
+    })
+}
+
+/// A list of signed indices: unsigned lists read their largest value
+/// (all bits set, as -1 is stored in two's complement) as -1.
+fn signed_list(p: &Property) -> Option<Vec<i64>> {
+    let all_ones = |v: u64, max: u64| if v == max { -1 } else { v as i64 };
+    Some(match p {
+        Property::ListChar(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUChar(v) => v.iter().map(|&x| all_ones(x.into(), 0xff)).collect(),
+        Property::ListShort(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUShort(v) => v.iter().map(|&x| all_ones(x.into(), 0xffff)).collect(),
+        Property::ListInt(v) => v.iter().map(|&x| i64::from(x)).collect(),
+        Property::ListUInt(v) => v
+            .iter()
+            .map(|&x| all_ones(x.into(), u32::MAX.into()))
+            .collect(),
         _ => return None,
     })
 }
