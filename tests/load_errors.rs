@@ -853,7 +853,8 @@ fn an_intersection_of_disjoint_boxes_is_noted() {
         format::load_str(&overlapping, "scene.yaml")
             .unwrap()
             .notes
-            .is_empty()
+            .iter()
+            .all(|n| !n.contains("intersection"))
     );
 }
 
@@ -941,7 +942,7 @@ fn a_shape_key_with_nothing_after_it_is_the_default_shape() {
     .unwrap_or_else(|e| panic!("{e}"));
     let braces = format::load_str(
         &format!("{camera}objects:\n  - sphere: {{}}\n  - box: {{}}\n  - cylinder: {{}}\n"),
-        "braces.yaml",
+        "bare.yaml",
     )
     .unwrap();
     assert_eq!(format!("{bare:?}"), format!("{braces:?}"));

@@ -969,9 +969,11 @@ fn degenerate_and_nan_triangles_are_skipped_and_reported() {
         (loaded[0].report.degenerate, loaded[0].report.not_finite),
         (1, 1)
     );
-    let yaml = format!("{CAMERA}objects:\n  - mesh: {{ file: degenerate.obj }}\n");
+    let yaml = format!(
+        "{CAMERA}lights: [{{ point: {{ position: [0, 5, 0] }} }}]\nobjects:\n  - mesh: {{ file: degenerate.obj }}\n"
+    );
     let graph = format::load_str(&yaml, data("scene.yaml").to_str().unwrap()).unwrap();
-    assert_eq!(graph.notes.len(), 1);
+    assert_eq!(graph.notes.len(), 1, "{:?}", graph.notes);
     assert!(
         graph.notes[0].contains(
             "skipped 2 of its triangles (1 without area, 1 with NaN or infinite coordinates)"

@@ -85,17 +85,29 @@ fn describe_camera(scene: &Scene) -> String {
     format!("{projection}{lens}; {samples}")
 }
 
-pub(super) fn run_check(scene_path: &Path, args: &LimitArgs) -> Result<(), String> {
+pub(super) fn run_check(
+    scene_path: &Path,
+    args: &LimitArgs,
+    deny_warnings: bool,
+) -> Result<(), String> {
     use std::fmt::Write as _;
     let options = args.load_options()?;
     let limits = &options.limits;
     let mut source =
         SceneSource::open(scene_path, &options).map_err(|e| describe_load_error(&e))?;
     let graph = source.at(0.0).map_err(|e| describe_load_error(&e))?;
-    for note in &graph.notes {
+    let notes = graph.notes.clone();
+    let scene = compile(graph, scene_path, limits)?;
+    // Said once the scene is known to compile: an error comes first.
+    for note in &notes {
+        if deny_warnings {
+            return Err(format!(
+                "error: {} (a warning, refused by --deny-warnings)",
+                crate::text::escape(note, 2000, false)
+            ));
+        }
         eprintln!("warning: {}", crate::text::escape(note, 2000, false));
     }
-    let scene = compile(graph, scene_path, limits)?;
     let summary = scene.summary();
     let s = scene.settings;
     let total: u64 = summary.shapes.values().sum();

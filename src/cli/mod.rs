@@ -60,6 +60,9 @@ enum Command {
         scene: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
+        /// Refuse the scene if it gives a warning (for checking scenes in CI).
+        #[arg(long)]
+        deny_warnings: bool,
     },
 }
 
@@ -195,6 +198,10 @@ struct RenderArgs {
     /// Print nothing but errors: no warnings, no progress bar, no closing line.
     #[arg(short, long)]
     quiet: bool,
+    /// Refuse the scene if it gives a warning (a likely mistake, something a
+    /// model file leaves out), with status 1, before rendering.
+    #[arg(long)]
+    deny_warnings: bool,
     /// When stopped with Ctrl-C, write the rows rendered so far (the rest black).
     #[arg(long)]
     partial: bool,
@@ -329,7 +336,11 @@ impl Cli {
 pub fn run(cli: &Cli) -> ExitCode {
     let result = match &cli.command {
         Command::Render(args) => run_render(args),
-        Command::Check { scene, limits } => run_check(scene, limits).map_err(Failure::Error),
+        Command::Check {
+            scene,
+            limits,
+            deny_warnings,
+        } => run_check(scene, limits, *deny_warnings).map_err(Failure::Error),
         Command::Merge {
             output,
             parts,

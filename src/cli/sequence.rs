@@ -74,7 +74,7 @@ impl<'a> Sequence<'a> {
                 if source.changes_over_time() {
                     // Only what sees and lights the shapes moves.
                     let view = source.view_at(time).map_err(|e| describe_load_error(&e))?;
-                    self.warn(&view.notes);
+                    self.warn(&view.notes)?;
                     scene.camera = view.camera;
                     scene.lights = view.lights;
                     scene.fog = view.fog;
@@ -86,7 +86,8 @@ impl<'a> Sequence<'a> {
             }
             None => {
                 let mut graph = source.at(time).map_err(|e| describe_load_error(&e))?;
-                self.warn(&graph.notes);
+                // Said once the scene is known to compile: an error comes first.
+                let notes = std::mem::take(&mut graph.notes);
                 apply_overrides(&mut graph.settings, args, &limits);
                 let s = graph.settings;
                 limits
@@ -99,6 +100,7 @@ impl<'a> Sequence<'a> {
                 let sources = std::mem::take(&mut graph.sources);
                 self.check_roles(output, &sources)?;
                 let scene = compile_sharing(graph, &args.scene, &limits, &mut self.still_shapes)?;
+                self.warn(&notes)?;
                 (scene, sources)
             }
         };
@@ -217,15 +219,23 @@ impl<'a> Sequence<'a> {
     }
 
     /// Says each warning once for the whole sequence, unless quiet.
-    fn warn(&mut self, notes: &[String]) {
+    /// With `--deny-warnings` the first is an error instead.
+    fn warn(&mut self, notes: &[String]) -> Result<(), Failure> {
+        if let (true, Some(note)) = (self.args.deny_warnings, notes.first()) {
+            return Err(Failure::Error(format!(
+                "error: {} (a warning, refused by --deny-warnings)",
+                crate::text::escape(note, 2000, false)
+            )));
+        }
         if self.args.quiet {
-            return;
+            return Ok(());
         }
         for note in notes {
             if self.said.insert(note.clone()) {
                 eprintln!("warning: {}", crate::text::escape(note, 2000, false));
             }
         }
+        Ok(())
     }
 
     /// Nothing the render writes or removes may be one of its inputs, or

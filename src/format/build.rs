@@ -11,6 +11,7 @@ use super::checks::{BuildError, Result, color, fail};
 use super::de::decode;
 use super::error::NodeError;
 use super::lights::light;
+use super::lint::Lint;
 use super::model_files::{FileCache, Models, Pictures};
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, fog, settings, transform};
@@ -45,8 +46,9 @@ pub(crate) fn build(
     files: &mut FileCache,
     time: f64,
     scope: Scope,
+    lints: &mut Vec<Lint>,
 ) -> std::result::Result<SceneGraph, NodeError> {
-    build_graph(file, root, limits, files, time, scope).map_err(|e| e.located(root))
+    build_graph(file, root, limits, files, time, scope, lints).map_err(|e| e.located(root))
 }
 
 fn build_graph(
@@ -56,6 +58,7 @@ fn build_graph(
     files: &mut FileCache,
     time: f64,
     scope: Scope,
+    lints: &mut Vec<Lint>,
 ) -> Result<SceneGraph> {
     let top = Path::Root;
     // Two views of the cache: the model files, and the pictures shapes and
@@ -89,8 +92,22 @@ fn build_graph(
         let path = lights_path.index(i);
         match light_def {
             ast::LightDef::Import(f) => {
-                let scene = models.gltf(&f.file, &path.key("import").key("file"))?;
-                graph.lights.extend(scene.lights_at(models.time));
+                let import_path = path.key("import");
+                let file_path = import_path.key("file");
+                let scene = models.gltf(&f.file, &file_path)?;
+                let lights = scene.lights_at(models.time);
+                if lights.is_empty() {
+                    let segments = file_path.segments();
+                    lints.push(Lint {
+                        location: root.find(&segments).location(),
+                        path: segments,
+                        message: format!(
+                            "`{}` brings no lights (it has no KHR_lights_punctual lights)",
+                            crate::text::for_terminal(&f.file, 200)
+                        ),
+                    });
+                }
+                graph.lights.extend(lights);
             }
             other => graph.lights.push(light(other, &path)?),
         }

@@ -15,6 +15,7 @@ mod de;
 mod error;
 mod keyed;
 mod lights;
+mod lint;
 mod model_files;
 mod names;
 mod parts;
@@ -238,8 +239,43 @@ impl SceneSource {
         keyed::resolve(&mut tree, &self.keyed, time).map_err(located)?;
         let root = tree.root();
         let ast: ast::SceneFile = de::decode(root, &path::Path::Root).map_err(located)?;
-        let mut graph = build::build(&ast, root, &self.limits, &mut self.files, time, scope)
-            .map_err(located)?;
+        let mut lints = Vec::new();
+        let mut graph = build::build(
+            &ast,
+            root,
+            &self.limits,
+            &mut self.files,
+            time,
+            scope,
+            &mut lints,
+        )
+        .map_err(located)?;
+        if scope == build::Scope::Everything {
+            lints.extend(lint::lint(root));
+            // A scene that sets its ambient light without lights means it.
+            let sets_ambient =
+                matches!(root.value(), tree::Value::Map(e) if e.find("ambient").is_some());
+            if graph.lights.is_empty() && !sets_ambient {
+                let (location, path) = match root.value() {
+                    tree::Value::Map(entries) => entries.find("lights").map_or_else(
+                        || (root.location(), Vec::new()),
+                        |n| (n.location(), vec![path::Segment::Key("lights".into())]),
+                    ),
+                    _ => (root.location(), Vec::new()),
+                };
+                lints.push(lint::Lint {
+                    location,
+                    path,
+                    message: "the scene has no lights: only ambient light and emission show \
+                              (set `ambient` if that is meant)"
+                        .into(),
+                });
+            }
+        }
+        // Said before the notes of the model files, in the file's order.
+        let mut notes: Vec<String> = lints.into_iter().map(|l| l.describe(file, text)).collect();
+        notes.append(&mut graph.notes);
+        graph.notes = notes;
         // The objects that may move between frames: those with a keyed value
         // inside, and those an animated model file moves; not known where a
         // material or a define is keyed, nor asked for a still.

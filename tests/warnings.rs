@@ -1,0 +1,89 @@
+//! Likely mistakes said as warnings with their place, silenced by --quiet
+//! and refused by --deny-warnings.
+
+use std::process::{Command, Output};
+
+fn strahl(dir: &std::path::Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+const LIT: &str = "lights: [{ point: { position: [0, 5, -5] } }]\n";
+
+/// `strahl check` of `yaml`: its status and what it said on stderr.
+fn check(yaml: &str, extra: &[&str]) -> (Option<i32>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.yaml"), yaml).unwrap();
+    let mut args = vec!["check", "s.yaml"];
+    args.extend_from_slice(extra);
+    let out = strahl(dir.path(), &args);
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn likely_mistakes_are_warned_with_their_place() {
+    let cases = [
+        (
+            format!(
+                "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], fov: 0.8 }}\n{LIT}objects: []\n"
+            ),
+            "warning: s.yaml:1:58: camera.fov: a field of view of 0.8°",
+        ),
+        (
+            format!(
+                "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0] }}\n{LIT}objects:\n  - sphere: {{}}\n    transform: [{{ rotate: [0, 1.57, 0] }}]\n"
+            ),
+            "warning: s.yaml:5:27: objects[0].transform[0].rotate: every rotation angle in the file is under 2π",
+        ),
+        (
+            format!(
+                "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0] }}\n{LIT}objects:\n  - sphere: {{}}\n    material: {{ color: [255, 128, 0] }}\n"
+            ),
+            "warning: s.yaml:5:24: objects[0].material.color: a colour component of 255",
+        ),
+        (
+            "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects: []\n".to_owned(),
+            "warning: s.yaml:1:1: (top level): the scene has no lights",
+        ),
+    ];
+    for (yaml, says) in &cases {
+        let (status, stderr) = check(yaml, &[]);
+        assert_eq!(status, Some(0), "{stderr}");
+        assert!(stderr.contains(says), "expected {says:?} in: {stderr}");
+        let (status, stderr) = check(yaml, &["--deny-warnings"]);
+        assert_eq!(status, Some(1), "{stderr}");
+        assert!(stderr.contains("refused by --deny-warnings"), "{stderr}");
+    }
+    // Degrees, a wide view and colours from 0 to 1 say nothing.
+    let fine = format!(
+        "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], fov: 40 }}\n{LIT}objects:\n  - sphere: {{}}\n    transform: [{{ rotate: [0, 45, 0] }}, {{ rotate: [0, 1, 0] }}]\n    material: {{ color: [1, 0.5, 0] }}\n"
+    );
+    let (status, stderr) = check(&fine, &["--deny-warnings"]);
+    assert_eq!((status, stderr.as_str()), (Some(0), ""));
+}
+
+#[test]
+fn quiet_silences_warnings_and_deny_refuses_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = "image: { width: 8, height: 6 }\ncamera: { position: [0, 0, -5], look_at: [0, 0, 0] }\nobjects: [{ sphere: {} }]\n";
+    std::fs::write(dir.path().join("s.yaml"), yaml).unwrap();
+    let out = strahl(dir.path(), &["render", "s.yaml", "-o", "a.png", "--quiet"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = strahl(
+        dir.path(),
+        &["render", "s.yaml", "-o", "b.png", "--deny-warnings"],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!dir.path().join("b.png").exists());
+}
