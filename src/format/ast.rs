@@ -217,7 +217,7 @@ impl<'de> Deserialize<'de> for PaintDef {
             type Value = PaintDef;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str(
-                    "a colour ([r, g, b], a grey level or \"#rrggbb\") or a pattern \
+                    "a colour ([r, g, b], a grey level, \"#rrggbb\" or a name) or a pattern \
                      (`{ checker: [A, B] }`, ...)",
                 )
             }
@@ -234,9 +234,8 @@ impl<'de> Deserialize<'de> for PaintDef {
                 ColorDef::deserialize(de::value::StrDeserializer::<E>::new(v)).map(PaintDef::Color)
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PaintDef, A::Error> {
-                NumbersVisitor::<3>
-                    .visit_seq(seq)
-                    .map(|n| PaintDef::Color(ColorDef(n.0)))
+                ColorDef::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(PaintDef::Color)
             }
             fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<PaintDef, A::Error> {
                 PatternDef::deserialize(de::value::MapAccessDeserializer::new(map))
@@ -479,8 +478,9 @@ impl<'de> Deserialize<'de> for RotateDef {
     }
 }
 
-/// A colour: `[r, g, b]`, a grey level, or an sRGB hex string `"#rrggbb"`
-/// (converted to linear here, since that is the file's notation).
+/// A colour: `[r, g, b]`, a grey level, an sRGB hex string `"#rrggbb"` or a
+/// CSS colour name such as `steelblue` (both converted to linear here, since
+/// that is the file's notation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColorDef(pub [f64; 3]);
 
@@ -490,7 +490,10 @@ impl<'de> Deserialize<'de> for ColorDef {
         impl<'de> Visitor<'de> for V {
             type Value = ColorDef;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a colour: [r, g, b], a grey level such as 0.5, or \"#rrggbb\"")
+                f.write_str(
+                    "a colour: [r, g, b], a grey level such as 0.5, \"#rrggbb\" or a colour \
+                     name such as `steelblue`",
+                )
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<ColorDef, E> {
                 Ok(ColorDef([v; 3]))
@@ -502,14 +505,39 @@ impl<'de> Deserialize<'de> for ColorDef {
                 Ok(ColorDef([v as f64; 3]))
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<ColorDef, E> {
+                if !v.starts_with('#')
+                    && let Some(srgb) = super::colour_names::srgb(v)
+                {
+                    return Ok(ColorDef(
+                        srgb.map(|c| crate::math::srgb_to_linear(f64::from(c) / 255.0)),
+                    ));
+                }
+                if !v.starts_with('#') {
+                    return Err(E::unknown_variant(v, super::colour_names::NAMES));
+                }
                 parse_hex_color(v).map(ColorDef).ok_or_else(|| {
                     E::custom(format!(
                         "expected a hex colour \"#rrggbb\" (or \"#rgb\"), found {v:?}"
                     ))
                 })
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<ColorDef, A::Error> {
-                NumbersVisitor::<3>.visit_seq(seq).map(|n| ColorDef(n.0))
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<ColorDef, A::Error> {
+                // Counted here rather than by `NumbersVisitor`, so that a list of
+                // the wrong length is told what a colour is, not what a vector is.
+                let mut rgb = [0.0; 3];
+                let mut len = 0;
+                while let Some(Number(c)) = seq.next_element::<Number>()? {
+                    if let Some(slot) = rgb.get_mut(len) {
+                        *slot = c;
+                    }
+                    len += 1;
+                }
+                if len != 3 {
+                    return Err(de::Error::custom(format!(
+                        "a colour is 3 numbers [r, g, b], found a list of {len}"
+                    )));
+                }
+                Ok(ColorDef(rgb))
             }
         }
         d.deserialize_any(V)

@@ -4,7 +4,7 @@
 //! walks the tree itself it knows the line, column and scene path of every value:
 //! each error on the way up is stamped with the deepest place it passed.
 
-use super::error::{NodeError, one_of};
+use super::error::{NodeError, colon_hint_for, one_of};
 use super::path::Path;
 use super::tree::{Entries, Items, NodeRef, Value};
 use serde::de::{
@@ -30,9 +30,15 @@ impl<'de> NodeDeserializer<'de, '_> {
     }
 
     fn unexpected(&self, expected: &str) -> NodeError {
+        // `radius:1` is one string to YAML: say why, where a mapping was meant.
+        let hint = match self.node.value() {
+            Value::Str(s) => colon_hint_for(s),
+            _ => None,
+        };
         NodeError::new(format!(
-            "expected {expected}, found {}",
-            self.node.describe()
+            "expected {expected}, found {}{}",
+            self.node.describe(),
+            hint.unwrap_or_default()
         ))
     }
 

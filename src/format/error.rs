@@ -157,6 +157,67 @@ impl fmt::Display for NodeError {
 
 impl std::error::Error for NodeError {}
 
+/// Keys other renderers and formats use (POV-Ray, Blender, glTF, ...) and
+/// strahl's word for each, consulted before the edit distance, which would not
+/// find most of them.
+const OTHER_RENDERERS_WORDS: &[(&str, &str)] = &[
+    ("reflect", "reflective"),
+    ("reflection", "reflective"),
+    ("pos", "position"),
+    ("location", "position"),
+    ("intensity", "color"),
+    ("colour", "color"),
+    ("transmit", "transparency"),
+    ("transparent", "transparency"),
+    ("refraction", "ior"),
+    ("ior_value", "ior"),
+    ("phong", "specular"),
+    ("spec", "specular"),
+    ("roughness", "shininess"),
+];
+
+/// strahl's word for a key of another renderer, where the mapping takes it.
+fn other_renderers_word(field: &str, expected: &[&'static str]) -> Option<&'static str> {
+    let (_, ours) = OTHER_RENDERERS_WORDS
+        .iter()
+        .find(|(theirs, _)| *theirs == field)?;
+    expected.iter().copied().find(|e| e == ours)
+}
+
+/// Whether `line` holds `name:` followed directly by `{`, `[`, a digit or a
+/// letter (a missing space after a colon); returns the name and what follows.
+pub(super) fn colon_without_space(line: &str) -> Option<(&str, char)> {
+    let bytes = line.as_bytes();
+    (1..bytes.len()).find_map(|i| {
+        let next = *bytes.get(i + 1)? as char;
+        if bytes[i] != b':' || !(matches!(next, '{' | '[') || next.is_ascii_alphanumeric()) {
+            return None;
+        }
+        let name_start = line[..i]
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .map_or(0, |j| j + 1);
+        let name = &line[name_start..i];
+        let starts_well = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+        starts_well.then_some((name, next))
+    })
+}
+
+/// The hint for a missing space after `name:`, for a value that reads
+/// `name:` followed by `next`.
+pub(super) fn colon_hint(name: &str, next: char) -> String {
+    let value = match next {
+        '{' => "{ ... }",
+        '[' => "[ ... ]",
+        _ => "...",
+    };
+    format!("; a space is needed after `:` (write `{name}: {value}`)")
+}
+
+/// The hint of a missing space after a colon in a string value or key.
+pub(super) fn colon_hint_for(text: &str) -> Option<String> {
+    colon_without_space(text).map(|(name, next)| colon_hint(name, next))
+}
+
 /// Lists names for a message: "`a`, `b` or `c`".
 pub(crate) fn one_of(names: &[&str]) -> String {
     match names {
@@ -190,21 +251,37 @@ impl serde::de::Error for NodeError {
     }
 
     fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
+        if std::ptr::eq(expected, super::colour_names::NAMES) {
+            return NodeError::new(format!(
+                "expected a colour: [r, g, b], a grey level such as 0.5, \"#rrggbb\" or a \
+                 colour name such as `steelblue`, found {:?}",
+                crate::text::for_terminal(variant, crate::text::NAME_CHARS)
+            ))
+            .with_suggestion(crate::text::closest(
+                &variant.to_ascii_lowercase(),
+                expected.iter().copied(),
+            ));
+        }
         NodeError::new(format!(
-            "unknown kind `{}`, expected {}",
+            "unknown kind `{}`, expected {}{}",
             crate::text::for_terminal(variant, crate::text::NAME_CHARS),
-            one_of(expected)
+            one_of(expected),
+            colon_hint_for(variant).unwrap_or_default()
         ))
         .with_suggestion(crate::text::closest(variant, expected.iter().copied()))
     }
 
     fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
         NodeError::new(format!(
-            "unknown key `{}`, expected {}",
+            "unknown key `{}`, expected {}{}",
             crate::text::for_terminal(field, crate::text::NAME_CHARS),
-            one_of(expected)
+            one_of(expected),
+            colon_hint_for(field).unwrap_or_default()
         ))
-        .with_suggestion(crate::text::closest(field, expected.iter().copied()))
+        .with_suggestion(
+            other_renderers_word(field, expected)
+                .or_else(|| crate::text::closest(field, expected.iter().copied())),
+        )
     }
 
     fn missing_field(field: &'static str) -> Self {

@@ -11,6 +11,7 @@
 mod ast;
 mod build;
 mod checks;
+mod colour_names;
 mod de;
 mod error;
 mod keyed;

@@ -8,7 +8,7 @@
 //! serde types of `ast` by `de`, which knows where every value came from; the
 //! build step looks positions up here by the scene path of a value it rejects.
 
-use super::error::NodeError;
+use super::error::{NodeError, colon_hint, colon_without_space};
 use super::path::{Location, Segment, format_segments};
 use saphyr_parser::{Event, Parser, ScalarStyle, Span};
 use std::borrow::Cow;
@@ -308,7 +308,7 @@ impl<'a> Tree<'a> {
 
     /// Parses one YAML document.
     pub fn parse(text: &'a str, limits: TreeLimits) -> Result<Tree<'a>, NodeError> {
-        let mut builder = Builder::new(limits);
+        let mut builder = Builder::new(limits, text);
         for event in Parser::new_from_str(text) {
             let (event, span) = event.map_err(|e| {
                 let m = e.marker();
@@ -325,6 +325,8 @@ impl<'a> Tree<'a> {
                         l.line, l.column
                     ));
                 }
+                let line = u32::try_from(m.line()).unwrap_or(u32::MAX);
+                message.push_str(&syntax_hints(text, line, e.info()));
                 NodeError::new(message).at(
                     Location {
                         line: u32::try_from(m.line()).unwrap_or(u32::MAX),
@@ -359,6 +361,10 @@ struct Open {
 
 struct Builder<'a> {
     limits: TreeLimits,
+    /// The file's text, for the hint on a hex colour read as a comment.
+    text: &'a str,
+    /// Where each line of `text` starts, found when first needed.
+    line_starts: Option<Vec<usize>>,
     nodes: Vec<Slot>,
     children: Vec<u32>,
     strings: Vec<Cow<'a, str>>,
@@ -372,9 +378,11 @@ struct Builder<'a> {
 }
 
 impl<'a> Builder<'a> {
-    fn new(limits: TreeLimits) -> Self {
+    fn new(limits: TreeLimits, text: &'a str) -> Self {
         Builder {
             limits,
+            text,
+            line_starts: None,
             nodes: Vec::new(),
             children: Vec::new(),
             strings: Vec::new(),
@@ -415,6 +423,9 @@ impl<'a> Builder<'a> {
                 self.attach(index, size, here)?;
             }
             Event::Scalar(text, style, anchor, tag) => {
+                if text.is_empty() && style == ScalarStyle::Plain && tag.is_none() {
+                    self.check_comment_colour()?;
+                }
                 let raw = self.scalar(text, style, tag.as_deref(), here)?;
                 let index = self.push(here, raw);
                 if anchor > 0 {
@@ -470,6 +481,61 @@ impl<'a> Builder<'a> {
             }
         }
         Ok(false)
+    }
+
+    /// The text of line `line` (from 1).
+    fn line(&mut self, line: u32) -> Option<&'a str> {
+        let text = self.text;
+        let starts = self.line_starts.get_or_insert_with(|| {
+            std::iter::once(0)
+                .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect()
+        });
+        let start = *starts.get(line.checked_sub(1)? as usize)?;
+        let rest = &text[start..];
+        Some(rest.split(['\n', '\r']).next().unwrap_or(rest))
+    }
+
+    /// Refuses an empty value whose key is followed on its line by a comment
+    /// that is a hex colour (`color: #ff0000`), which YAML reads as no value.
+    fn check_comment_colour(&mut self) -> Result<(), NodeError> {
+        let Some(parent) = self.open.last() else {
+            return Ok(());
+        };
+        let Some(&key) = parent.children.last() else {
+            return Ok(());
+        };
+        if !parent.is_map || parent.children.len() % 2 == 0 {
+            return Ok(());
+        }
+        let key_at = self.nodes[key as usize].location;
+        let Some(line) = self.line(key_at.line) else {
+            return Ok(());
+        };
+        let from = line
+            .char_indices()
+            .nth(key_at.column.saturating_sub(1) as usize)
+            .map_or(line.len(), |(i, _)| i);
+        let Some(colon) = line[from..].find(':').map(|i| from + i + 1) else {
+            return Ok(());
+        };
+        let after = &line[colon..];
+        let comment = after.trim_start();
+        let Some(hex) = hex_comment(comment) else {
+            return Ok(());
+        };
+        let column = line[..colon + after.len() - comment.len()].chars().count() + 1;
+        Err(NodeError::new(format!(
+            "expected a colour, found nothing (null); a # starts a comment in YAML: \
+             quote the colour, \"{hex}\""
+        ))
+        .at(
+            Location {
+                line: key_at.line,
+                column: u32::try_from(column).unwrap_or(u32::MAX),
+            },
+            || format_segments(&self.open_path()),
+        ))
     }
 
     fn push(&mut self, location: Location, raw: Raw) -> u32 {
@@ -602,6 +668,63 @@ impl<'a> Builder<'a> {
             root,
         })
     }
+}
+
+/// The hex colour a comment consists of (`#ff0000` or `#f00`, then nothing or
+/// a space), or `None`.
+fn hex_comment(comment: &str) -> Option<&str> {
+    let digits = comment.strip_prefix('#')?;
+    let len = digits.chars().take_while(char::is_ascii_hexdigit).count();
+    let next = digits[len..].chars().next();
+    ((len == 3 || len == 6) && next.is_none_or(char::is_whitespace)).then(|| &comment[..=len])
+}
+
+/// Hints for a YAML syntax error at `line` (from 1) of `text`, where the cause
+/// is a common one: a tab, an indentation off by a space or two, a hex colour
+/// read as a comment, a missing space after a colon.
+fn syntax_hints(text: &str, line: u32, info: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let index = (line as usize).saturating_sub(1);
+    let this = lines.get(index).copied().unwrap_or("");
+    let indent = |l: &str| l.len() - l.trim_start_matches([' ', '\t']).len();
+    let previous = lines[..index.min(lines.len())]
+        .iter()
+        .rev()
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .copied();
+    let mut hints = String::new();
+    if this[..indent(this)].contains('\t') || info.contains("tabs disallowed") {
+        hints.push_str("; YAML indents with spaces, not tabs");
+    } else if let Some(previous) = previous
+        && [
+            "did not find expected key",
+            "mapping values are not allowed",
+            "did not find expected '-'",
+        ]
+        .iter()
+        .any(|m| info.contains(m))
+    {
+        let off = indent(this).abs_diff(indent(previous));
+        if (1..=2).contains(&off) {
+            let spaces = if off == 1 { "space" } else { "spaces" };
+            hints.push_str(&format!(
+                "; the indentation of this line may be off (by {off} {spaces})"
+            ));
+        }
+    }
+    let near = [Some(this), previous];
+    if let Some(hex) = near.iter().flatten().find_map(|l| {
+        l.match_indices(": #")
+            .find_map(|(i, _)| hex_comment(&l[i + 2..]))
+    }) {
+        hints.push_str(&format!(
+            "; a # starts a comment in YAML: quote the colour, \"{hex}\""
+        ));
+    }
+    if let Some((name, next)) = near.iter().flatten().find_map(|l| colon_without_space(l)) {
+        hints.push_str(&colon_hint(name, next));
+    }
+    hints
 }
 
 fn unsupported_tag(handle: &str, suffix: &str) -> NodeError {
