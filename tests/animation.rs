@@ -84,6 +84,7 @@ fn numbers_colours_and_rotations_can_be_keyed() {
 camera: { position: [0, 0, -5], look_at: [0, 0, 0], fov: { keys: [[0, 30], [2, 50]] } }
 lights:
   - point: { position: [0, 5, 0], color: { keys: [[0, [0, 0, 0]], [1, \"#ffffff\"]] } }
+  - point: { position: [0, 5, 0], color: { keys: [[0, black], [1, White]] } }
 objects:
   - sphere: {}
     transform: [{ rotate: { keys: [[0, { axis: [0, 0, 1], angle: 0 }], [1, { axis: [0, 0, 1], angle: 90 }]] } }]
@@ -96,6 +97,10 @@ objects:
     );
     let half = at(yaml, 0.5);
     assert!((half.lights[0].diffuse.x - 0.5).abs() < 1e-12);
+    assert_eq!(
+        half.lights[1].diffuse, half.lights[0].diffuse,
+        "named colours key too"
+    );
     // Halfway the sphere has turned 45° about z: x goes to (cos 45°, sin 45°).
     let t = half.objects[0].transform();
     let p = t.apply_point(strahl::math::DVec3::X);
@@ -152,7 +157,7 @@ fn bad_keys_are_errors_with_their_place() {
             "[[0, 1], [1, { axis: [0, 1, 0], angle: 3 }]]",
             "every key holds the same kind",
         ),
-        ("[[0, \"red\"]]", "a keyed value is a number"),
+        ("[[0, \"rouge\"]]", "a keyed value is a number"),
         ("[]", "at least one key"),
         ("[[0]]", "expected a key `[time, value]`"),
     ];

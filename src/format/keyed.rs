@@ -306,8 +306,8 @@ fn number(node: NodeRef) -> Option<f64> {
     }
 }
 
-const VALUE_KINDS: &str =
-    "a number, a list of numbers, a colour \"#rrggbb\" or `{ axis: [x, y, z], angle: degrees }`";
+const VALUE_KINDS: &str = "a number, a list of numbers, a colour (\"#rrggbb\" or a name) or \
+                           `{ axis: [x, y, z], angle: degrees }`";
 
 /// The keys of a keyed value, checked: `[t, value]` pairs, times finite and
 /// rising, values all of one kind and size.
@@ -438,7 +438,12 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
 fn key_value(node: NodeRef) -> Option<KeyValue> {
     match node.value() {
         Value::Int(_) | Value::Float(_) => number(node).map(|n| KeyValue::Numbers(vec![n])),
-        Value::Str(s) => parse_hex_color(s).map(|c| KeyValue::Numbers(c.to_vec())),
+        Value::Str(s) => parse_hex_color(s)
+            .or_else(|| {
+                super::colour_names::srgb(s)
+                    .map(|c| c.map(|v| crate::math::srgb_to_linear(f64::from(v) / 255.0)))
+            })
+            .map(|c| KeyValue::Numbers(c.to_vec())),
         Value::Seq(items) => (0..items.len())
             .map(|i| number(items.get(i).expect("index in range")))
             .collect::<Option<Vec<f64>>>()
