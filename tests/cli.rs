@@ -297,6 +297,14 @@ fn bad_arguments_are_usage_errors() {
     assert!(text(&result.stderr).contains("did you mean `normal`"));
     let result = strahl(&["rendr", SEED]);
     assert_eq!(result.status.code(), Some(2));
+    // Other renderers' options name strahl's.
+    let result = strahl(&["render", SEED, "--spp", "16"]);
+    assert_eq!(result.status.code(), Some(2));
+    assert!(
+        text(&result.stderr).contains("hint: strahl's option for `--spp` is `--samples`"),
+        "{}",
+        text(&result.stderr)
+    );
 }
 
 #[test]

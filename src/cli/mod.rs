@@ -297,6 +297,9 @@ pub fn main(args: impl IntoIterator<Item = impl Into<OsString> + Clone>) -> Exit
         Err(e) => {
             // Help and version go to stdout with success, errors to stderr.
             let _ = e.print();
+            if let Some(hint) = other_renderers_flag(&e) {
+                eprintln!("{hint}");
+            }
             if e.use_stderr() {
                 ExitCode::from(2)
             } else {
@@ -304,6 +307,36 @@ pub fn main(args: impl IntoIterator<Item = impl Into<OsString> + Clone>) -> Exit
             }
         }
     }
+}
+
+/// Options other renderers (POV-Ray, pbrt, Blender) spell differently,
+/// which edit distance would not lead to: their name, and strahl's.
+const OTHER_RENDERERS_FLAGS: [(&str, &str); 8] = [
+    ("--spp", "--samples"),
+    ("--pixelsamples", "--samples"),
+    ("--aa", "--samples"),
+    ("--res", "--width W --height H"),
+    ("--resolution", "--width W --height H"),
+    ("--out", "--output"),
+    ("--outfile", "--output"),
+    ("--nthreads", "--threads"),
+];
+
+/// A hint for an unknown option that another renderer uses, naming
+/// strahl's.
+fn other_renderers_flag(e: &clap::Error) -> Option<String> {
+    use clap::error::{ContextKind, ContextValue};
+    if e.kind() != clap::error::ErrorKind::UnknownArgument {
+        return None;
+    }
+    let Some(ContextValue::String(given)) = e.get(ContextKind::InvalidArg) else {
+        return None;
+    };
+    let name = given.split('=').next().unwrap_or(given);
+    OTHER_RENDERERS_FLAGS
+        .iter()
+        .find(|(other, _)| *other == name)
+        .map(|(other, ours)| format!("hint: strahl's option for `{other}` is `{ours}`"))
 }
 
 impl Cli {
