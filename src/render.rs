@@ -659,14 +659,24 @@ enum Reporter {
         start: Instant,
     },
     /// JSON lines, spaced by `JSON_INTERVAL`.
-    Json {
-        frame: u64,
-        total: u64,
-        done: AtomicU64,
-        /// When the last line was written; held while one is written, so
-        /// that the counts written only grow.
-        last: Mutex<Instant>,
-    },
+    Json(JsonLines),
+}
+
+/// The state of `--progress json`.
+struct JsonLines {
+    frame: u64,
+    total: u64,
+    done: AtomicU64,
+    /// When the last line was written; held while one is written, so that
+    /// the counts written only grow.
+    last: Mutex<Instant>,
+}
+
+impl JsonLines {
+    /// Writes the line of the rows done so far.
+    fn write(&self) {
+        write_json_line(self.frame, self.done.load(Ordering::Relaxed), self.total);
+    }
 }
 
 impl Reporter {
@@ -689,12 +699,12 @@ impl Reporter {
             }
             Progress::Json { frame } => {
                 write_json_line(frame, done, rows);
-                Reporter::Json {
+                Reporter::Json(JsonLines {
                     frame,
                     total: rows,
                     done: AtomicU64::new(done),
                     last: Mutex::new(Instant::now()),
-                }
+                })
             }
         }
     }
@@ -708,18 +718,13 @@ impl Reporter {
                     bar.set_draw_target(ProgressDrawTarget::stderr());
                 }
             }
-            Reporter::Json {
-                frame,
-                total,
-                done,
-                last,
-            } => {
-                done.fetch_add(1, Ordering::Relaxed);
+            Reporter::Json(json) => {
+                json.done.fetch_add(1, Ordering::Relaxed);
                 // A thread that finds another writing leaves the line to it.
-                if let Ok(mut last) = last.try_lock()
+                if let Ok(mut last) = json.last.try_lock()
                     && last.elapsed() >= JSON_INTERVAL
                 {
-                    write_json_line(*frame, done.load(Ordering::Relaxed), *total);
+                    json.write();
                     *last = Instant::now();
                 }
             }
@@ -730,14 +735,9 @@ impl Reporter {
         match self {
             Reporter::Hidden => {}
             Reporter::Bar { bar, .. } => bar.finish_and_clear(),
-            Reporter::Json {
-                frame,
-                total,
-                done,
-                last,
-            } => {
-                let _writing = last.lock();
-                write_json_line(*frame, done.load(Ordering::Relaxed), *total);
+            Reporter::Json(json) => {
+                let _writing = json.last.lock();
+                json.write();
             }
         }
     }

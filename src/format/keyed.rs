@@ -15,6 +15,18 @@ use crate::math::DVec3;
 /// samples and the clock itself stay the same through a sequence.
 const UNKEYED: [&str; 2] = ["image", "animation"];
 
+impl KeyedParts {
+    /// Whether something other than the view is keyed.
+    pub fn geometry(&self) -> bool {
+        self.shared || !self.objects.is_empty()
+    }
+
+    /// Whether anything is keyed.
+    pub fn any(&self) -> bool {
+        self.view || self.geometry()
+    }
+}
+
 /// The top-level keys whose keyed values change only the view of the scene
 /// (what lights it and sees it), not its shapes or materials.
 const VIEW: [&str; 5] = ["camera", "lights", "fog", "background", "ambient"];
@@ -25,7 +37,6 @@ const VIEW: [&str; 5] = ["camera", "lights", "fog", "background", "ambient"];
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub(super) struct KeyedParts {
     pub view: bool,
-    pub geometry: bool,
     /// Whether a material or a define is keyed (so that what uses it may
     /// change anywhere in the scene).
     pub shared: bool,
@@ -53,15 +64,11 @@ pub(super) fn find(root: NodeRef) -> Result<Keyed, NodeError> {
         match path {
             [Step::Key(top), ..] if VIEW.contains(top) => parts.view = true,
             [Step::Key("objects"), Step::Index(i), ..] => {
-                parts.geometry = true;
                 if parts.objects.last() != Some(i) {
                     parts.objects.push(*i);
                 }
             }
-            _ => {
-                parts.geometry = true;
-                parts.shared = true;
-            }
+            _ => parts.shared = true,
         }
         values.push((node.id(), segments(path)));
         Ok(())
@@ -298,14 +305,6 @@ enum KeyValue {
     Rotation(DVec3, f64),
 }
 
-fn number(node: NodeRef) -> Option<f64> {
-    match node.value() {
-        Value::Int(i) => Some(i as f64),
-        Value::Float(f) if f.is_finite() => Some(f),
-        _ => None,
-    }
-}
-
 const VALUE_KINDS: &str = "a number, a list of numbers, a colour (\"#rrggbb\" or a name) or \
                            `{ axis: [x, y, z], angle: degrees }`";
 
@@ -344,7 +343,7 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
             }
         };
         let (t_node, v_node) = (pair.get(0).expect("2"), pair.get(1).expect("2"));
-        let time = number(t_node).ok_or_else(|| {
+        let time = t_node.number().ok_or_else(|| {
             error(
                 t_node,
                 path,
@@ -437,7 +436,7 @@ fn read_keys<'t>(node: NodeRef<'t>, path: &[Segment]) -> Result<Vec<Key<'t>>, No
 /// A key's value read, or `None` for one that cannot be interpolated.
 fn key_value(node: NodeRef) -> Option<KeyValue> {
     match node.value() {
-        Value::Int(_) | Value::Float(_) => number(node).map(|n| KeyValue::Numbers(vec![n])),
+        Value::Int(_) | Value::Float(_) => node.number().map(|n| KeyValue::Numbers(vec![n])),
         Value::Str(s) => parse_hex_color(s)
             .or_else(|| {
                 super::colour_names::srgb(s)
@@ -445,7 +444,7 @@ fn key_value(node: NodeRef) -> Option<KeyValue> {
             })
             .map(|c| KeyValue::Numbers(c.to_vec())),
         Value::Seq(items) => (0..items.len())
-            .map(|i| number(items.get(i).expect("index in range")))
+            .map(|i| items.get(i).expect("index in range").number())
             .collect::<Option<Vec<f64>>>()
             .filter(|v| !v.is_empty())
             .map(KeyValue::Numbers),
@@ -454,7 +453,7 @@ fn key_value(node: NodeRef) -> Option<KeyValue> {
                 return None;
             }
             let axis = entries.find("axis")?;
-            let angle = number(entries.find("angle")?)?;
+            let angle = entries.find("angle")?.number()?;
             let Value::Seq(a) = axis.value() else {
                 return None;
             };
@@ -462,7 +461,7 @@ fn key_value(node: NodeRef) -> Option<KeyValue> {
                 return None;
             }
             let v: Vec<f64> = (0..3)
-                .map(|i| number(a.get(i).expect("3")))
+                .map(|i| a.get(i).expect("3").number())
                 .collect::<Option<_>>()?;
             let axis = DVec3::new(v[0], v[1], v[2]);
             (axis.length() > 0.0 && axis.is_finite()).then_some(KeyValue::Rotation(axis, angle))

@@ -71,20 +71,12 @@ impl Rotations {
     }
 }
 
-fn number(node: NodeRef) -> Option<f64> {
-    match node.value() {
-        Value::Int(i) => Some(i as f64),
-        Value::Float(f) => Some(f),
-        _ => None,
-    }
-}
-
 fn numbers(node: NodeRef) -> Option<Vec<f64>> {
     match node.value() {
         Value::Seq(items) => (0..items.len())
-            .map(|i| items.get(i).and_then(number))
+            .map(|i| items.get(i).and_then(|n| n.number()))
             .collect(),
-        _ => number(node).map(|n| vec![n]),
+        _ => node.number().map(|n| vec![n]),
     }
 }
 
@@ -142,7 +134,7 @@ fn check(
     };
     match name {
         "fov" if path.len() == 2 && path[0] == Segment::Key("camera".into()) => {
-            if let Some(fov) = number(value)
+            if let Some(fov) = value.number()
                 && fov > 0.0
                 && fov < 5.0
             {
@@ -160,7 +152,7 @@ fn check(
                 }
             }
             Value::Map(entries) => {
-                if let Some(angle) = entries.find("angle").and_then(number) {
+                if let Some(angle) = entries.find("angle").and_then(|n| n.number()) {
                     rotations.add(value, path, &[angle]);
                 }
             }

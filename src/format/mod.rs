@@ -202,7 +202,7 @@ impl SceneSource {
     /// not, [`SceneSource::view_at`] gives all that changes.
     #[must_use]
     pub fn shapes_change_over_time(&self) -> bool {
-        self.keyed.parts.geometry || self.files.animated()
+        self.keyed.parts.geometry() || self.files.animated()
     }
 
     /// The view of the scene at `time` seconds: a graph with its settings,
@@ -227,7 +227,7 @@ impl SceneSource {
         let located = |e: error::NodeError| e.into_load_error(file, text);
         // A scene that may be built at several times keeps its tree for the
         // next; a still hands it over to its one build.
-        let animated = self.clock.is_some() || self.keyed.parts.view || self.keyed.parts.geometry;
+        let animated = self.clock.is_some() || self.keyed.parts.any();
         let kept = if animated {
             self.tree.clone()
         } else {

@@ -162,6 +162,15 @@ impl<'t> NodeRef<'t> {
         self.index
     }
 
+    /// The node's value as a finite number (an integer or a real), if it is one.
+    pub(super) fn number(&self) -> Option<f64> {
+        match self.value() {
+            Value::Int(i) => Some(i as f64),
+            Value::Float(f) if f.is_finite() => Some(f),
+            _ => None,
+        }
+    }
+
     /// Where the node starts.
     pub fn location(&self) -> Location {
         self.tree.nodes[self.index as usize].location

@@ -147,9 +147,11 @@ impl Scene {
         // The bounds of the still objects, which their collection (taken
         // as unbounded where it holds a plane) does not give its parent.
         let mut still_bounds = None;
+        let mut still_shared = None;
         if let Some(mask) = mask {
             let shared = still.take_or_compile(&graph, mask, &mut compiler)?;
             still_bounds = Some(shared.bounds());
+            still_shared = Some(shared.clone());
             instances.push(Instance::placed(
                 Object::Aggregate(shared),
                 &Transform::IDENTITY,
@@ -169,7 +171,14 @@ impl Scene {
             None => root.bounds(),
         };
         summary.bounds = (!bounds.is_empty()).then_some(bounds);
-        summary.overlap = overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED);
+        // The still collection's own bound is measured by the first frame.
+        let known = still_shared.as_deref().map(|a| (a, still.overlap()));
+        let (overlap, still_overlap) =
+            overlap::overlap_bound(&root, crate::limits::OVERLAP_COUNTED, known);
+        summary.overlap = overlap;
+        if still_shared.is_some() {
+            still.set_overlap(still_overlap);
+        }
         let bound = std::mem::take(&mut compiler.bound);
         // Bound copies read what their originals read.
         let reads_uv = compiler.reads_uv;

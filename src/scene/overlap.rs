@@ -15,9 +15,22 @@ use crate::limits::OVERLAP_VISITS;
 use std::collections::HashMap;
 
 /// The bound for `root`, or a value above `cap` as soon as one is known.
-pub(crate) fn overlap_bound(root: &Aggregate, cap: u64) -> u64 {
+/// `known` is the bound (for the same `cap`) of a collection inside it that
+/// an earlier call measured, which is then not measured again; the bound
+/// of that collection is returned beside the root's.
+pub(crate) fn overlap_bound(
+    root: &Aggregate,
+    cap: u64,
+    known: Option<(&Aggregate, Option<u64>)>,
+) -> (u64, Option<u64>) {
     let mut memo = HashMap::new();
-    bound(root, cap, &mut memo)
+    let key = |a: &Aggregate| std::ptr::from_ref(a).addr();
+    if let Some((inner, Some(b))) = known {
+        memo.insert(key(inner), b);
+    }
+    let root_bound = bound(root, cap, &mut memo);
+    let inner = known.and_then(|(inner, _)| memo.get(&key(inner)).copied());
+    (root_bound, inner)
 }
 
 fn member_bound(instance: &Instance, cap: u64, memo: &mut HashMap<usize, u64>) -> u64 {
@@ -86,9 +99,9 @@ mod tests {
     #[test]
     fn spread_shapes_overlap_little_and_stacked_copies_add_up() {
         let row = Aggregate::new((0..100).map(|i| sphere_at(f64::from(i) * 3.0)).collect());
-        assert_eq!(overlap_bound(&row, u64::MAX), 1);
+        assert_eq!(overlap_bound(&row, u64::MAX, None).0, 1);
         let touching = Aggregate::new((0..100).map(|i| sphere_at(f64::from(i) * 1.5)).collect());
-        assert_eq!(overlap_bound(&touching, u64::MAX), 3);
+        assert_eq!(overlap_bound(&touching, u64::MAX, None).0, 3);
         // Twenty levels of two copies of the level below, in one place.
         let mut level = Arc::new(Aggregate::new(vec![sphere_at(0.0), sphere_at(0.0)]));
         for _ in 1..20 {
@@ -101,7 +114,22 @@ mod tests {
             };
             level = Arc::new(Aggregate::new(vec![copy(), copy()]));
         }
-        assert_eq!(overlap_bound(&level, u64::MAX), 1 << 20);
-        assert!(overlap_bound(&level, 1000) > 1000);
+        assert_eq!(overlap_bound(&level, u64::MAX, None).0, 1 << 20);
+        assert!(overlap_bound(&level, 1000, None).0 > 1000);
+        // A collection measured before is not measured again: its known
+        // bound stands for it, and is handed back.
+        let top = Aggregate::new(vec![Instance::placed(
+            Object::Aggregate(level.clone()),
+            &Transform::IDENTITY,
+            None,
+        )]);
+        assert_eq!(
+            overlap_bound(&top, u64::MAX, Some((&level, None))),
+            (1 << 20, Some(1 << 20))
+        );
+        assert_eq!(
+            overlap_bound(&top, u64::MAX, Some((&level, Some(7)))),
+            (7, Some(7))
+        );
     }
 }

@@ -22,9 +22,23 @@ struct Kept {
     /// The materials their compile bound to node spaces, which the moving
     /// objects' bindings follow in the table.
     bound: Vec<Material>,
+    /// The collection's overlap bound, once a frame has measured it.
+    overlap: Option<u64>,
 }
 
 impl StillShapes {
+    /// The overlap bound of the kept collection, if measured.
+    pub(super) fn overlap(&self) -> Option<u64> {
+        self.kept.as_ref().and_then(|k| k.overlap)
+    }
+
+    /// Keeps the overlap bound of the kept collection.
+    pub(super) fn set_overlap(&mut self, overlap: Option<u64>) {
+        if let Some(kept) = &mut self.kept {
+            kept.overlap = overlap;
+        }
+    }
+
     /// The collection of the objects `mask` marks still: kept from an
     /// earlier frame of the same scene, or compiled now by `compiler` (whose
     /// bound materials then start with theirs either way).
@@ -53,6 +67,7 @@ impl StillShapes {
             materials: graph.materials.len(),
             shapes: shapes.clone(),
             bound: compiler.bound.clone(),
+            overlap: None,
         });
         Ok(shapes)
     }
