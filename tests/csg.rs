@@ -2,7 +2,7 @@
 //! operands, defines and instances, materials, the AOVs of the result, and
 //! a glass lens refracting as one solid.
 
-mod common;
+use crate::common;
 use common::{render_with, render_yaml};
 use strahl::image::{AovSet, Frame};
 use strahl::render::{RenderOptions, render};

@@ -4,7 +4,7 @@
 //! geometry, the thin lens's blur circle, the panoramas' directions, Beer–
 //! Lambert absorption, fog and adaptive sampling.
 
-mod common;
+use crate::common;
 
 use common::{render_with, render_yaml, scene};
 use strahl::image::{AovSet, Frame};

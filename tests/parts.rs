@@ -5,7 +5,7 @@
 //! the files named; checkpoints of a part resume into the same part; JSON
 //! progress lines count the part's rows.
 
-mod common;
+use crate::common;
 
 use common::scene;
 use std::path::{Path, PathBuf};
@@ -642,7 +642,7 @@ fn json_progress_counts_the_rows_of_the_part() {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            "json_progress_counts_the_rows_of_the_part",
+            "parts::json_progress_counts_the_rows_of_the_part",
             "--nocapture",
         ])
         .env(JSON_CHILD, "1")
@@ -651,6 +651,9 @@ fn json_progress_counts_the_rows_of_the_part() {
         .unwrap();
     assert!(out.status.success());
     let stderr = String::from_utf8(out.stderr).unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // The child ran this one test: a renamed test would run none and pass.
+    assert!(stdout.contains("1 passed"), "{stdout}");
     let lines: Vec<&str> = stderr
         .lines()
         .filter(|l| l.starts_with("{\"frame\""))

@@ -1,7 +1,7 @@
 //! Floating-point care (seed §3.1): secondary rays never find the surface they
 //! leave, at any scale of scene, and pictures do not depend on thread count.
 
-mod common;
+use crate::common;
 use common::{render_with, render_yaml};
 use strahl::image::AovSet;
 

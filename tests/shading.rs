@@ -1,7 +1,7 @@
 //! The Phong model, shadows, reflection and refraction against values derived
 //! by hand from the formulas of the scene format (seed §3.4).
 
-mod common;
+use crate::common;
 use common::{assert_rgb, render_yaml};
 
 /// A wall `z = 0` facing a camera at `z = -5`; the centre pixel of a 3×3 image

@@ -1,7 +1,7 @@
 //! The torus, the disk and the heightfield from scene files: loaded, placed,
 //! hit where their definitions say, rendered, and summarised by the program.
 
-mod common;
+use crate::common;
 
 use common::{pixel_hits, render_yaml, scene};
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! Patterns and textures as the scene format defines them, checked through
 //! rendered pixels against their definitions at chosen points.
 
-mod common;
+use crate::common;
 
 use common::{render_with, render_yaml, scene};
 use strahl::image::AovSet;

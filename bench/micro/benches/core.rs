@@ -1,6 +1,6 @@
 //! Micro-benchmarks of the hot paths: ray-shape tests, BVH build and traversal,
 //! and mesh traversal on the 1M-triangle terrain of bench/run.py.
-//! Run with `cargo bench`; the end-to-end comparison with POV-Ray is bench/run.py.
+//! Run with `cargo bench -p strahl-micro-bench`; the end-to-end comparison with POV-Ray is bench/run.py.
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
