@@ -43,6 +43,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod exr_file;
 pub mod format;
+pub mod framing;
 pub mod geometry;
 pub mod image;
 pub mod input;

@@ -4,7 +4,7 @@
 //! in the library so that tests and the command-line fuzz target run it
 //! exactly as the binary does.
 
-use crate::format::{LoadError, LoadOptions, SceneSource};
+use crate::format::{LoadError, LoadOptions};
 use crate::image::{AovSet, OutputFormat, Window};
 use crate::input::{AllowedPaths, FileId};
 use crate::limits::MAX_CHECKPOINT_INTERVAL_SECONDS;
@@ -15,6 +15,7 @@ use clap::{Args, Parser, Subcommand};
 mod check;
 mod frames;
 mod merge;
+mod model_view;
 mod sequence;
 
 use check::run_check;
@@ -56,7 +57,9 @@ enum Command {
     },
     /// Validate a scene and print a summary, without rendering.
     Check {
-        /// The scene file: strahl's format (.yaml, .yml, .json) or NFF (.nff).
+        /// The scene file: strahl's format (.yaml, .yml, .json) or NFF
+        /// (.nff); or a model file (.obj, .ply, .stl, .gltf, .glb), checked
+        /// in the scene `render` makes for it (framed automatically).
         scene: PathBuf,
         #[command(flatten)]
         limits: LimitArgs,
@@ -133,8 +136,12 @@ impl LimitArgs {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file: strahl's format (.yaml, .yml, .json) or NFF (.nff).
+    /// The scene file: strahl's format (.yaml, .yml, .json) or NFF (.nff);
+    /// or a model file (.obj, .ply, .stl, .gltf, .glb), shown on a floor,
+    /// lit, and framed automatically.
     scene: PathBuf,
+    #[command(flatten)]
+    model: ModelArgs,
     /// The image to write; the extension picks the format (.png, .exr, .ppm).
     /// Default: the scene's name with .png, in the current directory.
     #[arg(short, long, value_name = "OUT")]
@@ -220,6 +227,42 @@ struct RenderArgs {
     resume: Option<PathBuf>,
     #[command(flatten)]
     limits: LimitArgs,
+}
+
+/// How a model file given as the scene is shown.
+#[derive(Args)]
+struct ModelArgs {
+    /// For a model file: turn the model DEG degrees about the vertical axis
+    /// before framing it (positive: counter-clockwise seen from above).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = parse_turn)]
+    turn: Option<f64>,
+    /// For a model file: the axis that points up in it (default: z for
+    /// .stl, as 3D printing has it; y for the others).
+    #[arg(long, value_name = "AXIS", value_enum)]
+    up: Option<UpArg>,
+    /// For a model file: write the scene made for it to FILE (.yaml), to
+    /// render it again or go on from there.
+    #[arg(long, value_name = "FILE")]
+    save_scene: Option<PathBuf>,
+}
+
+/// The values of `--up`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum UpArg {
+    /// +y is up.
+    Y,
+    /// +z is up.
+    Z,
+}
+
+fn parse_turn(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!(
+            "`{}` is no turn: expected a number of degrees",
+            crate::text::for_terminal(text, 40)
+        )),
+    }
 }
 
 /// The kinds of `--progress`.
@@ -544,8 +587,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
     if args.samples.is_some() {
         file_options.limits.max_samples = u32::MAX;
     }
-    let mut source =
-        SceneSource::open(&args.scene, &file_options).map_err(|e| describe_load_error(&e))?;
+    let mut source = model_view::open(args, &file_options)?;
     let clock = source.clock();
     let numbered = args.output.as_deref().is_none_or(frames::is_numbered);
     let plan = frames::Plan::choose(args.frames, args.frame, args.time, clock, numbered)

@@ -20,7 +20,7 @@ pub struct SceneFile {
     pub background: Option<ColorDef>,
     pub ambient: Option<ColorDef>,
     pub fog: Option<FogDef>,
-    pub camera: CameraDef,
+    pub camera: CameraSpec,
     #[serde(default)]
     pub lights: Vec<LightDef>,
     #[serde(default)]
@@ -78,6 +78,37 @@ pub struct AdaptiveDef {
 pub struct FogDef {
     pub color: Option<ColorDef>,
     pub distance: Number,
+}
+
+/// `camera: auto` (framed on the objects' bounds) or a camera as given.
+#[derive(Debug)]
+pub enum CameraSpec {
+    Auto,
+    Given(Box<CameraDef>),
+}
+
+impl<'de> Deserialize<'de> for CameraSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = CameraSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("`auto` or a camera `{ position: ..., look_at: ..., ... }`")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<CameraSpec, E> {
+                if v == "auto" {
+                    Ok(CameraSpec::Auto)
+                } else {
+                    Err(E::unknown_variant(v, &["auto"]))
+                }
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<CameraSpec, A::Error> {
+                CameraDef::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|c| CameraSpec::Given(Box::new(c)))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -400,6 +431,25 @@ impl<'de> Deserialize<'de> for MaterialRef {
 pub struct MeshDef {
     pub file: String,
     pub smooth: Option<bool>,
+    pub up: Option<UpAxis>,
+}
+
+/// An `import` node: a glTF file, and which of its axes is up.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImportDef {
+    pub file: String,
+    pub up: Option<UpAxis>,
+}
+
+/// Which axis of a model file points up: `y` as strahl's scenes and glTF
+/// have it, or `z` as CAD programs and 3D printers do.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UpAxis {
+    #[default]
+    Y,
+    Z,
 }
 
 #[derive(Debug, Deserialize)]

@@ -12,7 +12,7 @@ use super::de::decode;
 use super::error::NodeError;
 use super::lights::light;
 use super::lint::Lint;
-use super::model_files::{FileCache, Models, Pictures};
+use super::model_files::{FileCache, Models, Pictures, up_transform};
 use super::names::{check_instance_cycles, lookup};
 use super::parts::{camera, fog, settings, transform};
 use super::path::{Path, Segment};
@@ -65,7 +65,11 @@ fn build_graph(
     // materials read; they share no entries.
     let (model_files, picture_files) = files.split();
     let mut models = Models::new(model_files, time);
-    let camera = camera(&file.camera, &top.key("camera"), &mut models)?;
+    // An automatic camera is placed once the objects are known.
+    let (camera, auto_camera) = match &file.camera {
+        ast::CameraSpec::Given(def) => (camera(def, &top.key("camera"), &mut models)?, false),
+        ast::CameraSpec::Auto => (super::auto_camera::placeholder(), true),
+    };
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
         let path = top.key("image");
@@ -113,7 +117,8 @@ fn build_graph(
         }
     }
 
-    if scope == Scope::View {
+    // The automatic camera needs the objects, so a view builds them too.
+    if scope == Scope::View && !auto_camera {
         graph.notes.append(&mut models.notes);
         graph.sources = models.sources;
         return Ok(graph);
@@ -195,6 +200,9 @@ fn build_graph(
     graph.notes.append(&mut builder.models.notes);
     graph.sources = builder.models.sources;
     graph.sources.append(&mut builder.shapes.pictures.sources);
+    if auto_camera {
+        graph.camera = super::auto_camera::framed(&graph, &top.key("camera"))?;
+    }
     Ok(graph)
 }
 
@@ -298,6 +306,7 @@ impl Builder<'_> {
             }
             NodeContent::Shape(shape)
         } else if let Some(m) = &def.mesh {
+            transform = up_transform(m.up).then(&transform);
             NodeContent::Group(self.models.mesh_nodes(
                 &mut self.graph,
                 m,
@@ -305,6 +314,7 @@ impl Builder<'_> {
                 &path.key("mesh").key("file"),
             )?)
         } else if let Some(f) = &def.import {
+            transform = up_transform(f.up).then(&transform);
             let import_path = path.key("import");
             let file_path = import_path.key("file");
             if self.models.gltf(&f.file, &file_path)?.is_animated() {

@@ -9,6 +9,8 @@
 //! same positions in errors.
 
 mod ast;
+mod auto_camera;
+mod auto_scene;
 mod build;
 mod checks;
 mod colour_names;
@@ -23,13 +25,16 @@ mod parts;
 mod path;
 mod patterns;
 mod place;
+mod scene_bounds;
 mod shapes;
 mod tree;
 
+pub use auto_scene::{MODEL_EXTENSIONS, ModelUp, ModelView, is_model_file, model_scene};
 pub use error::LoadError;
 pub use model_files::FileCache;
 pub use path::Location;
 pub use place::nff_graph;
+pub use scene_bounds::scene_bounds;
 pub use shapes::NODE_KINDS;
 pub use tree::TreeLimits;
 
@@ -119,10 +124,17 @@ impl SceneSource {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
+        // A model file is shown in a scene made for it.
+        if is_model_file(path) {
+            return model_scene(path, &ModelView::default(), options).map(|(_, source)| source);
+        }
         if !SCENE_EXTENSIONS.contains(&ext.as_str()) {
             return Err(LoadError::file(
                 &shown,
-                format!("unknown scene format {ext:?}: expected a .yaml, .yml, .json or .nff file"),
+                format!(
+                    "unknown scene format {ext:?}: expected a scene (.yaml, .yml, .json or \
+                     .nff) or a model file (.obj, .ply, .stl, .gltf or .glb)"
+                ),
             ));
         }
         // Read through the opened handle, bounded: a FIFO, a device or a file

@@ -90,6 +90,14 @@ impl FileCache {
         self.models.gltf.values().any(|g| g.value.is_animated())
     }
 
+    /// Whether a glTF file read so far has a camera (at time 0).
+    pub(super) fn has_gltf_camera(&self) -> bool {
+        self.models
+            .gltf
+            .values()
+            .any(|g| !g.value.cameras_at(0.0).is_empty())
+    }
+
     /// The model files and the pictures, to be read through at once.
     pub(super) fn split(&mut self) -> (&mut ModelFiles, &mut PictureFiles) {
         (&mut self.models, &mut self.pictures)
@@ -357,6 +365,27 @@ impl<'c> Pictures<'c> {
             self.files.textures.insert(key, cached);
         }
         Ok(texture)
+    }
+}
+
+/// The turn that stands a model upright before its node's own transform:
+/// none for `up: y`; for `up: z` a quarter turn about x (-90°), taking the
+/// file's +z to +y and its +y to -z, exactly.
+pub(super) fn up_transform(up: Option<ast::UpAxis>) -> crate::math::Transform {
+    use crate::math::{DMat4, Transform};
+    use glam::DVec4;
+    match up.unwrap_or_default() {
+        ast::UpAxis::Y => Transform::IDENTITY,
+        ast::UpAxis::Z => {
+            let m = DMat4::from_cols(
+                DVec4::X,
+                DVec4::new(0.0, 0.0, -1.0, 0.0),
+                DVec4::new(0.0, 1.0, 0.0, 0.0),
+                DVec4::W,
+            );
+            Transform::from_matrix(m)
+                .unwrap_or_else(|_| Transform::rotation_x(-std::f64::consts::FRAC_PI_2))
+        }
     }
 }
 

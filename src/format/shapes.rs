@@ -4,7 +4,7 @@
 //! `geometry/`, a line in its `shape_kinds!` table, and here a definition, a
 //! [`ShapeSyntax`] impl and a line in [`node_kinds!`].
 
-use super::ast::{FileDef, MaterialRef, MeshDef, Number, Numbers, TransformDef, present};
+use super::ast::{ImportDef, MaterialRef, MeshDef, Number, Numbers, TransformDef, present};
 use super::checks::{BuildError, Result, fail, positive, vec3};
 use super::model_files::Pictures;
 use super::path::Path;
@@ -78,7 +78,7 @@ macro_rules! node_kinds {
             #[serde(default, deserialize_with = "present")]
             pub mesh: Option<MeshDef>,
             #[serde(default, deserialize_with = "present")]
-            pub import: Option<FileDef>,
+            pub import: Option<ImportDef>,
             pub group: Option<Vec<NodeDef>>,
             pub instance: Option<String>,
             pub union: Option<Vec<NodeDef>>,
