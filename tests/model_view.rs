@@ -293,3 +293,25 @@ fn the_help_names_the_model_formats() {
         assert!(help.contains("framed automatically"), "{help}");
     }
 }
+
+#[test]
+fn a_model_without_triangles_or_broken_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.obj");
+    std::fs::write(&empty, "v 0 0 0\nv 1 0 0\n").unwrap();
+    let out = dir.path().join("out.png");
+    let result = render(&empty, &out, &[]);
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("nothing of finite size"), "{stderr}");
+    // A broken model's error points at the node that names it.
+    let result = render(&data("broken.obj"), &out, &[]);
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("(the scene made for it)"), "{stderr}");
+    assert!(
+        stderr.contains("objects[0].mesh.file: cannot use `broken.obj`"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
