@@ -99,7 +99,7 @@ fn gltf_nodes_materials_cameras_and_lights() {
         // The gold material: metallic 0.5, roughness 0.4.
         let gold = &scene.materials[0];
         assert!((gold.color - Rgb::new(1.0, 0.75, 0.3)).length() < 1e-6);
-        assert!((gold.diffuse.x - 0.45).abs() < 1e-6 && (gold.reflective - 0.3).abs() < 1e-6);
+        assert!((gold.diffuse.x - 0.63).abs() < 1e-6 && (gold.reflective - 0.3).abs() < 1e-6);
         assert!((gold.shininess - (2.0 / 0.4f64.powi(4) - 2.0)).abs() < 1e-3);
         let eye = &scene.cameras[0];
         assert_eq!(eye.name, "eye");
@@ -1273,7 +1273,8 @@ fn the_metallic_roughness_texture_maps_to_phong_per_texel() {
     // (green); the factors are 1.
     let cases = [
         ((0, 0), (Rgb::splat(0.9), Rgb::ZERO, 0.0)),
-        ((1, 0), (Rgb::ZERO, Rgb::ZERO, 0.0)),
+        // A rough metal scatters like a diffuse surface of its colour.
+        ((1, 0), (Rgb::splat(0.9), Rgb::ZERO, 0.0)),
         ((0, 1), (Rgb::splat(0.9), Rgb::splat(0.5), 0.0)),
         ((1, 1), (Rgb::ZERO, base, 1.0)),
     ];
@@ -1296,7 +1297,7 @@ fn the_metallic_roughness_texture_maps_to_phong_per_texel() {
     // The constants are the rule at the texture's means (metallic and
     // roughness 1/2, to the 8 bits of its coarsest level).
     assert!(
-        close(material.diffuse, Rgb::splat(0.45), 5e-3),
+        close(material.diffuse, Rgb::splat(0.675), 5e-3),
         "{}",
         material.diffuse
     );

@@ -399,7 +399,7 @@ impl<'de> Deserialize<'de> for MaterialRef {
 #[serde(deny_unknown_fields)]
 pub struct MeshDef {
     pub file: String,
-    pub smooth: Option<bool>,
+    pub smooth: Option<SmoothDef>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -669,6 +669,38 @@ impl<'de> Deserialize<'de> for Count {
                 u32::try_from(v)
                     .map(Count)
                     .map_err(|_| E::invalid_value(de::Unexpected::Unsigned(v), &self))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A mesh's `smooth`: `true`, `false`, or a crease angle in degrees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SmoothDef {
+    Switch(bool),
+    Crease(f64),
+}
+
+impl<'de> Deserialize<'de> for SmoothDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = SmoothDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("true, false or a crease angle in degrees")
+            }
+            fn visit_bool<E: de::Error>(self, v: bool) -> Result<SmoothDef, E> {
+                Ok(SmoothDef::Switch(v))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<SmoothDef, E> {
+                Ok(SmoothDef::Crease(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<SmoothDef, E> {
+                Ok(SmoothDef::Crease(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<SmoothDef, E> {
+                Ok(SmoothDef::Crease(v as f64))
             }
         }
         d.deserialize_any(V)

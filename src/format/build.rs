@@ -183,6 +183,7 @@ fn build_graph(
         builder.graph.objects.push(built);
     }
     let mut graph = builder.graph;
+    super::overrides::override_file_materials(&mut graph, &builder.models.file_materials);
     // Which objects an animated model file moves (the format adds those
     // with keyed values); unknown where a define holds such a file.
     graph.moving = (!builder.animated_in_define).then(|| {
@@ -302,7 +303,7 @@ impl Builder<'_> {
                 &mut self.graph,
                 m,
                 def.material.is_some(),
-                &path.key("mesh").key("file"),
+                &path.key("mesh"),
             )?)
         } else if let Some(f) = &def.import {
             let import_path = path.key("import");
@@ -316,6 +317,7 @@ impl Builder<'_> {
             let root = self.models.import_root(
                 &mut self.graph,
                 &f.file,
+                def.material.is_some(),
                 &path.key("import").key("file"),
             )?;
             // A node's own material replaces the file's in all it imports.

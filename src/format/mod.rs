@@ -19,6 +19,7 @@ mod lights;
 mod lint;
 mod model_files;
 mod names;
+mod overrides;
 mod parts;
 mod path;
 mod patterns;

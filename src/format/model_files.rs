@@ -7,13 +7,14 @@ use super::checks::{BuildError, Result, fail};
 use super::path::Path;
 use crate::geometry::{Heightfield, Primitive};
 use crate::input::FileId;
+use crate::material::MaterialId;
 use crate::models::{
-    GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_heights_with,
+    CreaseAngle, GltfScene, ModelError, ModelOptions, Smoothing, load_gltf_with, load_heights_with,
     load_meshes_with, load_texture, report_note,
 };
 use crate::scene::{Node, SceneGraph};
 use crate::texture::{Encoding, Texture};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 /// A mesh with the material it is drawn in (an id in the graph's table), if any.
@@ -36,7 +37,30 @@ pub(super) struct ModelFiles {
     /// How files are read: the size bound, the folders allowed.
     options: ModelOptions,
     gltf: HashMap<FileId, Cached<GltfScene>>,
-    meshes: HashMap<(FileId, Smoothing), Cached<Vec<crate::models::LoadedMesh>>>,
+    meshes: HashMap<(FileId, Smoothing), Cached<MeshesRead>>,
+    /// The warnings said so far: each is said once, however often its file
+    /// is used (by instances, by frames, with two smoothings).
+    said: HashSet<String>,
+}
+
+/// A mesh file's meshes and what the user hears about them.
+struct MeshesRead {
+    meshes: Vec<crate::models::LoadedMesh>,
+    /// Warnings about the file and its meshes' geometry.
+    notes: Vec<String>,
+    /// Warnings about its materials, moot where the scene sets the material.
+    material_notes: Vec<String>,
+}
+
+impl ModelFiles {
+    /// Adds to `out` those of `notes` not said before.
+    fn say<'n>(&mut self, out: &mut Vec<String>, notes: impl IntoIterator<Item = &'n String>) {
+        for note in notes {
+            if self.said.insert(note.clone()) {
+                out.push(note.clone());
+            }
+        }
+    }
 }
 
 /// The pictures read so far, by identity.
@@ -74,6 +98,7 @@ impl FileCache {
                 options: options.clone(),
                 gltf: HashMap::new(),
                 meshes: HashMap::new(),
+                said: HashSet::new(),
             },
             pictures: PictureFiles {
                 base: base.to_path_buf(),
@@ -114,6 +139,9 @@ pub(super) struct Models<'c> {
     placed_meshes: HashMap<(FileId, Smoothing), Vec<MeshPart>>,
     /// The root node of each imported glTF file, its materials in the table.
     placed_imports: HashMap<FileId, Node>,
+    /// The materials the model files brought into the graph's table, which
+    /// a material set on an instance replaces (see `overrides`).
+    pub(super) file_materials: HashSet<MaterialId>,
 }
 
 impl<'c> Models<'c> {
@@ -126,6 +154,7 @@ impl<'c> Models<'c> {
             source_ids: std::collections::HashSet::new(),
             placed_meshes: HashMap::new(),
             placed_imports: HashMap::new(),
+            file_materials: HashSet::new(),
         }
     }
 
@@ -172,7 +201,12 @@ impl<'c> Models<'c> {
             load_gltf_with(&resolved, &self.files.options)
                 .map_err(|e| model_error(path, file, &e))?,
         );
-        self.notes.extend(scene.notes.iter().cloned());
+        // Material notes wait for a use that takes the file's materials.
+        let geometry = scene
+            .notes
+            .iter()
+            .filter(|n| !scene.material_notes.contains(n));
+        self.files.say(&mut self.notes, geometry);
         let files: Vec<_> = std::iter::once(resolved)
             .chain(scene.also_read.iter().cloned())
             .collect();
@@ -191,45 +225,69 @@ impl<'c> Models<'c> {
         graph: &mut SceneGraph,
         def: &ast::MeshDef,
         own_material: bool,
-        path: &Path,
+        mesh_path: &Path,
     ) -> Result<Vec<Node>> {
+        let path = &mesh_path.key("file");
         let smoothing = match def.smooth {
-            None => Smoothing::AsInFile,
-            Some(true) => Smoothing::Smooth,
-            Some(false) => Smoothing::Flat,
+            None => Smoothing::AUTO,
+            Some(ast::SmoothDef::Switch(true)) => Smoothing::Smooth,
+            Some(ast::SmoothDef::Switch(false)) => Smoothing::Flat,
+            Some(ast::SmoothDef::Crease(degrees)) => match CreaseAngle::degrees(degrees) {
+                Some(angle) => Smoothing::Crease(angle),
+                None => {
+                    return fail(
+                        &mesh_path.key("smooth"),
+                        format!("the crease angle must lie in [0, 180] degrees, found {degrees}"),
+                    );
+                }
+            },
         };
         let (resolved, id) = self.resolve(&def.file);
         let key = id.map(|id| (id, smoothing));
+        let read = match key.as_ref().and_then(|k| self.files.meshes.get(k)) {
+            Some(cached) => cached.clone(),
+            None => {
+                let file = load_meshes_with(&resolved, smoothing, &self.files.options)
+                    .map_err(|e| model_error(path, &def.file, &e))?;
+                let shown = resolved.display().to_string();
+                let material_notes = file.material_notes;
+                let mut notes: Vec<String> = file
+                    .notes
+                    .into_iter()
+                    .filter(|n| !material_notes.contains(n))
+                    .collect();
+                notes.extend(file.meshes.iter().filter_map(|m| report_note(&shown, m)));
+                let files = std::iter::once(resolved).chain(file.also_read).collect();
+                let read = MeshesRead {
+                    meshes: file.meshes,
+                    notes,
+                    material_notes,
+                };
+                let cached = Cached {
+                    value: Arc::new(read),
+                    files,
+                };
+                if let Some(key) = &key {
+                    self.files.meshes.insert(key.clone(), cached.clone());
+                }
+                cached
+            }
+        };
+        self.files.say(&mut graph.notes, &read.value.notes);
+        if !own_material {
+            self.files.say(&mut graph.notes, &read.value.material_notes);
+        }
         let placed = match key.as_ref().and_then(|k| self.placed_meshes.get(k)) {
             Some(placed) => placed.clone(),
             None => {
-                let read = match key.as_ref().and_then(|k| self.files.meshes.get(k)) {
-                    Some(cached) => cached.clone(),
-                    None => {
-                        let file = load_meshes_with(&resolved, smoothing, &self.files.options)
-                            .map_err(|e| model_error(path, &def.file, &e))?;
-                        graph.notes.extend(file.notes);
-                        let shown = resolved.display().to_string();
-                        for mesh in &file.meshes {
-                            graph.notes.extend(report_note(&shown, mesh));
-                        }
-                        let files = std::iter::once(resolved).chain(file.also_read).collect();
-                        let cached = Cached {
-                            value: Arc::new(file.meshes),
-                            files,
-                        };
-                        if let Some(key) = &key {
-                            self.files.meshes.insert(key.clone(), cached.clone());
-                        }
-                        cached
-                    }
-                };
                 self.add_sources(&read.files);
                 let placed: Vec<MeshPart> = read
                     .value
+                    .meshes
                     .iter()
                     .map(|mesh| {
                         let material = mesh.material.clone().map(|m| graph.add_material(m));
+                        self.file_materials.extend(material);
                         (mesh.mesh.clone(), material)
                     })
                     .collect();
@@ -249,19 +307,27 @@ impl<'c> Models<'c> {
             .collect())
     }
 
-    /// The root of an imported glTF scene, its materials added to the table once.
+    /// The root of an imported glTF scene, its materials added to the table
+    /// once; the notes on them are said unless the node sets its own.
     pub(super) fn import_root(
         &mut self,
         graph: &mut SceneGraph,
         file: &str,
+        own_material: bool,
         path: &Path,
     ) -> Result<Node> {
+        let scene = self.gltf(file, path)?;
+        if !own_material {
+            self.files.say(&mut self.notes, &scene.material_notes);
+        }
         let (_, id) = self.resolve(file);
         if let Some(root) = id.as_ref().and_then(|id| self.placed_imports.get(id)) {
             return Ok(root.clone());
         }
-        let scene = self.gltf(file, path)?;
+        let first = graph.materials.len();
         let root = super::place::gltf_root(&scene, graph, self.time);
+        let added = (first..graph.materials.len()).map(|i| MaterialId(i as u32));
+        self.file_materials.extend(added);
         if let Some(id) = id {
             self.placed_imports.insert(id, root.clone());
         }

@@ -9,9 +9,10 @@ use std::ops::Range;
 
 /// A triangle mesh with its own BVH, shared by every instance that places it.
 ///
-/// Scene syntax: `mesh: { file: models/bunny.obj }` (also `.ply`, `.stl`; add
-/// `smooth: true` to shade with vertex normals computed where the file has
-/// none), or meshes from `import: { file: scene.gltf }`.
+/// Scene syntax: `mesh: { file: models/bunny.obj }` (also `.ply`, `.stl`;
+/// without the file's normals smoothed by a crease angle, see `crease.rs`;
+/// `smooth: true` or `false` to smooth all or nothing), or meshes from
+/// `import: { file: scene.gltf }`.
 ///
 /// Rays are tested with the watertight algorithm of Woop, Benthin and Wald
 /// (2013): a ray through a shared edge or vertex hits at least one of the

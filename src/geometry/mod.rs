@@ -11,6 +11,7 @@
 
 mod cone;
 mod coords;
+mod crease;
 mod cuboid;
 mod disk;
 mod heightfield;
@@ -25,6 +26,7 @@ mod triangle;
 
 pub use cone::Cone;
 pub use coords::SurfaceCoords;
+pub use crease::{Creased, crease_normals};
 pub use cuboid::Cuboid;
 pub use disk::Disk;
 pub use heightfield::Heightfield;

@@ -7,7 +7,8 @@
 //! Materials map to Phong by this rule:
 //!
 //! - `color` = base colour factor × the base colour texture;
-//!   `diffuse` = 0.9 × (1 − metallic);
+//!   `diffuse` = 0.9 × (1 − metallic × (1 − roughness)) (a rough metal
+//!   scatters broadly, like a diffuse surface of its colour);
 //! - `specular` = a mix of 0.5 grey and the base colour by metallic, times
 //!   (1 − roughness); `shininess` = 2 / roughness⁴ − 2 (the Phong exponent whose
 //!   highlight matches a microfacet lobe of that roughness), from 2 to 2000,
@@ -105,6 +106,9 @@ pub struct GltfScene {
     pub lights: Vec<Light>,
     /// What was skipped or changed.
     pub notes: Vec<String>,
+    /// Those of `notes` about the file's materials: moot where the scene
+    /// sets the import's material.
+    pub material_notes: Vec<String>,
     /// The buffer and image files beside it that were read (each once),
     /// which a checkpoint's fingerprint covers too.
     pub also_read: Vec<PathBuf>,
@@ -302,13 +306,15 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
         ));
     }
     let mut images = Images::new(path, &gltf, &buffers.data, options);
+    let mut material_notes = Vec::new();
     let materials: Vec<Material> = gltf
         .materials()
         .map(|m| {
-            phong(&m, &shown, &mut notes, &mut images)
+            phong(&m, &shown, &mut material_notes, &mut images)
                 .map_err(|(place, m)| ModelError::new(path, Some(Place::Key(place)), m))
         })
         .collect::<Result<_, _>>()?;
+    notes.extend(material_notes.iter().cloned());
     let mut also_read = buffers.files.clone();
     also_read.append(&mut images.files);
     drop(images);
@@ -348,6 +354,7 @@ pub fn load_gltf_with(path: &Path, options: &ModelOptions) -> Result<GltfScene, 
         cameras: import.cameras.iter().filter_map(|c| c.at(0.0)).collect(),
         lights: import.lights.iter().filter_map(|l| l.at(0.0)).collect(),
         notes: import.notes,
+        material_notes,
         also_read,
         camera_rigs: import.cameras,
         light_rigs: import.lights,

@@ -27,7 +27,7 @@ pub use texture_file::{Decoded, decode_samples, decode_texture, sniff_kind};
 pub use triangulate::triangulate;
 pub use values::{ValueFault, check_light, check_material};
 
-use crate::geometry::{Mesh, MeshReport};
+use crate::geometry::{Mesh, MeshReport, crease_normals};
 use crate::input::{AllowedPaths, FileId};
 use crate::material::Material;
 use crate::math::{DVec2, DVec3};
@@ -130,10 +130,52 @@ pub enum Smoothing {
     /// Use the file's normals if it has them, else shade flat.
     #[default]
     AsInFile,
+    /// Use the file's normals if it has them, else smooth across edges no
+    /// sharper than the angle and keep sharper ones sharp ("auto smooth",
+    /// see [`crate::geometry::crease_normals`]).
+    Crease(CreaseAngle),
     /// Use the file's normals, or compute them where it has none.
     Smooth,
     /// Shade with the facets' own normals.
     Flat,
+}
+
+impl Smoothing {
+    /// What a mesh node gets when it leaves `smooth` out: auto smooth at 30°.
+    pub const AUTO: Smoothing = Smoothing::Crease(CreaseAngle::DEFAULT);
+}
+
+/// A crease angle in degrees, in [0, 180]: edges whose faces' normals differ
+/// by more stay sharp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CreaseAngle(f64);
+
+impl CreaseAngle {
+    /// Blender's default for auto smooth.
+    pub const DEFAULT: CreaseAngle = CreaseAngle(30.0);
+
+    /// The angle of `degrees`, if it is a number in [0, 180].
+    #[must_use]
+    pub fn degrees(degrees: f64) -> Option<CreaseAngle> {
+        // + 0.0 so that -0 and 0 are one key of the file cache.
+        (0.0..=180.0)
+            .contains(&degrees)
+            .then_some(CreaseAngle(degrees + 0.0))
+    }
+
+    /// The angle in radians.
+    #[must_use]
+    pub fn radians(self) -> f64 {
+        self.0.to_radians()
+    }
+}
+
+impl Eq for CreaseAngle {}
+
+impl std::hash::Hash for CreaseAngle {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.0.to_bits().hash(state);
+    }
 }
 
 /// One mesh read from a file, with the material the file gives it, if any.
@@ -158,6 +200,10 @@ pub struct MeshFile {
     pub meshes: Vec<LoadedMesh>,
     /// Warnings about the file as a whole, each naming it.
     pub notes: Vec<String>,
+    /// Those of `notes` about the file's materials (a material library
+    /// that could not be read, a `usemtl` it lacks): moot where the scene
+    /// sets the mesh's material.
+    pub material_notes: Vec<String>,
     /// The other files its meshes were read from (an OBJ's material
     /// libraries), which a checkpoint's fingerprint covers too.
     pub also_read: Vec<PathBuf>,
@@ -230,6 +276,7 @@ fn read_meshes(
     let only_meshes = |meshes| MeshFile {
         meshes,
         notes: Vec::new(),
+        material_notes: Vec::new(),
         also_read: Vec::new(),
     };
     match ext.as_str() {
@@ -378,10 +425,36 @@ pub(crate) fn build_textured_mesh(
         uvs,
         tangents,
     } = attributes;
-    let normals = match smoothing {
-        Smoothing::Flat => None,
-        Smoothing::AsInFile => normals,
-        Smoothing::Smooth => normals.or_else(|| Some(Mesh::vertex_normals(&vertices, &triangles))),
+    let (vertices, normals, uvs, tangents, triangles) = match smoothing {
+        Smoothing::Flat => (vertices, None, uvs, tangents, triangles),
+        Smoothing::AsInFile => (vertices, normals, uvs, tangents, triangles),
+        Smoothing::Smooth => {
+            let normals = normals.or_else(|| Some(Mesh::vertex_normals(&vertices, &triangles)));
+            (vertices, normals, uvs, tangents, triangles)
+        }
+        Smoothing::Crease(_) if normals.is_some() => (vertices, normals, uvs, tangents, triangles),
+        Smoothing::Crease(angle) => {
+            // Sharp edges split their vertices: every attribute is copied
+            // to the new vertices.
+            let creased = crease_normals(&vertices, &triangles, angle.radians());
+            let copy = |values: &[DVec3]| -> Vec<DVec3> {
+                creased.source.iter().map(|&i| values[i as usize]).collect()
+            };
+            let vertices_out = copy(&vertices);
+            let uvs = uvs
+                .filter(|u| u.len() == vertices.len())
+                .map(|u| creased.source.iter().map(|&i| u[i as usize]).collect());
+            let tangents = tangents
+                .filter(|t| t.len() == vertices.len())
+                .map(|t| creased.source.iter().map(|&i| t[i as usize]).collect());
+            (
+                vertices_out,
+                Some(creased.normals),
+                uvs,
+                tangents,
+                creased.triangles,
+            )
+        }
     };
     let (mesh, report) = Mesh::textured(vertices, normals, uvs, tangents, triangles);
     LoadedMesh {

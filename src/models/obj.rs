@@ -139,6 +139,7 @@ pub(super) fn load(
     }
     Ok(MeshFile {
         meshes: out,
+        material_notes: notes.clone(),
         notes,
         also_read: libraries.read,
     })

@@ -1,7 +1,7 @@
 //! STL: binary files read by stl_io, text files read here (stl_io refuses a
 //! whole file for one `nan`). STL has no materials, and its facet
-//! normals are ignored: facets are shaded flat, or smooth with normals computed
-//! from the shared vertices when asked.
+//! normals are ignored: facets are shaded flat, auto smoothed (by default) or
+//! smooth with normals computed from the shared vertices, as asked.
 
 use super::{LoadedMesh, ModelError, Place, Smoothing, build_mesh};
 use crate::math::DVec3;

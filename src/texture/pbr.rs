@@ -8,7 +8,8 @@ use crate::math::Rgb;
 /// Which Phong input a [`MetalRough`] pattern gives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PhongInput {
-    /// `diffuse` = 0.9 × (1 − metallic), grey.
+    /// `diffuse` = 0.9 × (1 − metallic × (1 − roughness)), grey: a rough
+    /// metal scatters broadly, like a diffuse surface of its colour.
     Diffuse,
     /// `specular` = 0.5 grey mixed towards the base colour by metallic,
     /// × (1 − roughness).
@@ -24,7 +25,7 @@ impl PhongInput {
     #[inline]
     pub fn value(self, base: Rgb, metallic: f64, roughness: f64) -> Rgb {
         match self {
-            PhongInput::Diffuse => Rgb::splat(0.9 * (1.0 - metallic)),
+            PhongInput::Diffuse => Rgb::splat(0.9 * (1.0 - metallic * (1.0 - roughness))),
             PhongInput::Specular => Rgb::splat(0.5).lerp(base, metallic) * (1.0 - roughness),
             PhongInput::Reflective => Rgb::splat(metallic * (1.0 - roughness)),
         }
