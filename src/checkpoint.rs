@@ -3,9 +3,12 @@
 //! still produce exactly the picture an uninterrupted one would.
 //!
 //! The file is binary, little-endian: the magic `STRAHLCK`, a format version,
-//! a fingerprint of the scene and settings, the picture's size, the window of
+//! the length of the settings text, a fingerprint of the scene and settings,
+//! the picture's size, the window of
 //! it being rendered (`--crop`, `--tile`; the whole picture otherwise) and
-//! the AOVs, then each finished row of the window (its index in the picture
+//! the AOVs, then the settings text (`name=value` lines: the options the
+//! fingerprint covers, by name, so that a render that differs is told which
+//! one), then each finished row of the window (its index in the picture
 //! and its samples, the window's width of them), and last a CRC-32 of all
 //! that came before, so that a flipped bit or an edited row index is refused
 //! rather than resumed into a wrong picture. A checkpoint is only resumed by
@@ -16,12 +19,17 @@ use std::io::{Read, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"STRAHLCK";
-/// Version 3 added the window.
-const VERSION: u32 = 3;
+/// Version 3 added the window, version 4 the settings text (in the word
+/// version 3 kept as zero, so that a version 3 file reads as one without).
+const VERSION: u32 = 4;
 
-/// The bytes before the rows: magic, version, reserved word, fingerprint,
-/// width, height, the window's four edges, AOV bits and row count.
+/// The bytes before the settings text and the rows: magic, version, the
+/// settings text's length, fingerprint, width, height, the window's four
+/// edges, AOV bits and row count.
 const HEADER_BYTES: usize = 8 + 4 + 4 + 8 + 8 * 4;
+
+/// The longest settings text a checkpoint may hold.
+const MAX_SETTINGS_BYTES: u32 = 64 * 1024;
 
 /// A writer that keeps the CRC-32 of what passes through it.
 struct Summing<W> {
@@ -69,6 +77,9 @@ pub struct Checkpoint {
     pub window: Window,
     /// The AOVs recorded.
     pub aovs: AovSet,
+    /// The settings its fingerprint covers, by name (`--samples`, `16`);
+    /// empty for a checkpoint of version 3.
+    pub settings: Vec<(String, String)>,
     /// The finished rows, by row index in the picture (inside the window).
     pub rows: Vec<(u32, RenderedRow)>,
 }
@@ -144,19 +155,42 @@ impl Checkpoint {
     pub fn save<'r>(
         path: &Path,
         fingerprint: u64,
+        size: (u32, u32),
+        window: Window,
+        aovs: AovSet,
+        rows: impl Iterator<Item = (u32, &'r RenderedRow)>,
+    ) -> Result<(), CheckpointError> {
+        Self::save_with_settings(path, fingerprint, &[], size, window, aovs, rows)
+    }
+
+    /// [`Checkpoint::save`], recording the settings the fingerprint covers
+    /// by name (names and values without `=` or line breaks; a text longer
+    /// than 64 KiB is left out).
+    pub fn save_with_settings<'r>(
+        path: &Path,
+        fingerprint: u64,
+        settings: &[(String, String)],
         (width, height): (u32, u32),
         window: Window,
         aovs: AovSet,
         rows: impl Iterator<Item = (u32, &'r RenderedRow)>,
     ) -> Result<(), CheckpointError> {
         let rows: Vec<(u32, &RenderedRow)> = rows.collect();
+        let mut text: String = settings
+            .iter()
+            .filter(|(k, v)| !k.contains(['=', '\n']) && !v.contains('\n'))
+            .map(|(k, v)| format!("{k}={v}\n"))
+            .collect();
+        if text.len() > MAX_SETTINGS_BYTES as usize {
+            text.clear();
+        }
         crate::atomic::write_atomically(path, |file| {
             let mut out = Summing {
                 inner: file,
                 crc: crc32fast::Hasher::new(),
             };
             out.write_all(MAGIC)?;
-            for word in [VERSION, 0] {
+            for word in [VERSION, text.len() as u32] {
                 out.write_all(&word.to_le_bytes())?;
             }
             out.write_all(&fingerprint.to_le_bytes())?;
@@ -173,6 +207,7 @@ impl Checkpoint {
             ] {
                 out.write_all(&word.to_le_bytes())?;
             }
+            out.write_all(text.as_bytes())?;
             for (y, row) in &rows {
                 out.write_all(&y.to_le_bytes())?;
                 let triples = row.color.iter().chain(&row.normal).chain(&row.albedo);
@@ -215,7 +250,7 @@ impl Checkpoint {
             return Err(damaged("wrong magic number"));
         }
         let version = u32::from_le_bytes([head[8], head[9], head[10], head[11]]);
-        if version != VERSION {
+        if version != VERSION && version != 3 {
             return Err(damaged(&format!(
                 "format version {version}, expected {VERSION}: made by another version of strahl"
             )));
@@ -241,8 +276,9 @@ impl Checkpoint {
         }
         let bytes = body;
         let mut r = Reader { bytes, at: 0 };
-        // Magic, version and the reserved word were checked above.
-        let _checked = r.take(16);
+        // Magic, version and the settings' length were checked above.
+        let _checked = r.take(12);
+        let settings_length = r.u32().ok_or_else(|| damaged("too short"))?;
         let fingerprint = r.u64().ok_or_else(|| damaged("too short"))?;
         let header: Option<[u32; 8]> = (|| {
             let mut words = [0; 8];
@@ -261,6 +297,14 @@ impl Checkpoint {
         };
         // The size these claim was checked against the file's length before
         // it was read (`expected_length`).
+        let settings = r
+            .take(settings_length as usize)
+            .and_then(|b| std::str::from_utf8(b).ok())
+            .ok_or_else(|| damaged("its settings are not text"))?
+            .lines()
+            .filter_map(|l| l.split_once('='))
+            .map(|(k, v)| (k.to_owned(), v.to_owned()))
+            .collect();
         let w = window.width() as usize;
         let mut rows = Vec::with_capacity(count as usize);
         let mut seen = vec![false; window.height() as usize];
@@ -303,7 +347,29 @@ impl Checkpoint {
             height,
             window,
             aovs,
+            settings,
             rows,
+        })
+    }
+
+    /// The first setting of `settings` (the render's, by name) that differs
+    /// from the checkpoint's, said as `--samples: the checkpoint was made
+    /// with 16, this run asks for 4`; `None` where the checkpoint records
+    /// none or all agree.
+    #[must_use]
+    pub fn differing_setting(&self, settings: &[(String, String)]) -> Option<String> {
+        if self.settings.is_empty() {
+            return None;
+        }
+        settings.iter().find_map(|(name, value)| {
+            let theirs = self
+                .settings
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or("nothing", |(_, v)| v.as_str());
+            (theirs != value).then(|| {
+                format!("{name}: the checkpoint was made with {theirs}, this run asks for {value}")
+            })
         })
     }
 }
@@ -323,7 +389,9 @@ impl Checkpoint {
             y1: word(44),
         };
         let (bits, count) = (word(48), word(52));
-        if width > crate::limits::MAX_IMAGE_SIDE
+        let settings = word(12);
+        if settings > MAX_SETTINGS_BYTES
+            || width > crate::limits::MAX_IMAGE_SIDE
             || height > crate::limits::MAX_IMAGE_SIDE
             || window.check_inside(width, height).is_err()
             || count > window.height()
@@ -333,7 +401,7 @@ impl Checkpoint {
         let floats =
             3 * (1 + u64::from(bits & 1) + u64::from(bits >> 2 & 1)) + u64::from(bits >> 1 & 1);
         let row = 4 + 4 * floats * u64::from(window.width());
-        Some(HEADER_BYTES as u64 + u64::from(count) * row + 4)
+        Some(HEADER_BYTES as u64 + u64::from(settings) + u64::from(count) * row + 4)
     }
 }
 
@@ -406,6 +474,32 @@ mod tests {
             (42, 3, 5, full, aovs)
         );
         assert_eq!(back.rows, rows.to_vec());
+    }
+
+    #[test]
+    fn settings_are_kept_and_the_one_that_differs_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("render.ckpt");
+        let named = |samples: &str| vec![("--samples".to_owned(), samples.to_owned())];
+        let full = Window::full(2, 2).unwrap();
+        let rows: [(u32, RenderedRow); 0] = [];
+        Checkpoint::save_with_settings(
+            &path,
+            1,
+            &named("16"),
+            (2, 2),
+            full,
+            AovSet::default(),
+            rows.iter().map(|(y, r)| (*y, r)),
+        )
+        .unwrap();
+        let back = Checkpoint::load(&path).unwrap();
+        assert_eq!(back.settings, named("16"));
+        assert_eq!(back.differing_setting(&named("16")), None);
+        assert_eq!(
+            back.differing_setting(&named("4")).as_deref(),
+            Some("--samples: the checkpoint was made with 16, this run asks for 4")
+        );
     }
 
     #[test]

@@ -36,6 +36,10 @@ pub struct CheckpointOptions {
     /// Identifies the scene and settings; a checkpoint is only resumed by a
     /// render with the same fingerprint (see [`crate::checkpoint::Fingerprint`]).
     pub fingerprint: u64,
+    /// The settings the fingerprint covers, by name (`--samples`, `16`),
+    /// saved with the rows so that a resume with other settings can be told
+    /// which one differs.
+    pub settings: Vec<(String, String)>,
 }
 
 /// What a render tells of its progress, on stderr.
@@ -76,6 +80,9 @@ pub struct RenderOptions {
     /// Set (from a Ctrl-C handler, say) to stop the render after the rows in
     /// progress; the rows not rendered stay black.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Set (by a second Ctrl-C) to drop the rows in progress as well, so
+    /// that the render returns what is finished without waiting for them.
+    pub hurry: Option<Arc<AtomicBool>>,
     /// Save the finished rows periodically, and when the render is stopped.
     /// A render of a window saves the window's rows, and says which window
     /// they are of.
@@ -259,13 +266,18 @@ fn check_resume(
     options: &RenderOptions,
 ) -> Result<(), RenderError> {
     let s = scene.settings;
-    let expected = options.checkpoint.as_ref().map(|c| c.fingerprint);
-    if expected.is_some_and(|f| f != resumed.fingerprint) {
-        return Err(RenderError::Mismatch(
-            "the checkpoint was made from a different scene or different settings; \
-             render without --resume, or with the scene and options it was made with"
-                .into(),
-        ));
+    if let Some(ck) = &options.checkpoint
+        && ck.fingerprint != resumed.fingerprint
+    {
+        let why = match resumed.differing_setting(&ck.settings) {
+            Some(setting) => format!("different settings ({setting})"),
+            None if resumed.settings.is_empty() => "a different scene or different settings".into(),
+            None => "a different scene: the scene file or a file it reads has changed since".into(),
+        };
+        return Err(RenderError::Mismatch(format!(
+            "the checkpoint was made with {why}; render without --resume, or with the scene \
+             and options it was made with"
+        )));
     }
     if (resumed.width, resumed.height) != (s.width, s.height) || resumed.aovs != options.aovs {
         return Err(RenderError::Mismatch(format!(
@@ -319,10 +331,29 @@ impl Job<'_> {
         let mut counts = RayCounts::default();
         // Hits carry texture coordinates only where a material reads them.
         let columns = (self.window.x0, self.window.x1);
+        let hurry = self.options.hurry.as_deref();
         let row = if self.scene.reads_uv() {
-            render_row::<SurfaceCoords>(self.scene, self.options.aovs, y, columns, &mut counts)
+            render_row::<SurfaceCoords>(
+                self.scene,
+                self.options.aovs,
+                y,
+                columns,
+                hurry,
+                &mut counts,
+            )
         } else {
-            render_row::<()>(self.scene, self.options.aovs, y, columns, &mut counts)
+            render_row::<()>(
+                self.scene,
+                self.options.aovs,
+                y,
+                columns,
+                hurry,
+                &mut counts,
+            )
+        };
+        // A row dropped half-way is left for a resumed render.
+        let Some(row) = row else {
+            return;
         };
         let _ = slot.set(row);
         for (total, n) in self.rays.iter().zip([
@@ -373,9 +404,10 @@ impl Job<'_> {
             .iter()
             .zip(first..)
             .filter_map(|(r, y)| r.get().map(|row| (y, row)));
-        Checkpoint::save(
+        Checkpoint::save_with_settings(
             &ck.path,
             ck.fingerprint,
+            &ck.settings,
             (s.width, s.height),
             self.window,
             self.options.aovs,
@@ -541,14 +573,17 @@ impl<C: HitCoords> RowSampler<'_, C> {
     }
 }
 
-/// Renders columns `x0..x1` of row `y`.
+/// Renders columns `x0..x1` of row `y`; `None` where `hurry` is set before
+/// the row is done (looked at once a pixel: cheap beside its samples).
 fn render_row<C: HitCoords>(
     scene: &Scene,
     aovs: AovSet,
     y: u32,
     (x0, x1): (u32, u32),
+    hurry: Option<&AtomicBool>,
     counts: &mut RayCounts,
-) -> RenderedRow {
+) -> Option<RenderedRow> {
+    let hurried = || hurry.is_some_and(|h| h.load(Ordering::Relaxed));
     let s = scene.settings;
     let sampler = RowSampler {
         scene,
@@ -563,10 +598,13 @@ fn render_row<C: HitCoords>(
     if let Some(adaptive) = &s.adaptive {
         let mut order = ProgressiveOrder::new(s.samples);
         for x in x0..x1 {
+            if hurried() {
+                return None;
+            }
             order.start(x, y);
             adaptive_pixel(&sampler, adaptive, &mut order, x, counts).push_into(aovs, &mut row);
         }
-        return row;
+        return Some(row);
     }
     let weight = 1.0 / f64::from(s.samples);
     // Each ray is made one sample ahead of its trace: its chain of divisions
@@ -575,6 +613,9 @@ fn render_row<C: HitCoords>(
     // it at the start of every pixel.
     let mut next_ray = sampler.ray(x0, 0);
     for x in x0..x1 {
+        if hurried() {
+            return None;
+        }
         let mut sum = PixelSum::default();
         for i in 0..s.samples {
             let ray = next_ray;
@@ -590,7 +631,7 @@ fn render_row<C: HitCoords>(
         }
         sum.push(weight, aovs, &mut row);
     }
-    row
+    Some(row)
 }
 
 /// A pixel's samples under adaptive sampling, and how many it took.

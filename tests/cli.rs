@@ -330,7 +330,7 @@ fn check_summarises_without_rendering() {
         "{out}"
     );
     assert!(
-        out.contains("lights:  2 (point, point); up to 2 shadow rays per shading point"),
+        out.contains("lights:  2, 2 point (point, point); up to 2 shadow rays per shading point"),
         "{out}"
     );
     assert!(out.contains("camera:  perspective"), "{out}");

@@ -236,6 +236,62 @@ fn partial_writes_what_was_rendered() {
     );
 }
 
+#[test]
+fn a_second_ctrl_c_still_writes_the_partial_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("partial.ppm");
+    let checkpoint = dir.path().join("marker.ckpt");
+    let mut child = spawn_checkpointed(&out, &checkpoint, Stdio::piped(), true);
+    wait_for(&checkpoint, &mut child);
+    let pid = child.id().to_string();
+    // Apart enough that the system does not merge them into one.
+    for _ in 0..2 {
+        assert!(
+            Command::new("kill")
+                .args(["-INT", &pid])
+                .status()
+                .unwrap()
+                .success()
+        );
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    let result = finish(child);
+    let stderr = text(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("writing the rows finished so far"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("the rows rendered so far are in"),
+        "{stderr}"
+    );
+    // A whole picture: its header and every pixel, the rendered rows one
+    // piece from the top, less the two dropped half-way.
+    let bytes = std::fs::read(&out).unwrap();
+    let head = b"P6\n160 120\n255\n";
+    assert!(bytes.starts_with(head));
+    assert_eq!(bytes.len(), head.len() + 160 * 120 * 3);
+    let rendered: Vec<bool> = bytes[head.len()..]
+        .chunks(160 * 3)
+        .map(|row| row.iter().any(|b| *b != 0))
+        .collect();
+    assert!(!rendered[119]);
+    if let Some(last) = rendered.iter().rposition(|r| *r) {
+        let holes = rendered[..last].iter().filter(|r| !**r).count();
+        assert!(holes <= 2, "{holes} rows missing above row {last}");
+    }
+    // The checkpoint it saved holds the rows the picture shows.
+    let saved = rows_in(&checkpoint);
+    assert_eq!(saved, rendered.iter().filter(|r| **r).count());
+    // No temporary file is left.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
 /// Resuming the slow render into `p.resumed` from `p.checkpoint`, with
 /// `extra` arguments, fails with status 1 and an error containing `expected`.
 fn assert_resume_refused(p: &Paths, extra: &[&str], expected: &str) {
@@ -258,10 +314,16 @@ fn a_checkpoint_of_another_render_is_refused() {
     child.kill().unwrap();
     child.wait().unwrap();
     // Same scene, other settings: refused, and the checkpoint is kept.
+    // The setting that differs is named, with both values.
     assert_resume_refused(
         &p,
         &["--max-depth", "1"],
-        "different scene or different settings",
+        "different settings (--max-depth: the checkpoint was made with 3, this run asks for 1)",
+    );
+    assert_resume_refused(
+        &p,
+        &["--adaptive", "0.1"],
+        "--adaptive: the checkpoint was made with none, this run asks for 0.1 (at least 4 samples)",
     );
     assert!(p.checkpoint.exists());
     // A damaged checkpoint is refused too.
@@ -321,7 +383,7 @@ fn a_checkpoint_is_refused_once_a_model_file_it_used_has_changed() {
     let refused = strahl().args(args(&["--resume", ck])).output().unwrap();
     assert_eq!(refused.status.code(), Some(1), "{}", text(&refused.stderr));
     assert!(
-        text(&refused.stderr).contains("different scene"),
+        text(&refused.stderr).contains("different scene: the scene file or a file it reads"),
         "{}",
         text(&refused.stderr)
     );

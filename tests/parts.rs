@@ -576,6 +576,7 @@ fn a_resumed_part_equals_one_never_interrupted() {
             path: path.clone(),
             interval: std::time::Duration::from_secs(3600),
             fingerprint: 7,
+            settings: Vec::new(),
         }),
         resume: Some(Checkpoint::load(&path).unwrap()),
         ..RenderOptions::default()

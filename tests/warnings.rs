@@ -87,3 +87,66 @@ fn quiet_silences_warnings_and_deny_refuses_before_rendering() {
     assert_eq!(out.status.code(), Some(1));
     assert!(!dir.path().join("b.png").exists());
 }
+
+#[test]
+fn objects_behind_the_camera_and_shut_in_lights_are_warned() {
+    let camera = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
+    let behind =
+        format!("{camera}{LIT}objects:\n  - sphere: {{}}\n  - sphere: {{ center: [0, 0, -10] }}\n");
+    let shut_in = format!(
+        "{camera}lights: [{{ point: {{ position: [0, 5, -5] }} }}, {{ point: {{ position: [0, 0.2, 0] }} }}]\nobjects:\n  - box: {{ min: [-1, -1, -1], max: [1, 1, 1] }}\n"
+    );
+    for (yaml, says) in [
+        (
+            &behind,
+            "warning: s.yaml:5:5: objects[1]: this object lies wholly behind the camera",
+        ),
+        (
+            &shut_in,
+            "warning: s.yaml:2:47: lights[1]: this light stands inside objects[0], an opaque solid",
+        ),
+    ] {
+        let (status, stderr) = check(yaml, &[]);
+        assert_eq!(status, Some(0), "{stderr}");
+        assert!(stderr.contains(says), "expected {says:?} in: {stderr}");
+        let (status, stderr) = check(yaml, &["--deny-warnings"]);
+        assert_eq!(status, Some(1), "{stderr}");
+        assert!(stderr.contains("refused by --deny-warnings"), "{stderr}");
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("s.yaml"), yaml).unwrap();
+        let out = strahl(
+            dir.path(),
+            &[
+                "render", "s.yaml", "-o", "a.png", "--width", "8", "--height", "6", "-q",
+            ],
+        );
+        assert!(out.status.success());
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // In view, beside the light, in a glass lamp, or behind the camera of a
+    // scene with a mirror: nothing is said.
+    let fine = [
+        format!("{camera}{LIT}objects:\n  - sphere: {{}}\n  - sphere: {{ center: [2, 0, 3] }}\n"),
+        format!(
+            "{camera}lights: [{{ point: {{ position: [1.5, 0, 0] }} }}]\nobjects:\n  - sphere: {{}}\n"
+        ),
+        format!(
+            "{camera}lights: [{{ point: {{ position: [0, 0, 0] }} }}]\nobjects:\n  - sphere: {{}}\n    material: {{ transparency: 0.9, ior: 1.5 }}\n"
+        ),
+        format!(
+            "{camera}{LIT}objects:\n  - sphere: {{}}\n    material: {{ reflective: 0.8 }}\n  - sphere: {{ center: [0, 0, -10] }}\n"
+        ),
+        // A plane is unbounded, and never behind the camera as a whole.
+        format!(
+            "{camera}{LIT}objects:\n  - sphere: {{}}\n  - plane: {{ normal: [0, 0, 1], point: [0, 0, -10] }}\n"
+        ),
+    ];
+    for yaml in &fine {
+        let (status, stderr) = check(yaml, &["--deny-warnings"]);
+        assert_eq!((status, stderr.as_str()), (Some(0), ""), "{yaml}");
+    }
+}

@@ -36,9 +36,18 @@ fn describe_lights(scene: &Scene) -> String {
         })
         .collect();
     let shadow: u32 = scene.lights.iter().map(|l| l.sample_count()).sum();
+    // By kind first, in a fixed order, then each in the file's order.
+    let mut kinds: Vec<String> = Vec::new();
+    for kind in ["point", "directional", "spot", "area"] {
+        let n = each.iter().filter(|e| e.starts_with(kind)).count();
+        if n > 0 {
+            kinds.push(format!("{n} {kind}"));
+        }
+    }
     format!(
-        "{} ({}); up to {shadow} shadow ray{} per shading point",
+        "{}, {} ({}); up to {shadow} shadow ray{} per shading point",
         scene.lights.len(),
+        kinds.join(", "),
         each.join(", "),
         if shadow == 1 { "" } else { "s" }
     )

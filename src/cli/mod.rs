@@ -14,6 +14,7 @@ use clap::{Args, Parser, Subcommand};
 
 mod check;
 mod frames;
+mod memory;
 mod merge;
 mod sequence;
 
@@ -402,19 +403,43 @@ pub fn run(cli: &Cli) -> ExitCode {
     }
 }
 
-/// A flag set by the first Ctrl-C (or SIGTERM, or SIGHUP), which lets the
-/// render stop after the rows in progress; a second one ends the program at
-/// once, leaving no temporary file.
-fn install_interrupt_handler() -> Arc<AtomicBool> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
+/// The flags Ctrl-C (or SIGTERM, or SIGHUP) sets for a render.
+#[derive(Clone)]
+struct Interrupt {
+    /// Set by the first: the render stops after the rows in progress.
+    cancel: Arc<AtomicBool>,
+    /// Set by the second where a file was promised (`--partial`,
+    /// `--checkpoint`): the rows in progress are dropped, and what is
+    /// finished is written at once.
+    hurry: Arc<AtomicBool>,
+}
+
+/// Installs the Ctrl-C handler. The first press stops the render after the
+/// rows in progress. Where `keep` (a partial picture or a checkpoint is to
+/// be written), the second drops those rows so that the file is written
+/// without waiting for them, and a third ends the program at once; else the
+/// second does. Ending at once leaves no temporary file.
+fn install_interrupt_handler(keep: bool) -> Interrupt {
+    let interrupt = Interrupt {
+        cancel: Arc::new(AtomicBool::new(false)),
+        hurry: Arc::new(AtomicBool::new(false)),
+    };
+    let flags = interrupt.clone();
     let presses = AtomicUsize::new(0);
+    let quit_at = if keep { 2 } else { 1 };
     // Without a handler (an unusual platform), Ctrl-C simply ends the program,
     // which leaves no partial file behind either.
     let _ = ctrlc::set_handler(move || {
-        if presses.fetch_add(1, Ordering::SeqCst) == 0 {
-            flag.store(true, Ordering::SeqCst);
+        let press = presses.fetch_add(1, Ordering::SeqCst);
+        if press == 0 {
+            flags.cancel.store(true, Ordering::SeqCst);
             eprintln!("\nstopping after the rows in progress (Ctrl-C again to quit now)");
+        } else if press < quit_at {
+            flags.hurry.store(true, Ordering::SeqCst);
+            eprintln!(
+                "\nwriting the rows finished so far, without those in progress \
+                 (Ctrl-C again to quit without writing)"
+            );
         } else {
             // Exiting skips every destructor: take away the temporary file
             // of a picture or checkpoint being written first.
@@ -422,7 +447,7 @@ fn install_interrupt_handler() -> Arc<AtomicBool> {
             std::process::exit(i32::from(INTERRUPTED));
         }
     });
-    cancel
+    interrupt
 }
 
 /// An error for the terminal: the one-line message and, for a scene error,
@@ -533,7 +558,9 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
         check_output(output, args)?;
     }
     // Installed first: a signal from here on stops the render cleanly.
-    let cancel = install_interrupt_handler();
+    let interrupt = install_interrupt_handler(
+        args.partial || args.checkpoint.is_some() || args.resume.is_some(),
+    );
     let options = args.limits.load_options()?;
     // A field the command line replaces is checked only once replaced: the
     // file's own value, never rendered, may be over the limit.
@@ -598,7 +625,7 @@ fn run_render(args: &RenderArgs) -> Result<(), Failure> {
             })?;
         }
     }
-    let mut sequence = Sequence::new(args, options.limits, cancel, clock.is_some());
+    let mut sequence = Sequence::new(args, options.limits, interrupt, clock.is_some());
     let pictures = plan.pictures(clock);
     let several = pictures.len() > 1;
     for (frame, time) in pictures {

@@ -3,7 +3,7 @@
 //! rendered, fingerprinted and written, with the closing lines.
 
 use super::{
-    Failure, ProgressArg, RenderArgs, Role, channels, check_paths, compile_sharing,
+    Failure, Interrupt, ProgressArg, RenderArgs, Role, channels, check_paths, compile_sharing,
     describe_load_error,
 };
 use crate::checkpoint::{Checkpoint, Fingerprint};
@@ -13,14 +13,12 @@ use crate::render::{CheckpointOptions, Progress, RenderOptions, RenderStats, ren
 use crate::sampling::Adaptive;
 use crate::{Limits, Scene};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 
 /// The pictures of one `strahl render`, made one after another.
 pub(super) struct Sequence<'a> {
     args: &'a RenderArgs,
     limits: Limits,
-    cancel: Arc<AtomicBool>,
+    interrupt: Interrupt,
     /// Whether the scene has an `animation` (so that its pictures are frames).
     animated: bool,
     /// The warnings said so far, each said once for the whole sequence.
@@ -38,17 +36,17 @@ pub(super) struct Sequence<'a> {
 
 impl<'a> Sequence<'a> {
     /// A sequence of `strahl render ARGS`, within `limits`, stopped by
-    /// `cancel`; `animated` where the scene has an `animation`.
+    /// `interrupt`; `animated` where the scene has an `animation`.
     pub(super) fn new(
         args: &'a RenderArgs,
         limits: Limits,
-        cancel: Arc<AtomicBool>,
+        interrupt: Interrupt,
         animated: bool,
     ) -> Self {
         Sequence {
             args,
             limits,
-            cancel,
+            interrupt,
             animated,
             said: std::collections::HashSet::new(),
             still: None,
@@ -69,6 +67,9 @@ impl<'a> Sequence<'a> {
         let args = self.args;
         let limits = self.limits;
         let aovs = args.aov.unwrap_or_default();
+        // The time from here to the render's start: reading, building and
+        // compiling the scene (for a still frame of a sequence, its view).
+        let loading = std::time::Instant::now();
         let (scene, sources) = match self.still.take() {
             Some((mut scene, sources)) => {
                 if source.changes_over_time() {
@@ -133,14 +134,17 @@ impl<'a> Sequence<'a> {
             },
             window: (!window.is_full(settings.width, settings.height)).then_some(window),
             aovs,
-            cancel: Some(self.cancel.clone()),
+            cancel: Some(self.interrupt.cancel.clone()),
+            hurry: Some(self.interrupt.hurry.clone()),
             checkpoint: checkpoint_path.as_ref().map(|path| CheckpointOptions {
                 path: path.clone(),
                 interval: args.checkpoint_interval,
                 fingerprint: print,
+                settings: named_settings(settings, aovs, time),
             }),
             resume,
         };
+        let load_time = loading.elapsed();
         let (mut frame_image, stats) =
             render(&scene, &options).map_err(|e| format!("error: {e}"))?;
         if exr {
@@ -202,12 +206,16 @@ impl<'a> Sequence<'a> {
             } else {
                 format!(" (part {window})")
             };
+            let peak = super::memory::peak_resident_bytes().map_or_else(String::new, |b| {
+                format!(", peak memory {:.1} MB", b as f64 / 1e6)
+            });
             eprintln!(
-                "{label}rendered {}x{}{part} ({}) in {:.2} s: {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
+                "{label}rendered {}x{}{part} ({}) in {:.2} s (loaded in {:.2} s{peak}): {} rays ({:.2} M rays/s) on {} threads{resumed} -> {}",
                 settings.width,
                 settings.height,
                 samples_taken(&settings, &stats, window.width()),
                 stats.elapsed.as_secs_f64(),
+                load_time.as_secs_f64(),
                 stats.rays.total(),
                 stats.rays_per_second() / 1e6,
                 stats.threads,
@@ -383,6 +391,47 @@ fn files_fingerprint(
         print.add(&bytes);
     }
     Ok(print)
+}
+
+/// The settings [`settings_fingerprint`] covers, by the option (or scene
+/// key) that sets each, for a checkpoint to name the one a resume changes.
+fn named_settings(
+    settings: crate::scene::RenderSettings,
+    aovs: AovSet,
+    time: f64,
+) -> Vec<(String, String)> {
+    let adaptive = settings.adaptive.map_or_else(
+        || "none".to_owned(),
+        |a| format!("{} (at least {} samples)", a.threshold, a.min),
+    );
+    let aovs = [
+        ("normal", aovs.normal),
+        ("depth", aovs.depth),
+        ("albedo", aovs.albedo),
+    ]
+    .iter()
+    .filter(|(_, on)| *on)
+    .map(|(name, _)| *name)
+    .collect::<Vec<_>>()
+    .join(",");
+    [
+        ("strahl's version", env!("CARGO_PKG_VERSION").to_owned()),
+        ("--width", settings.width.to_string()),
+        ("--height", settings.height.to_string()),
+        ("--samples", settings.samples.to_string()),
+        ("--max-depth", settings.max_depth.to_string()),
+        ("--adaptive", adaptive),
+        ("--aov", if aovs.is_empty() { "none".into() } else { aovs }),
+        ("image.adc_bailout", format!("{:e}", settings.adc_bailout)),
+        (
+            "--max-rays-per-sample",
+            settings.max_rays_per_sample.to_string(),
+        ),
+        ("--time", format!("{time} s")),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect()
 }
 
 /// The fingerprint that ties a checkpoint (or a part of a picture) to the

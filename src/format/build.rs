@@ -352,6 +352,9 @@ impl Builder<'_> {
         .with_transform(transform);
         node.material = material;
         node.name = def.name.clone();
+        if matches!(node.content, NodeContent::Shape(_)) {
+            node.kind = given.first().copied();
+        }
         Ok(node)
     }
 

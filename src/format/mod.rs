@@ -23,6 +23,7 @@ mod parts;
 mod path;
 mod patterns;
 mod place;
+mod placement_lint;
 mod shapes;
 mod tree;
 
@@ -253,6 +254,7 @@ impl SceneSource {
         .map_err(located)?;
         if scope == build::Scope::Everything {
             lints.extend(lint::lint(root));
+            lints.extend(placement_lint::placement_lints(&graph, root));
             // A scene that sets its ambient light without lights means it.
             let sets_ambient =
                 matches!(root.value(), tree::Value::Map(e) if e.find("ambient").is_some());

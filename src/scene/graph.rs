@@ -119,6 +119,10 @@ pub struct Node {
     pub material: Option<MaterialId>,
     /// An optional name, for messages.
     pub name: Option<String>,
+    /// For a shape: its kind as the scene file names it, where that differs
+    /// from its primitive's (a `cylinder` is a cone, an `ellipsoid` a
+    /// placed sphere), so that a summary counts what the user wrote.
+    pub kind: Option<&'static str>,
 }
 
 impl Node {
@@ -128,6 +132,7 @@ impl Node {
             placement: None,
             material: None,
             name: None,
+            kind: None,
         }
     }
 
@@ -180,6 +185,7 @@ impl Node {
             placement: self.placement.clone(),
             material: f(self.material),
             name: self.name.clone(),
+            kind: self.kind,
         }
     }
 

@@ -282,10 +282,14 @@ impl Scene {
 /// Counts the shapes and instances of a graph as the user wrote it (each use of
 /// a define counted with everything in it), visiting every define once. Counts
 /// saturate: instance trees can grow exponentially.
+/// The kinds a scene file writes that are built as a primitive of another
+/// kind, counted by the name written ([`Node::kind`]).
+const WRITTEN_KINDS: [&str; 2] = ["cylinder", "ellipsoid"];
+
 fn summarise(graph: &SceneGraph) -> SceneSummary {
     #[derive(Clone, Copy, Default)]
     struct Counts {
-        shapes: [u64; Primitive::KIND_NAMES.len()],
+        shapes: [u64; Primitive::KIND_NAMES.len() + WRITTEN_KINDS.len()],
         instances: u64,
         unbounded: u64,
     }
@@ -308,7 +312,11 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
         match &node.content {
             NodeContent::Shape(p) => {
                 *stored += 1;
-                c.shapes[p.kind_index()] = 1;
+                let written = node
+                    .kind
+                    .and_then(|k| WRITTEN_KINDS.iter().position(|w| *w == k));
+                let index = written.map_or(p.kind_index(), |i| Primitive::KIND_NAMES.len() + i);
+                c.shapes[index] = 1;
                 if crate::geometry::Shape::bounds(p).is_none() {
                     c.unbounded = 1;
                 }
@@ -343,6 +351,7 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
     SceneSummary {
         shapes: Primitive::KIND_NAMES
             .iter()
+            .chain(&WRITTEN_KINDS)
             .zip(total.shapes)
             .filter(|(_, n)| *n > 0)
             .map(|(name, n)| (*name, n))

@@ -1,0 +1,184 @@
+//! Likely mistakes of where things stand, found on the built scene graph:
+//! an object the camera cannot see (it lies wholly behind the camera), and
+//! a light shut inside an opaque solid. Said with the place of the object's
+//! or the light's entry, as the other warnings are.
+
+use super::lint::Lint;
+use super::path::Segment;
+use super::tree::NodeRef;
+use crate::camera::Projection;
+use crate::geometry::{Shape, Solidity};
+use crate::light::LightKind;
+use crate::math::{Aabb, DVec3, Ray, Transform};
+use crate::scene::{Node, NodeContent, SceneGraph};
+
+/// How deep groups and instances are followed (the builder's own bound).
+const MAX_DEPTH: usize = crate::limits::MAX_NESTING + 1;
+
+/// The warnings of where the objects and lights of `graph` stand; `root`
+/// is the file's tree, for their places.
+pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
+    let mut found = Vec::new();
+    let at = |segments: Vec<Segment>| {
+        let location = root.find(&segments).location();
+        (location, segments)
+    };
+    // A mirror or a glass may show what the camera does not face: the
+    // object is then likely meant, and nothing is said.
+    let shows_elsewhere = graph
+        .materials
+        .iter()
+        .any(|m| m.reflective > 0.0 || m.is_transparent());
+    if !shows_elsewhere && let Some(behind) = behind_camera(graph) {
+        for (i, node) in graph.objects.iter().enumerate() {
+            let Some(bounds) = world_bounds(node, graph, &Transform::IDENTITY, 0) else {
+                continue;
+            };
+            if !bounds.is_empty() && bounds.corners().iter().all(|c| behind(*c)) {
+                let (location, path) = at(vec![Segment::Key("objects".into()), Segment::Index(i)]);
+                found.push(Lint {
+                    location,
+                    path,
+                    message: "this object lies wholly behind the camera, so the camera does not \
+                              see it (and the scene has no mirror or glass to show it)"
+                        .into(),
+                });
+            }
+        }
+    }
+    // The file's lights by index, where its entries are one light each.
+    let lights_in_file = match root.value() {
+        super::tree::Value::Map(e) => e.find("lights"),
+        _ => None,
+    };
+    let one_each = lights_in_file.is_some_and(|l| match l.value() {
+        super::tree::Value::Seq(items) => {
+            items.len() == graph.lights.len()
+                && (0..items.len()).all(|i| {
+                    items.get(i).is_some_and(|n| {
+                        !matches!(n.value(), super::tree::Value::Map(e) if e.find("import").is_some())
+                    })
+                })
+        }
+        _ => false,
+    });
+    for (i, light) in graph.lights.iter().enumerate() {
+        let position = match &light.kind {
+            LightKind::Point { position } => *position,
+            LightKind::Spot(s) => s.position,
+            LightKind::Area(a) => a.position,
+            LightKind::Directional { .. } => continue,
+        };
+        let Some(object) = graph
+            .objects
+            .iter()
+            .position(|n| inside_opaque(n, graph, &Transform::IDENTITY, None, position, 0))
+        else {
+            continue;
+        };
+        let mut segments = vec![Segment::Key("lights".into())];
+        if one_each {
+            segments.push(Segment::Index(i));
+        }
+        let (location, path) = at(segments);
+        found.push(Lint {
+            location,
+            path,
+            message: format!(
+                "this light stands inside objects[{object}], an opaque solid, so it lights \
+                 nothing outside it (move it, or make the solid transparent)"
+            ),
+        });
+    }
+    found
+}
+
+/// The test of a world point being behind the camera, for projections that
+/// see only ahead of it (a fisheye of 180° or less sees its half-space); an
+/// equirectangular camera and a wider fisheye see all round, and have none.
+fn behind_camera(graph: &SceneGraph) -> Option<impl Fn(DVec3) -> bool> {
+    let c = &graph.camera;
+    let sees_ahead_only = match c.projection() {
+        Projection::Perspective { .. } | Projection::Orthographic { .. } => true,
+        Projection::Fisheye { fov } => fov <= std::f64::consts::PI,
+        Projection::Equirectangular => false,
+    };
+    let (eye, forward) = (c.position(), c.forward());
+    sees_ahead_only.then_some(move |p: DVec3| (p - eye).dot(forward) < 0.0)
+}
+
+/// The world box of `node` placed by `world_from_parent`; `None` where it
+/// is unbounded (a plane inside) or nests too deep to follow.
+fn world_bounds(
+    node: &Node,
+    graph: &SceneGraph,
+    world_from_parent: &Transform,
+    depth: usize,
+) -> Option<Aabb> {
+    if depth > MAX_DEPTH {
+        return None;
+    }
+    let world = node.transform().then(world_from_parent);
+    match &node.content {
+        NodeContent::Shape(p) => {
+            let local = Shape::bounds(p)?;
+            if local.is_empty() {
+                return Some(Aabb::EMPTY);
+            }
+            Some(
+                local
+                    .corners()
+                    .iter()
+                    .fold(Aabb::EMPTY, |b, c| b.including(world.apply_point(*c))),
+            )
+        }
+        NodeContent::Group(children) | NodeContent::Csg(_, children) => {
+            children.iter().try_fold(Aabb::EMPTY, |b, child| {
+                Some(b.union(&world_bounds(child, graph, &world, depth + 1)?))
+            })
+        }
+        NodeContent::Instance(id) => {
+            world_bounds(graph.defines.get(id.0 as usize)?, graph, &world, depth + 1)
+        }
+    }
+}
+
+/// Whether `point` lies inside a solid shape of `node` whose material lets
+/// no light through (a CSG node is looked into operand by operand, which
+/// is exact for a union; a difference or an intersection says nothing).
+fn inside_opaque(
+    node: &Node,
+    graph: &SceneGraph,
+    world_from_parent: &Transform,
+    inherited: Option<crate::material::MaterialId>,
+    point: DVec3,
+    depth: usize,
+) -> bool {
+    if depth > MAX_DEPTH {
+        return false;
+    }
+    let world = node.transform().then(world_from_parent);
+    let material = node.material.or(inherited);
+    let inside = |child: &Node| inside_opaque(child, graph, &world, material, point, depth + 1);
+    match &node.content {
+        NodeContent::Shape(p) => {
+            let opaque = material
+                .and_then(|m| graph.materials.get(m.0 as usize))
+                .is_none_or(|m| !m.is_transparent());
+            if !opaque || !matches!(p.solidity(), Solidity::Solid) {
+                return false;
+            }
+            let local = world.inverse().apply_point(point);
+            // A ray from the point, in a direction no axis-aligned face
+            // lies along, crosses out of the solid if it starts inside.
+            let ray = Ray::new(local, DVec3::new(0.267, 0.534, 0.802));
+            p.crossings(&ray, f64::INFINITY, &mut Vec::new())
+        }
+        NodeContent::Group(children) => children.iter().any(inside),
+        NodeContent::Csg(crate::scene::CsgOp::Union, operands) => operands.iter().any(inside),
+        // Inside a difference or an intersection is more than inside its
+        // operands: not asked.
+        NodeContent::Csg(..) => false,
+        NodeContent::Instance(id) => graph.defines.get(id.0 as usize).is_some_and(inside),
+    }
+}
