@@ -42,7 +42,11 @@ fn every_test_file_is_in_the_suite() {
         .filter_map(|l| l.strip_prefix("mod ")?.strip_suffix(';'))
         .collect();
     for entry in std::fs::read_dir(&dir).expect("tests is readable") {
-        let name = entry.expect("entry").file_name().to_string_lossy().into_owned();
+        let name = entry
+            .expect("entry")
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
         if let Some(module) = name.strip_suffix(".rs")
             && module != "suite"
         {
