@@ -94,9 +94,8 @@ fn mesh_seeds_load_or_are_refused() {
 #[test]
 fn checkpoint_seeds_load_and_save_back_the_same() {
     let dir = tempfile::tempdir().unwrap();
-    for seed in seeds("checkpoint") {
-        let loaded = Checkpoint::load(&seed).unwrap_or_else(|e| panic!("{e}"));
-        let path = dir.path().join("again.ckpt");
+    let save = |loaded: &Checkpoint, name: &str| {
+        let path = dir.path().join(name);
         Checkpoint::save(
             &path,
             loaded.fingerprint,
@@ -106,7 +105,33 @@ fn checkpoint_seeds_load_and_save_back_the_same() {
             loaded.rows.iter().map(|(y, r)| (*y, r)),
         )
         .unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&seed).unwrap());
+        path
+    };
+    for seed in seeds("checkpoint") {
+        // The seeds are of an older version: saved, they are of this one,
+        // and that saves back byte for byte.
+        let loaded = Checkpoint::load(&seed).unwrap_or_else(|e| panic!("{e}"));
+        let first = save(&loaded, "first.ckpt");
+        let again = Checkpoint::load(&first).unwrap_or_else(|e| panic!("{e}"));
+        let second = save(&again, "second.ckpt");
+        assert_eq!(
+            std::fs::read(&first).unwrap(),
+            std::fs::read(&second).unwrap()
+        );
+        assert_eq!(
+            (
+                loaded.fingerprint,
+                loaded.width,
+                loaded.height,
+                loaded.rows.len()
+            ),
+            (
+                again.fingerprint,
+                again.width,
+                again.height,
+                again.rows.len()
+            )
+        );
     }
 }
 

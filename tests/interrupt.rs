@@ -16,6 +16,13 @@ fn strahl() -> Command {
 
 /// A render slow enough (several seconds) to be interrupted on purpose.
 fn slow_args(out: &Path) -> Vec<String> {
+    slow_args_with(out, 128)
+}
+
+/// The slow render with `samples` per pixel: 2048 make each row take a tenth
+/// of a second or more, so that a second signal finds rows in progress.
+fn slow_args_with(out: &Path, samples: u32) -> Vec<String> {
+    let samples = samples.to_string();
     [
         "render",
         "scenes/sphereflake.yaml",
@@ -24,7 +31,7 @@ fn slow_args(out: &Path) -> Vec<String> {
         "--height",
         "120",
         "--samples",
-        "128",
+        samples.as_str(),
         "--threads",
         "2",
         "-o",
@@ -37,9 +44,19 @@ fn slow_args(out: &Path) -> Vec<String> {
 
 /// Starts the slow render writing `out`, saving a checkpoint every 50 ms.
 fn spawn_checkpointed(out: &Path, checkpoint: &Path, stderr: Stdio, partial: bool) -> Child {
+    spawn_checkpointed_with(slow_args(out), checkpoint, stderr, partial)
+}
+
+/// `spawn_checkpointed` for the render of `args`.
+fn spawn_checkpointed_with(
+    args: Vec<String>,
+    checkpoint: &Path,
+    stderr: Stdio,
+    partial: bool,
+) -> Child {
     let mut command = strahl();
     command
-        .args(slow_args(out))
+        .args(args)
         .args([
             "--checkpoint",
             checkpoint.to_str().unwrap(),
@@ -241,7 +258,8 @@ fn a_second_ctrl_c_still_writes_the_partial_picture() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("partial.ppm");
     let checkpoint = dir.path().join("marker.ckpt");
-    let mut child = spawn_checkpointed(&out, &checkpoint, Stdio::piped(), true);
+    let args = slow_args_with(&out, 2048);
+    let mut child = spawn_checkpointed_with(args, &checkpoint, Stdio::piped(), true);
     wait_for(&checkpoint, &mut child);
     let pid = child.id().to_string();
     // Apart enough that the system does not merge them into one.

@@ -8,6 +8,7 @@ mod common;
 
 mod animation;
 mod architecture;
+mod check_summary;
 mod cli;
 mod csg;
 mod fuzz_seeds;
@@ -18,7 +19,9 @@ mod interrupt;
 mod lights;
 mod load_errors;
 mod model_formats;
+mod model_looks;
 mod model_safety;
+mod model_view;
 mod models;
 mod parts;
 mod properties;

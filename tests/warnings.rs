@@ -127,8 +127,8 @@ fn objects_behind_the_camera_and_shut_in_lights_are_warned() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-    // In view, beside the light, in a glass lamp, or behind the camera of a
-    // scene with a mirror: nothing is said.
+    // In view, beside the light, in a glass lamp, in a room with the camera,
+    // or behind the camera of a scene with a mirror: nothing is said.
     let fine = [
         format!("{camera}{LIT}objects:\n  - sphere: {{}}\n  - sphere: {{ center: [2, 0, 3] }}\n"),
         format!(
@@ -139,6 +139,10 @@ fn objects_behind_the_camera_and_shut_in_lights_are_warned() {
         ),
         format!(
             "{camera}{LIT}objects:\n  - sphere: {{}}\n    material: {{ reflective: 0.8 }}\n  - sphere: {{ center: [0, 0, -10] }}\n"
+        ),
+        // A room made of one box, with the camera and the light inside.
+        format!(
+            "{camera}lights: [{{ point: {{ position: [0, 2, 0] }} }}]\nobjects:\n  - box: {{ min: [-9, -9, -9], max: [9, 9, 9] }}\n  - sphere: {{}}\n"
         ),
         // A plane is unbounded, and never behind the camera as a whole.
         format!(

@@ -93,7 +93,7 @@ impl<'de> Deserialize<'de> for CameraSpec {
         impl<'de> Visitor<'de> for V {
             type Value = CameraSpec;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("`auto` or a camera `{ position: ..., look_at: ..., ... }`")
+                f.write_str(CAMERA_EXPECTED)
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<CameraSpec, E> {
                 if v == "auto" {
@@ -106,12 +106,30 @@ impl<'de> Deserialize<'de> for CameraSpec {
                 CameraDef::deserialize(de::value::MapAccessDeserializer::new(map))
                     .map(|c| CameraSpec::Given(Box::new(c)))
             }
+            // `camera:` with nothing after it: a camera of no keys, whose
+            // missing `position` the build names.
+            fn visit_unit<E: de::Error>(self) -> Result<CameraSpec, E> {
+                Ok(CameraSpec::Given(Box::default()))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<CameraSpec, A::Error> {
+                let mut n = 0;
+                while seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                Err(de::Error::custom(format!(
+                    "expected {CAMERA_EXPECTED}, found a list of {n}"
+                )))
+            }
         }
         d.deserialize_any(V)
     }
 }
 
-#[derive(Debug, Deserialize)]
+/// What a `camera` may be, for errors.
+const CAMERA_EXPECTED: &str = "`auto` or a mapping with the keys `position`, `look_at`, `file`, \
+     `name`, `up`, `fov`, `projection`, `view_height`, `aperture` or `focal_distance`";
+
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDef {
     /// Required unless the camera comes from a glTF `file`.

@@ -15,6 +15,11 @@ use crate::scene::{Node, NodeContent, SceneGraph};
 /// How deep groups and instances are followed (the builder's own bound).
 const MAX_DEPTH: usize = crate::limits::MAX_NESTING + 1;
 
+/// How many nodes each of the two walks may visit in all: instances of
+/// instances can stand for exponentially many shapes, and a warning is not
+/// worth more than a moment. Past it, nothing more is said.
+const MAX_VISITS: usize = 100_000;
+
 /// The warnings of where the objects and lights of `graph` stand; `root`
 /// is the file's tree, for their places.
 pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
@@ -30,8 +35,10 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
         .iter()
         .any(|m| m.reflective > 0.0 || m.is_transparent());
     if !shows_elsewhere && let Some(behind) = behind_camera(graph) {
+        let mut visits = MAX_VISITS;
         for (i, node) in graph.objects.iter().enumerate() {
-            let Some(bounds) = world_bounds(node, graph, &Transform::IDENTITY, 0) else {
+            let Some(bounds) = world_bounds(node, graph, &Transform::IDENTITY, 0, &mut visits)
+            else {
                 continue;
             };
             if !bounds.is_empty() && bounds.corners().iter().all(|c| behind(*c)) {
@@ -62,6 +69,7 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
         }
         _ => false,
     });
+    let mut visits = MAX_VISITS;
     for (i, light) in graph.lights.iter().enumerate() {
         let position = match &light.kind {
             LightKind::Point { position } => *position,
@@ -69,11 +77,18 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
             LightKind::Area(a) => a.position,
             LightKind::Directional { .. } => continue,
         };
-        let Some(object) = graph
-            .objects
-            .iter()
-            .position(|n| inside_opaque(n, graph, &Transform::IDENTITY, None, position, 0))
-        else {
+        let top = Place {
+            world_from_parent: &Transform::IDENTITY,
+            inherited: None,
+            depth: 0,
+        };
+        // A camera shut in with the light (a room made of one box) sees
+        // what it lights.
+        let eye = graph.camera.position();
+        let Some(object) = graph.objects.iter().position(|n| {
+            inside_opaque(n, graph, &top, position, &mut visits)
+                && !inside_opaque(n, graph, &top, eye, &mut visits)
+        }) else {
             continue;
         };
         let mut segments = vec![Segment::Key("lights".into())];
@@ -108,16 +123,19 @@ fn behind_camera(graph: &SceneGraph) -> Option<impl Fn(DVec3) -> bool> {
 }
 
 /// The world box of `node` placed by `world_from_parent`; `None` where it
-/// is unbounded (a plane inside) or nests too deep to follow.
+/// is unbounded (a plane inside), nests too deep to follow or takes more
+/// than the `visits` left.
 fn world_bounds(
     node: &Node,
     graph: &SceneGraph,
     world_from_parent: &Transform,
     depth: usize,
+    visits: &mut usize,
 ) -> Option<Aabb> {
-    if depth > MAX_DEPTH {
+    if depth > MAX_DEPTH || *visits == 0 {
         return None;
     }
+    *visits -= 1;
     let world = node.transform().then(world_from_parent);
     match &node.content {
         NodeContent::Shape(p) => {
@@ -133,33 +151,53 @@ fn world_bounds(
             )
         }
         NodeContent::Group(children) | NodeContent::Csg(_, children) => {
-            children.iter().try_fold(Aabb::EMPTY, |b, child| {
-                Some(b.union(&world_bounds(child, graph, &world, depth + 1)?))
-            })
+            let mut bounds = Aabb::EMPTY;
+            for child in children {
+                bounds = bounds.union(&world_bounds(child, graph, &world, depth + 1, visits)?);
+            }
+            Some(bounds)
         }
-        NodeContent::Instance(id) => {
-            world_bounds(graph.defines.get(id.0 as usize)?, graph, &world, depth + 1)
-        }
+        NodeContent::Instance(id) => world_bounds(
+            graph.defines.get(id.0 as usize)?,
+            graph,
+            &world,
+            depth + 1,
+            visits,
+        ),
     }
+}
+
+/// Where a node stands: its parent's placement, the material it inherits
+/// and how deep it lies.
+struct Place<'a> {
+    world_from_parent: &'a Transform,
+    inherited: Option<crate::material::MaterialId>,
+    depth: usize,
 }
 
 /// Whether `point` lies inside a solid shape of `node` whose material lets
 /// no light through (a CSG node is looked into operand by operand, which
 /// is exact for a union; a difference or an intersection says nothing).
+/// `false` as well once the `visits` left run out.
 fn inside_opaque(
     node: &Node,
     graph: &SceneGraph,
-    world_from_parent: &Transform,
-    inherited: Option<crate::material::MaterialId>,
+    at: &Place,
     point: DVec3,
-    depth: usize,
+    visits: &mut usize,
 ) -> bool {
-    if depth > MAX_DEPTH {
+    if at.depth > MAX_DEPTH || *visits == 0 {
         return false;
     }
-    let world = node.transform().then(world_from_parent);
-    let material = node.material.or(inherited);
-    let inside = |child: &Node| inside_opaque(child, graph, &world, material, point, depth + 1);
+    *visits -= 1;
+    let world = node.transform().then(at.world_from_parent);
+    let below = Place {
+        world_from_parent: &world,
+        inherited: node.material.or(at.inherited),
+        depth: at.depth + 1,
+    };
+    let material = below.inherited;
+    let inside = |child: &Node| inside_opaque(child, graph, &below, point, visits);
     match &node.content {
         NodeContent::Shape(p) => {
             let opaque = material

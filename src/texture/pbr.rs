@@ -135,7 +135,12 @@ mod tests {
             base_color: Rgb::new(1.0, 0.5, 0.0),
         };
         let at = probe(0.5, 0.5);
-        assert_eq!(pattern(PhongInput::Diffuse).color(&at), Rgb::ZERO);
+        // 0.9 × (1 − metallic × (1 − roughness)): a half-rough metal keeps half.
+        let diffuse = pattern(PhongInput::Diffuse).color(&at);
+        assert!(
+            (diffuse - Rgb::splat(0.45)).abs().max_element() < 1e-6,
+            "{diffuse:?}"
+        );
         let specular = pattern(PhongInput::Specular).color(&at);
         assert!((specular - Rgb::new(0.5, 0.25, 0.0)).abs().max_element() < 1e-6);
         let reflective = pattern(PhongInput::Reflective).color(&at);
