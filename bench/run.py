@@ -159,11 +159,12 @@ def cargo_target_dir() -> Path:
 
 
 def build() -> Binaries:
-    log("building strahl and pov_twin (release)")
-    cmd = ["cargo", "build", "--release", "--bin", "strahl", "--example", "pov_twin"]
+    # The dist profile (one codegen unit, LTO): the fastest binary.
+    log("building strahl and pov_twin (--profile dist)")
+    cmd = ["cargo", "build", "--profile", "dist", "--bin", "strahl", "--example", "pov_twin"]
     if subprocess.run(cmd, cwd=REPO).returncode != 0:
         raise BenchError("cargo build failed")
-    release = cargo_target_dir() / "release"
+    release = cargo_target_dir() / "dist"
     binaries = Binaries(strahl=release / "strahl", pov_twin=release / "examples" / "pov_twin")
     for path in (binaries.strahl, binaries.pov_twin):
         if not path.is_file():

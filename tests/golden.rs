@@ -1,7 +1,7 @@
 //! Golden images: the example scenes rendered small and compared with the
 //! pictures in tests/golden/ within a tolerance. On a mismatch the rendered
 //! picture and an amplified difference are written to target/golden-diff/.
-//! Regenerate on purpose with `STRAHL_BLESS=1 cargo test --test golden`.
+//! Regenerate on purpose with `STRAHL_BLESS=1 cargo test --release --test suite golden::`.
 
 use std::path::{Path, PathBuf};
 use strahl::Scene;

@@ -141,8 +141,6 @@ struct RenderArgs {
     /// or a model file (.obj, .ply, .stl, .gltf, .glb), shown on a floor,
     /// lit, and framed automatically.
     scene: PathBuf,
-    #[command(flatten)]
-    model: ModelArgs,
     /// The image to write; the extension picks the format (.png, .exr, .ppm).
     /// Default: the scene's name with .png, in the current directory.
     #[arg(short, long, value_name = "OUT")]
@@ -228,10 +226,13 @@ struct RenderArgs {
     resume: Option<PathBuf>,
     #[command(flatten)]
     limits: LimitArgs,
+    #[command(flatten)]
+    model: ModelArgs,
 }
 
 /// How a model file given as the scene is shown.
 #[derive(Args)]
+#[command(next_help_heading = "For a model file")]
 struct ModelArgs {
     /// For a model file: turn the model DEG degrees about the vertical axis
     /// before framing it (positive: counter-clockwise seen from above).

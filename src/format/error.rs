@@ -285,7 +285,13 @@ impl serde::de::Error for NodeError {
     }
 
     fn missing_field(field: &'static str) -> Self {
-        NodeError::new(format!("missing key `{field}`"))
+        // The camera has no default, but may be worked out from the scene.
+        let hint = if field == "camera" {
+            " (write `camera: auto` to frame the scene's objects)"
+        } else {
+            ""
+        };
+        NodeError::new(format!("missing key `{field}`{hint}"))
     }
 
     fn duplicate_field(field: &'static str) -> Self {
