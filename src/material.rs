@@ -255,6 +255,11 @@ impl Material {
         if let Some(textures) = &self.textures {
             self.vary(textures, at, &mut shading);
         }
+        // The surface's own colour (a mesh's vertex colours) tints the base
+        // colour, as glTF's COLOR_0 does. Hits that carry no coordinates
+        // give white, a constant: the product by one is folded away.
+        let [r, g, b] = at.coords.color.map(f64::from);
+        shading.color *= Rgb::new(r, g, b);
         shading
     }
 

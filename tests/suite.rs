@@ -31,6 +31,7 @@ mod shading;
 mod shapes;
 mod slow_paths;
 mod textures;
+mod vertex_colours;
 mod warnings;
 mod yaml_hints;
 

@@ -3,8 +3,9 @@
 use crate::math::{DVec2, DVec3, Transform, stretch_of};
 
 /// Texture coordinates of a point of a surface, kept small since every
-/// hit carries them.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// hit carries them; with the surface's own colour there (a mesh's vertex
+/// colours), which tints its material.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceCoords {
     /// `(u, v)`, v up.
     pub uv: [f32; 2],
@@ -15,6 +16,20 @@ pub struct SurfaceCoords {
     /// Texture units per unit of length on the surface (the square root of
     /// the ratio of areas), for the footprint.
     pub density: f32,
+    /// The linear colour that multiplies the material's base colour: a
+    /// mesh's vertex colours interpolated, white for surfaces without.
+    pub color: [f32; 3],
+}
+
+impl Default for SurfaceCoords {
+    fn default() -> Self {
+        SurfaceCoords {
+            uv: [0.0; 2],
+            tangent: [0.0; 4],
+            density: 0.0,
+            color: [1.0; 3],
+        }
+    }
 }
 
 impl SurfaceCoords {
@@ -28,7 +43,16 @@ impl SurfaceCoords {
             uv: [uv.x as f32, uv.y as f32],
             tangent: [t.x as f32, t.y as f32, t.z as f32, sign as f32],
             density: density as f32,
+            color: [1.0; 3],
         }
+    }
+
+    /// The coordinates with the surface colour `color`.
+    #[must_use]
+    #[inline]
+    pub fn with_color(mut self, color: [f32; 3]) -> SurfaceCoords {
+        self.color = color;
+        self
     }
 
     /// The unit tangent, or zero.

@@ -29,6 +29,9 @@ pub struct Mesh {
     /// One per vertex with `uvs`: the direction u grows in and the frame's
     /// handedness (as glTF's `TANGENT`), read or computed.
     tangents: Option<Vec<[f32; 4]>>,
+    /// One per vertex, linear RGB, for meshes whose file colours its
+    /// vertices: they tint the material's base colour.
+    colors: Option<Vec<[f32; 3]>>,
     /// In BVH order.
     triangles: Vec<[u32; 3]>,
     bvh: Bvh,
@@ -214,10 +217,26 @@ impl Mesh {
         tangents: Option<Vec<[f64; 4]>>,
         triangles: Vec<[u32; 3]>,
     ) -> (Mesh, MeshReport) {
+        Mesh::coloured(vertices, normals, uvs, tangents, None, triangles)
+    }
+
+    /// A mesh as [`Mesh::textured`] makes, with per-vertex linear RGB
+    /// colours, which tint the material's base colour (a list of another
+    /// length than the vertices' is dropped).
+    #[must_use]
+    pub fn coloured(
+        vertices: Vec<DVec3>,
+        normals: Option<Vec<DVec3>>,
+        uvs: Option<Vec<DVec2>>,
+        tangents: Option<Vec<[f64; 4]>>,
+        colors: Option<Vec<[f32; 3]>>,
+        triangles: Vec<[u32; 3]>,
+    ) -> (Mesh, MeshReport) {
         let mut report = MeshReport::default();
         let normals = normals.filter(|n| n.len() == vertices.len());
         let uvs = uvs.filter(|u| u.len() == vertices.len());
         let tangents = tangents.filter(|t| uvs.is_some() && t.len() == vertices.len());
+        let colors = colors.filter(|c| c.len() == vertices.len());
         let valid: Vec<[u32; 3]> = triangles
             .into_iter()
             .filter(|tri| {
@@ -267,12 +286,14 @@ impl Mesh {
                 .map(|&i| t[i as usize].map(|x| x as f32))
                 .collect()
         });
+        let colors = colors.map(|c| old_index.iter().map(|&i| c[i as usize]).collect());
         (
             Mesh {
                 vertices: pick(&vertices),
                 normals: normals.as_deref().map(pick),
                 uvs,
                 tangents,
+                colors,
                 triangles,
                 bvh,
             },
@@ -448,6 +469,34 @@ impl Mesh {
     pub fn has_uvs(&self) -> bool {
         self.uvs.is_some()
     }
+
+    /// Whether the mesh colours its vertices (then hits on it need their
+    /// surface coordinates, which carry the colour).
+    #[must_use]
+    pub fn has_colors(&self) -> bool {
+        self.colors.is_some()
+    }
+
+    /// The vertex colours, linear RGB, if the mesh has them.
+    #[must_use]
+    pub fn colors(&self) -> Option<&[[f32; 3]]> {
+        self.colors.as_deref()
+    }
+
+    /// The colour at a point of triangle `face` of barycentric `weights`:
+    /// its corners' colours so weighted, or white for a mesh without.
+    fn face_color(&self, face: u32, weights: [f64; 3]) -> [f32; 3] {
+        let Some(colors) = &self.colors else {
+            return [1.0; 3];
+        };
+        let corners = self.triangles[face as usize].map(|i| colors[i as usize]);
+        [0, 1, 2].map(|c| {
+            let mixed = (0..3)
+                .map(|k| weights[k] * f64::from(corners[k][c]))
+                .sum::<f64>();
+            mixed as f32
+        })
+    }
 }
 
 impl Shape for Mesh {
@@ -483,7 +532,8 @@ impl Shape for Mesh {
 
     fn coords(&self, _ray: &Ray, hit: &ShapeHit, at: &SurfacePoint) -> SurfaceCoords {
         let corners = self.corners(hit.face);
-        self.face_coords(hit.face, corners, hit.params, at.normal)
+        let coords = self.face_coords(hit.face, corners, hit.params, at.normal);
+        coords.with_color(self.face_color(hit.face, hit.params))
     }
 
     fn bounds(&self) -> Option<Aabb> {

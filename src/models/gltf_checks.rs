@@ -344,6 +344,8 @@ pub(super) enum Use {
     Indices,
     TexCoords,
     Tangents,
+    /// Vertex colours, `COLOR_0`.
+    Colors,
     /// An animation sampler's key times.
     KeyTimes,
     /// An animation sampler's translations.
@@ -362,6 +364,7 @@ impl Use {
             Use::Indices => "indices",
             Use::TexCoords => "TEXCOORD_0",
             Use::Tangents => "TANGENT",
+            Use::Colors => "COLOR_0",
             Use::KeyTimes => "key times",
             Use::Translations => "translations",
             Use::Rotations => "rotations",
@@ -400,6 +403,11 @@ impl Use {
                 accessor.dimensions() == Dimensions::Vec4
                     && (data == F32
                         || quantized && accessor.normalized() && matches!(data, I8 | I16))
+            }
+            // RGB or RGBA: floats, or normalized unsigned bytes and shorts.
+            Use::Colors => {
+                matches!(accessor.dimensions(), Dimensions::Vec3 | Dimensions::Vec4)
+                    && (data == F32 || accessor.normalized() && matches!(data, U8 | U16))
             }
             Use::KeyTimes => accessor.dimensions() == Dimensions::Scalar && data == F32,
             Use::Translations | Use::Scales => vec3 && data == F32,

@@ -4,7 +4,8 @@
 //! fans, with points and lines noted and not drawn) with their texture
 //! coordinates (`TEXCOORD_0`, turned to v up: v = 1 − the file's v) and
 //! tangents (`TANGENT`; computed from the coordinates where the file has
-//! none).
+//! none) and vertex colours (`COLOR_0`, linear RGB as the specification
+//! says; the alpha of an RGBA one is not used).
 
 use super::gltf_checks::{self, Buffer, Use};
 use super::{
@@ -55,6 +56,7 @@ pub(super) fn read_meshes(
         vec3: HashMap::new(),
         uvs: HashMap::new(),
         tangents: HashMap::new(),
+        colors: HashMap::new(),
         indices: HashMap::new(),
         meshes: HashMap::new(),
         budget: allowed,
@@ -96,9 +98,10 @@ pub(super) fn read_meshes(
 }
 
 /// A primitive's accessors (positions, normals, texture coordinates,
-/// tangents, indices) and mode: primitives alike share a mesh.
+/// tangents, colours, indices) and mode: primitives alike share a mesh.
 type PrimitiveKey = (
     usize,
+    Option<usize>,
     Option<usize>,
     Option<usize>,
     Option<usize>,
@@ -120,6 +123,8 @@ struct Decoded<'a> {
     /// Texture coordinates, v up.
     uvs: HashMap<usize, Values<DVec2>>,
     tangents: HashMap<usize, Values<[f64; 4]>>,
+    /// Vertex colours, linear RGB.
+    colors: HashMap<usize, Values<[f32; 3]>>,
     indices: HashMap<usize, Arc<Vec<u32>>>,
     meshes: HashMap<PrimitiveKey, Arc<Mesh>>,
     /// How many more vertices and corners the meshes may take.
@@ -147,6 +152,7 @@ impl Decoded<'_> {
         let normal_accessor = primitive.get(&gltf::Semantic::Normals);
         let uv_accessor = primitive.get(&gltf::Semantic::TexCoords(0));
         let tangent_accessor = primitive.get(&gltf::Semantic::Tangents);
+        let color_accessor = primitive.get(&gltf::Semantic::Colors(0));
         let index_accessor = primitive.indices();
         let mode = primitive.mode();
         let index = |a: &Option<gltf::Accessor>| a.as_ref().map(gltf::Accessor::index);
@@ -155,6 +161,7 @@ impl Decoded<'_> {
             index(&normal_accessor),
             index(&uv_accessor),
             index(&tangent_accessor),
+            index(&color_accessor),
             index(&index_accessor),
             mode.as_gl_enum(),
         );
@@ -167,6 +174,7 @@ impl Decoded<'_> {
             normal_accessor.as_ref().map(|a| (a, Use::Normals)),
             uv_accessor.as_ref().map(|a| (a, Use::TexCoords)),
             tangent_accessor.as_ref().map(|a| (a, Use::Tangents)),
+            color_accessor.as_ref().map(|a| (a, Use::Colors)),
             index_accessor.as_ref().map(|a| (a, Use::Indices)),
         ];
         for (accessor, what) in accessors.into_iter().flatten() {
@@ -198,6 +206,10 @@ impl Decoded<'_> {
         };
         let tangents = match &tangent_accessor {
             Some(a) => self.tangents(a)?,
+            None => None,
+        };
+        let colors = match &color_accessor {
+            Some(a) => self.colors(a)?,
             None => None,
         };
         let indices = match &index_accessor {
@@ -250,6 +262,7 @@ impl Decoded<'_> {
             normals: normals.as_deref().map(Vec::as_slice),
             uvs: uvs.as_deref().map(Vec::as_slice),
             tangents: tangents.as_deref().map(Vec::as_slice),
+            colors: colors.as_deref().map(Vec::as_slice),
         };
         let (vertices, attributes, triangles) = gather(&sources, triangles)?;
         self.spend(vertices.len())?;
@@ -320,6 +333,32 @@ impl Decoded<'_> {
         Ok(values)
     }
 
+    /// The colours of a checked accessor, RGB (an RGBA one's alpha left
+    /// out), decoded once.
+    fn colors(&mut self, accessor: &gltf::Accessor) -> Result<Values<[f32; 3]>, String> {
+        if let Some(values) = self.colors.get(&accessor.index()) {
+            return Ok(values.clone());
+        }
+        self.spend(accessor.count())?;
+        // Held to 0..1 (a NaN as 0), as the other formats' colours are.
+        let channel = |x: f64| {
+            if x.is_nan() {
+                0.0
+            } else {
+                x.clamp(0.0, 1.0) as f32
+            }
+        };
+        let rgb = |c: &[f64]| [c[0], c[1], c[2]].map(channel);
+        let values = if accessor.dimensions() == gltf::accessor::Dimensions::Vec4 {
+            read_values::<4>(accessor, self.buffers)?.map(|v| v.iter().map(|c| rgb(c)).collect())
+        } else {
+            read_values::<3>(accessor, self.buffers)?.map(|v| v.iter().map(|c| rgb(c)).collect())
+        };
+        let values = values.map(Arc::new);
+        self.colors.insert(accessor.index(), values.clone());
+        Ok(values)
+    }
+
     /// The values of a checked index accessor, decoded once.
     fn indices(&mut self, accessor: &gltf::Accessor) -> Result<Arc<Vec<u32>>, String> {
         if let Some(values) = self.indices.get(&accessor.index()) {
@@ -363,6 +402,7 @@ struct Sources<'a> {
     normals: Option<&'a [DVec3]>,
     uvs: Option<&'a [DVec2]>,
     tangents: Option<&'a [[f64; 4]]>,
+    colors: Option<&'a [[f32; 3]]>,
 }
 
 /// The vertices that `triangles` use, their attributes and the triangles
@@ -379,6 +419,7 @@ fn gather(sources: &Sources, mut triangles: Vec<[u32; 3]>) -> Result<Gathered, S
             normals: sources.normals.map(copy).transpose()?,
             uvs: sources.uvs.map(copy).transpose()?,
             tangents: sources.tangents.map(copy).transpose()?,
+            colors: sources.colors.map(copy).transpose()?,
         };
         return Ok((copy(positions)?, attributes, triangles));
     }
@@ -410,6 +451,10 @@ fn gather(sources: &Sources, mut triangles: Vec<[u32; 3]>) -> Result<Gathered, S
             .transpose()?,
         tangents: sources
             .tangents
+            .and_then(|v| pick(v, count, &order))
+            .transpose()?,
+        colors: sources
+            .colors
             .and_then(|v| pick(v, count, &order))
             .transpose()?,
     };

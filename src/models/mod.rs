@@ -15,6 +15,7 @@ mod mtl;
 mod nff;
 mod obj;
 mod ply;
+mod ply_colours;
 mod stl;
 mod texture_file;
 mod triangulate;
@@ -392,6 +393,9 @@ pub(crate) struct VertexAttributes {
     /// Tangents with the handedness of their frame, as glTF's; computed
     /// from the coordinates where the file has none.
     pub tangents: Option<Vec<[f64; 4]>>,
+    /// Vertex colours, linear RGB (decoded from the file's encoding), which
+    /// tint the material's base colour.
+    pub colors: Option<Vec<[f32; 3]>>,
 }
 
 /// Builds a mesh from flat arrays, choosing its normals by `smoothing`.
@@ -424,15 +428,18 @@ pub(crate) fn build_textured_mesh(
         normals,
         uvs,
         tangents,
+        colors,
     } = attributes;
-    let (vertices, normals, uvs, tangents, triangles) = match smoothing {
-        Smoothing::Flat => (vertices, None, uvs, tangents, triangles),
-        Smoothing::AsInFile => (vertices, normals, uvs, tangents, triangles),
+    let (vertices, normals, uvs, tangents, colors, triangles) = match smoothing {
+        Smoothing::Flat => (vertices, None, uvs, tangents, colors, triangles),
+        Smoothing::AsInFile => (vertices, normals, uvs, tangents, colors, triangles),
         Smoothing::Smooth => {
             let normals = normals.or_else(|| Some(Mesh::vertex_normals(&vertices, &triangles)));
-            (vertices, normals, uvs, tangents, triangles)
+            (vertices, normals, uvs, tangents, colors, triangles)
         }
-        Smoothing::Crease(_) if normals.is_some() => (vertices, normals, uvs, tangents, triangles),
+        Smoothing::Crease(_) if normals.is_some() => {
+            (vertices, normals, uvs, tangents, colors, triangles)
+        }
         Smoothing::Crease(angle) => {
             // Sharp edges split their vertices: every attribute is copied
             // to the new vertices.
@@ -447,16 +454,20 @@ pub(crate) fn build_textured_mesh(
             let tangents = tangents
                 .filter(|t| t.len() == vertices.len())
                 .map(|t| creased.source.iter().map(|&i| t[i as usize]).collect());
+            let colors = colors
+                .filter(|c| c.len() == vertices.len())
+                .map(|c| creased.source.iter().map(|&i| c[i as usize]).collect());
             (
                 vertices_out,
                 Some(creased.normals),
                 uvs,
                 tangents,
+                colors,
                 creased.triangles,
             )
         }
     };
-    let (mesh, report) = Mesh::textured(vertices, normals, uvs, tangents, triangles);
+    let (mesh, report) = Mesh::coloured(vertices, normals, uvs, tangents, colors, triangles);
     LoadedMesh {
         name,
         mesh: Arc::new(mesh),

@@ -29,7 +29,7 @@ use super::{
 use crate::input::FileId;
 use crate::limits::MAX_MTL_LIBRARIES;
 use crate::material::{Bump, Material, NormalMap, Textures};
-use crate::math::{DVec2, DVec3};
+use crate::math::{DVec2, DVec3, srgb_to_linear};
 use crate::text::{NAME_CHARS, for_terminal};
 use crate::texture::{Encoding, ImageMap, Mapping, Paints, Pattern, PatternKind, Texture, Wrap};
 use std::cell::RefCell;
@@ -82,7 +82,19 @@ pub(super) fn load(
     if let Some(fatal) = libraries.fatal {
         return Err(fatal);
     }
-    let (models, _) = result.map_err(|e| locate(path, text, e))?;
+    // tobj lines vertex colours up with vertices by count alone: a file
+    // that colours some vertices and not others would shift them (and may
+    // fail for it, where this says why).
+    let colours = || {
+        check_colours(text).map_err(|(line, m)| ModelError::new(path, Some(Place::Line(line)), m))
+    };
+    let (models, _) = result.map_err(|e| match e {
+        tobj::LoadError::FaceColorOutOfBounds => {
+            colours().err().unwrap_or_else(|| locate(path, text, e))
+        }
+        e => locate(path, text, e),
+    })?;
+    colours()?;
     let mut notes = libraries.warnings;
     let materials = libraries.materials;
     // A missing or broken .mtl leaves the meshes without materials (they
@@ -119,6 +131,15 @@ pub(super) fn load(
                 .map(|t| DVec2::new(t[0], t[1]))
                 .collect()
         });
+        // Three numbers per vertex, 0..1 and sRGB-encoded as exporters
+        // write them (the colours shown on screen): made linear here.
+        let colors = (m.vertex_color.len() == m.positions.len() && !m.vertex_color.is_empty())
+            .then(|| {
+                m.vertex_color
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]].map(|x| srgb_to_linear(x.clamp(0.0, 1.0)) as f32))
+                    .collect()
+            });
         let triangles = m
             .indices
             .chunks_exact(3)
@@ -132,6 +153,7 @@ pub(super) fn load(
             normals,
             uvs,
             tangents: None,
+            colors,
         };
         out.push(build_textured_mesh(
             model.name, vertices, attributes, triangles, smoothing, material,
@@ -417,6 +439,47 @@ fn check_faces(text: &str) -> Result<(), (usize, String)> {
             for corner in words {
                 check_corner(corner, &before, &total).map_err(|m| (i + 1, m))?;
             }
+        }
+    }
+    Ok(())
+}
+
+/// Checks that either every `v` line gives a colour (`v x y z r g b`) or
+/// none does, and that colours are finite numbers; the line of the first
+/// that breaks this, and why.
+fn check_colours(text: &str) -> Result<(), (usize, String)> {
+    // The first vertex's line, and whether it has a colour.
+    let mut first: Option<(usize, bool)> = None;
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() != Some("v") {
+            continue;
+        }
+        let words: Vec<&str> = words.collect();
+        let coloured = words.len() == 6;
+        if coloured
+            && !words[3..]
+                .iter()
+                .all(|w| w.parse::<f64>().is_ok_and(f64::is_finite))
+        {
+            return Err((
+                i + 1,
+                "a vertex colour needs three finite numbers r g b (0..1)".into(),
+            ));
+        }
+        match first {
+            None => first = Some((i + 1, coloured)),
+            Some((at, had)) if had != coloured => {
+                let (this, that) = if had { ("no", "a") } else { ("a", "no") };
+                return Err((
+                    i + 1,
+                    format!(
+                        "this vertex has {this} colour but the first (line {at}) has {that} \
+                         colour: give every `v` a colour (x y z r g b) or none"
+                    ),
+                ));
+            }
+            Some(_) => {}
         }
     }
     Ok(())

@@ -5,11 +5,12 @@
 //! triangles, and the `tristrips` element's `vertex_indices` lists as
 //! triangle strips (the Stanford convention: -1 ends a strip and another
 //! begins; every other triangle of a strip turns back, so all face one way;
-//! triangles that repeat an index join strips and are dropped). PLY has no
-//! materials.
+//! triangles that repeat an index join strips and are dropped), and vertex
+//! colours `red green blue` (see `ply_colours.rs`). PLY has no materials.
 
 use super::{
-    LoadedMesh, ModelError, Place, Smoothing, VertexAttributes, build_textured_mesh, triangulate,
+    LoadedMesh, ModelError, Place, Smoothing, VertexAttributes, build_textured_mesh, ply_colours,
+    triangulate,
 };
 use crate::math::{DVec2, DVec3};
 use crate::text::{NAME_CHARS, for_terminal};
@@ -27,6 +28,8 @@ struct PlyVertex {
     position: [Option<f64>; 3],
     normal: [Option<f64>; 3],
     uv: [Option<f64>; 2],
+    /// Scaled to 0..1, still sRGB-encoded.
+    color: [Option<f64>; 3],
 }
 
 impl PropertyAccess for PlyVertex {
@@ -45,6 +48,13 @@ impl PropertyAccess for PlyVertex {
             // The names exporters use for texture coordinates.
             "u" | "s" | "texture_u" | "texture_s" => &mut self.uv[0],
             "v" | "t" | "texture_v" | "texture_t" => &mut self.uv[1],
+            "red" | "green" | "blue" => {
+                let k = ply_colours::CHANNELS.iter().position(|c| *c == name);
+                if let Some(k) = k {
+                    self.color[k] = ply_colours::channel(&property);
+                }
+                return;
+            }
             _ => return,
         };
         *slot = scalar(&property);
@@ -398,13 +408,21 @@ pub(super) fn load(
     let mut has_normals = true;
     let mut uvs = Vec::new();
     let mut has_uvs = true;
+    let mut colors = Vec::new();
+    let mut has_colors = false;
     let mut faces = Faces::default();
     let mut strips = Vec::new();
     for element in header.elements.values() {
         let (at, reader) = (&mut next_line, &mut reader);
         match element.name.as_str() {
             "vertex" => {
+                has_colors = ply_colours::declared(element).map_err(|m| {
+                    ModelError::new(path, Some(Place::Elements("vertex".into())), m)
+                })?;
                 reserve(path, &mut vertices, room(element))?;
+                if has_colors {
+                    reserve(path, &mut colors, room(element))?;
+                }
                 read_element::<PlyVertex>(path, reader, &header, element, at, |i, v| {
                     let [Some(x), Some(y), Some(z)] = v.position else {
                         return Err(ModelError::new(
@@ -426,6 +444,10 @@ pub(super) fn load(
                     match v.uv {
                         [Some(u), Some(v)] if has_uvs => uvs.push(DVec2::new(u, v)),
                         _ => has_uvs = false,
+                    }
+                    if has_colors {
+                        // Declared with a colour's type: each vertex has one.
+                        colors.push(ply_colours::linear(v.color.map(|c| c.unwrap_or(0.0))));
                     }
                     Ok(())
                 })?;
@@ -532,6 +554,7 @@ pub(super) fn load(
         normals: has_normals.then_some(normals),
         uvs: has_uvs.then_some(uvs),
         tangents: None,
+        colors: has_colors.then_some(colors),
     };
     Ok(vec![build_textured_mesh(
         name, vertices, attributes, triangles, smoothing, None,

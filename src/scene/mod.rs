@@ -13,6 +13,7 @@ mod intersection;
 mod overlap;
 mod shadow_media;
 mod still;
+mod vertex_colours;
 
 pub use aggregate::{Aggregate, Instance, Object, Shadow};
 pub use csg::{Csg, operand_problem};
@@ -180,8 +181,9 @@ impl Scene {
             still.set_overlap(still_overlap);
         }
         let bound = std::mem::take(&mut compiler.bound);
-        // Bound copies read what their originals read.
-        let reads_uv = compiler.reads_uv;
+        // Bound copies read what their originals read; vertex colours ride
+        // in the surface coordinates too.
+        let reads_uv = compiler.reads_uv || vertex_colours::colours_vertices(&graph);
         drop(compiler);
         let SceneGraph {
             settings,
@@ -225,7 +227,9 @@ impl Scene {
         self.root.intersect(ray, t_max)
     }
 
-    /// Whether some material reads texture coordinates (then hits need them).
+    /// Whether hits need their surface coordinates: some material reads
+    /// texture coordinates, or some mesh has vertex colours (which the
+    /// coordinates carry).
     #[must_use]
     pub fn reads_uv(&self) -> bool {
         self.reads_uv
