@@ -57,3 +57,88 @@ fn the_closing_line_gives_load_time_and_peak_memory() {
         assert!(mb.is_some_and(|m| m > 0.0), "{stderr}");
     }
 }
+
+/// A square of two triangles, and one triangle.
+const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
+const ONE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+#[test]
+fn check_gives_each_mesh_file_its_triangles_and_counts_instances_in_the_total() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("square.obj"), SQUARE).unwrap();
+    std::fs::create_dir(dir.path().join("parts")).unwrap();
+    std::fs::write(dir.path().join("parts/one.obj"), ONE).unwrap();
+    let scene = "camera: { position: [0, 0, -8], look_at: [0, 0, 0] }\n\
+        lights: [{ point: { position: [0, 5, -5] } }]\n\
+        define:\n  tri: { mesh: { file: parts/one.obj } }\n\
+        objects:\n  - mesh: { file: square.obj }\n  - instance: tri\n  - instance: tri\n    transform: [{ translate: [2, 0, 0] }]\n  - instance: tri\n    transform: [{ translate: [-2, 0, 0] }]\n";
+    std::fs::write(dir.path().join("s.yaml"), scene).unwrap();
+    let out = strahl(dir.path(), &["check", "s.yaml"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 2 + 3 × 1 drawn; 2 + 1 stored. Files in the order built (defines
+    // first).
+    assert!(
+        stdout.contains(
+            "  meshes:  parts/one.obj 1 triangle, square.obj 2 triangles; \
+             5 triangles drawn, 3 stored\n"
+        ),
+        "{stdout}"
+    );
+    // Without instancing the two agree and are said once.
+    let once = scene.split("  - instance: tri\n").next().unwrap();
+    let once = once.replace("define:\n  tri: { mesh: { file: parts/one.obj } }\n", "");
+    std::fs::write(dir.path().join("once.yaml"), once).unwrap();
+    let out = strahl(dir.path(), &["check", "once.yaml"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("  meshes:  square.obj 2 triangles; 2 triangles in all\n"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn check_gives_the_textures_pixels_and_memory() {
+    use image::ImageEncoder;
+    let dir = tempfile::tempdir().unwrap();
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&[128; 24], 4, 2, image::ExtendedColorType::Rgb8)
+        .unwrap();
+    std::fs::write(dir.path().join("wood.png"), png).unwrap();
+    let scene = "camera: { position: [0, 0, -8], look_at: [0, 0, 0] }\n\
+        lights: [{ point: { position: [0, 5, -5] } }]\n\
+        objects:\n  - sphere: {}\n    material: { color: { image: { file: wood.png, mapping: spherical } } }\n  - box: {}\n    material: { diffuse: { image: { file: wood.png, mapping: planar } } }\n";
+    let path = dir.path().join("s.yaml");
+    std::fs::write(&path, scene).unwrap();
+    let out = strahl(dir.path(), &["check", "s.yaml"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // One picture, used twice, decoded once: its texels (24 bytes, and 9
+    // in its two smaller mip levels) and what holds them.
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("  images:  "))
+        .unwrap_or_else(|| panic!("no images line in {stdout}"));
+    let bytes: u64 = line
+        .split_once(" MB (")
+        .and_then(|(_, rest)| rest.split_once(" bytes)"))
+        .and_then(|(n, _)| n.parse().ok())
+        .unwrap_or_else(|| panic!("no bytes in {line}"));
+    assert!(
+        line.starts_with("  images:  1 texture, 8 pixels, 0.00 MB ("),
+        "{line}"
+    );
+    assert!((33..33 + 4096).contains(&bytes), "{line}");
+    let scene = strahl::Scene::new(strahl::format::load(&path).unwrap()).unwrap();
+    assert_eq!(scene.summary().pictures.bytes, bytes, "{line}");
+    assert_eq!(scene.summary().pictures.textures, 1);
+}

@@ -154,3 +154,52 @@ fn objects_behind_the_camera_and_shut_in_lights_are_warned() {
         assert_eq!((status, stderr.as_str()), (Some(0), ""), "{yaml}");
     }
 }
+
+#[test]
+fn objects_outside_the_view_are_warned_with_their_side() {
+    // A 60° vertical view of a 4:3 image from 5 before the origin: at the
+    // origin's depth it sees ±3.85 across and ±2.89 up; looking along +z,
+    // +x is to its left.
+    let camera = "camera: { position: [0, 0, -5], look_at: [0, 0, 0] }\n";
+    let far_left =
+        format!("{camera}{LIT}objects:\n  - sphere: {{}}\n  - sphere: {{ center: [20, 0, 0] }}\n");
+    let (status, stderr) = check(&far_left, &[]);
+    assert_eq!(status, Some(0), "{stderr}");
+    let says = "warning: s.yaml:5:5: objects[1]: this object lies wholly outside the camera's \
+                view (to the left), so the camera does not see it in the scene's 640x480 image";
+    assert!(stderr.contains(says), "expected {says:?} in: {stderr}");
+    let above = format!("{camera}{LIT}objects:\n  - box: {{ min: [-1, 4, -1], max: [1, 5, 1] }}\n");
+    let (_, stderr) = check(&above, &[]);
+    assert!(
+        stderr.contains("objects[0]: this object lies wholly outside the camera's view (above)"),
+        "{stderr}"
+    );
+    // An orthographic view 4 high (5.33 wide) sees no more across far away.
+    let flat = format!(
+        "camera: {{ position: [0, 0, -5], look_at: [0, 0, 0], projection: orthographic, view_height: 4 }}\n{LIT}objects:\n  - sphere: {{ center: [4, 0, 50] }}\n"
+    );
+    let (_, stderr) = check(&flat, &[]);
+    assert!(
+        stderr.contains("objects[0]: this object lies wholly outside the camera's view (to the"),
+        "{stderr}"
+    );
+    // Just inside the edge (its near side at 3.7), in a wider image, or
+    // outside in a scene with a mirror: nothing is said.
+    let fine = [
+        format!(
+            "{camera}{LIT}objects:\n  - sphere: {{ center: [4.2, 0, 0], radius: 0.5 }}\n  - sphere: {{ center: [-4.2, 0, 0], radius: 0.5 }}\n"
+        ),
+        format!(
+            "image: {{ width: 1000, height: 100 }}\n{camera}{LIT}objects:\n  - sphere: {{ center: [20, 0, 0] }}\n"
+        ),
+        format!(
+            "{camera}{LIT}objects:\n  - sphere: {{}}\n    material: {{ reflective: 0.5 }}\n  - sphere: {{ center: [20, 0, 0] }}\n"
+        ),
+        format!("{camera}{LIT}objects:\n  - sphere: {{ center: [2.5, 0, 50] }}\n"),
+    ];
+    for yaml in &fine {
+        let (status, stderr) = check(yaml, &["--deny-warnings"]);
+        assert_eq!(status, Some(0), "{yaml}: {stderr}");
+        assert!(stderr.is_empty(), "{yaml}: {stderr}");
+    }
+}

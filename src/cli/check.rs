@@ -1,5 +1,5 @@
 //! `strahl check`: a scene validated and summarised: its image, objects,
-//! frames, camera, lights, fog and bounds.
+//! meshes, pictures, frames, camera, lights, fog and bounds.
 
 use super::{LimitArgs, compile, describe_load_error};
 use crate::Scene;
@@ -94,6 +94,63 @@ fn describe_camera(scene: &Scene) -> String {
     format!("{projection}{lens}; {samples}")
 }
 
+/// How many model files the meshes line names before it says how many more.
+const FILES_NAMED: usize = 8;
+
+/// The mesh files with their triangles, and the scene's triangles in all;
+/// `None` where the scene draws no mesh.
+fn describe_meshes(source: &SceneSource, summary: &crate::scene::SceneSummary) -> Option<String> {
+    let files: Vec<_> = source.mesh_files().collect();
+    if files.is_empty() && summary.triangles_drawn == 0 {
+        return None;
+    }
+    let plural = |n: u64| if n == 1 { "" } else { "s" };
+    let mut named: Vec<String> = files
+        .iter()
+        .take(FILES_NAMED)
+        .map(|f| format!("{} {} triangle{}", f.file, f.triangles, plural(f.triangles)))
+        .collect();
+    if files.len() > FILES_NAMED {
+        named.push(format!("{} more files", files.len() - FILES_NAMED));
+    }
+    let (drawn, stored) = (summary.triangles_drawn, summary.triangles_stored);
+    let total = if drawn == stored {
+        format!("{drawn} triangle{} in all", plural(drawn))
+    } else {
+        format!("{drawn} triangles drawn, {stored} stored")
+    };
+    Some(if named.is_empty() {
+        total
+    } else {
+        format!("{}; {total}", named.join(", "))
+    })
+}
+
+/// The textures (their count, pixels and memory) and the heightfields;
+/// `None` where the scene has neither.
+fn describe_pictures(summary: &crate::scene::SceneSummary) -> Option<String> {
+    let p = summary.pictures;
+    let (fields, samples) = summary.heightfields;
+    let mut parts = Vec::new();
+    if p.textures > 0 {
+        parts.push(format!(
+            "{} texture{}, {} pixels, {:.2} MB ({} bytes) in memory",
+            p.textures,
+            if p.textures == 1 { "" } else { "s" },
+            p.pixels,
+            p.bytes as f64 / 1e6,
+            p.bytes
+        ));
+    }
+    if fields > 0 {
+        parts.push(format!(
+            "{fields} heightfield{}, {samples} samples",
+            if fields == 1 { "" } else { "s" }
+        ));
+    }
+    (!parts.is_empty()).then(|| parts.join("; "))
+}
+
 pub(super) fn run_check(
     scene_path: &Path,
     args: &LimitArgs,
@@ -147,6 +204,12 @@ pub(super) fn run_check(
         summary.stored_shapes,
         summary.instances
     );
+    if let Some(meshes) = describe_meshes(&source, summary) {
+        let _ = writeln!(out, "  meshes:  {meshes}");
+    }
+    if let Some(pictures) = describe_pictures(summary) {
+        let _ = writeln!(out, "  images:  {pictures}");
+    }
     if let Some(clock) = source.clock() {
         let _ = writeln!(
             out,

@@ -33,7 +33,7 @@ mod tree;
 
 pub use auto_scene::{MODEL_EXTENSIONS, ModelUp, ModelView, is_model_file, model_scene};
 pub use error::LoadError;
-pub use model_files::FileCache;
+pub use model_files::{FileCache, MeshFile};
 pub use path::Location;
 pub use place::nff_graph;
 pub use scene_bounds::scene_bounds;
@@ -195,6 +195,12 @@ impl SceneSource {
             keyed,
             tree,
         })
+    }
+
+    /// The model files whose meshes the scene draws (as built so far), each
+    /// with the triangles it holds.
+    pub fn mesh_files(&self) -> impl Iterator<Item = &MeshFile> {
+        self.files.mesh_files()
     }
 
     /// The scene's `animation`, if it has one.

@@ -31,6 +31,17 @@ pub struct FileCache {
     pictures: PictureFiles,
 }
 
+/// A model file whose meshes a scene draws, as the scene names it, and
+/// the triangles its meshes hold (each mesh counted once, however often
+/// it is drawn).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeshFile {
+    /// The file, as the scene writes it.
+    pub file: String,
+    /// The triangles of its meshes.
+    pub triangles: u64,
+}
+
 /// The model files read so far, by identity.
 pub(super) struct ModelFiles {
     base: std::path::PathBuf,
@@ -41,6 +52,9 @@ pub(super) struct ModelFiles {
     /// The warnings said so far: each is said once, however often its file
     /// is used (by instances, by frames, with two smoothings).
     said: HashSet<String>,
+    /// The files whose meshes were placed in a scene, each once, in the
+    /// order first placed (for `strahl check`).
+    placed: Vec<(Option<FileId>, MeshFile)>,
 }
 
 /// A mesh file's meshes and what the user hears about them.
@@ -53,6 +67,18 @@ struct MeshesRead {
 }
 
 impl ModelFiles {
+    /// Records that the meshes of `file` (identity `id`) were placed.
+    fn record(&mut self, id: Option<FileId>, file: &str, triangles: u64) {
+        let known = self.placed.iter().any(|(i, f)| match (&id, i) {
+            (Some(id), Some(i)) => id == i,
+            _ => f.file == file,
+        });
+        if !known {
+            let file = shown(file);
+            self.placed.push((id, MeshFile { file, triangles }));
+        }
+    }
+
     /// Adds to `out` those of `notes` not said before.
     fn say<'n>(&mut self, out: &mut Vec<String>, notes: impl IntoIterator<Item = &'n String>) {
         for note in notes {
@@ -99,6 +125,7 @@ impl FileCache {
                 gltf: HashMap::new(),
                 meshes: HashMap::new(),
                 said: HashSet::new(),
+                placed: Vec::new(),
             },
             pictures: PictureFiles {
                 base: base.to_path_buf(),
@@ -121,6 +148,12 @@ impl FileCache {
             .gltf
             .values()
             .any(|g| !g.value.cameras_at(0.0).is_empty())
+    }
+
+    /// The model files whose meshes a scene built from this cache draws,
+    /// in the order first placed.
+    pub fn mesh_files(&self) -> impl Iterator<Item = &MeshFile> {
+        self.models.placed.iter().map(|(_, f)| f)
     }
 
     /// The model files and the pictures, to be read through at once.
@@ -299,6 +332,9 @@ impl<'c> Models<'c> {
                         (mesh.mesh.clone(), material)
                     })
                     .collect();
+                let triangles = placed.iter().map(|(m, _)| m.triangle_count() as u64).sum();
+                let id = key.as_ref().map(|k| k.0.clone());
+                self.files.record(id, &def.file, triangles);
                 if let Some(key) = key {
                     self.placed_meshes.insert(key, placed.clone());
                 }
@@ -334,6 +370,8 @@ impl<'c> Models<'c> {
         }
         let first = graph.materials.len();
         let root = super::place::gltf_root(&scene, graph, self.time);
+        self.files
+            .record(id.clone(), file, gltf_triangles(&scene.nodes));
         let added = (first..graph.materials.len()).map(|i| MaterialId(i as u32));
         self.file_materials.extend(added);
         if let Some(id) = id {
@@ -453,6 +491,27 @@ pub(super) fn up_transform(up: Option<ast::UpAxis>) -> crate::math::Transform {
                 .unwrap_or_else(|_| Transform::rotation_x(-std::f64::consts::FRAC_PI_2))
         }
     }
+}
+
+/// The triangles of the meshes below `nodes`, each mesh counted once.
+fn gltf_triangles(nodes: &[crate::models::GltfNode]) -> u64 {
+    fn walk(
+        nodes: &[crate::models::GltfNode],
+        seen: &mut HashSet<*const crate::geometry::Mesh>,
+        triangles: &mut u64,
+    ) {
+        for node in nodes {
+            for m in &node.meshes {
+                if seen.insert(Arc::as_ptr(&m.mesh)) {
+                    *triangles += m.mesh.triangle_count() as u64;
+                }
+            }
+            walk(&node.children, seen, triangles);
+        }
+    }
+    let mut triangles = 0;
+    walk(nodes, &mut HashSet::new(), &mut triangles);
+    triangles
 }
 
 /// A file name from the scene, safe to print.

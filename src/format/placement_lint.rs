@@ -1,5 +1,6 @@
 //! Likely mistakes of where things stand, found on the built scene graph:
-//! an object the camera cannot see (it lies wholly behind the camera), and
+//! an object the camera cannot see (it lies wholly behind the camera, or
+//! wholly outside one side of its view), and
 //! a light shut inside an opaque solid. Said with the place of the object's
 //! or the light's entry, as the other warnings are.
 
@@ -34,23 +35,38 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
         .materials
         .iter()
         .any(|m| m.reflective > 0.0 || m.is_transparent());
-    if !shows_elsewhere && let Some(behind) = behind_camera(graph) {
+    if !shows_elsewhere && let Some(view) = View::of(graph) {
         let mut visits = MAX_VISITS;
         for (i, node) in graph.objects.iter().enumerate() {
             let Some(bounds) = world_bounds(node, graph, &Transform::IDENTITY, 0, &mut visits)
             else {
                 continue;
             };
-            if !bounds.is_empty() && bounds.corners().iter().all(|c| behind(*c)) {
-                let (location, path) = at(vec![Segment::Key("objects".into()), Segment::Index(i)]);
-                found.push(Lint {
-                    location,
-                    path,
-                    message: "this object lies wholly behind the camera, so the camera does not \
-                              see it (and the scene has no mirror or glass to show it)"
-                        .into(),
-                });
+            if bounds.is_empty() {
+                continue;
             }
+            let corners = bounds.corners();
+            let message = if corners.iter().all(|c| view.behind(*c)) {
+                "this object lies wholly behind the camera, so the camera does not see it (and \
+                 the scene has no mirror or glass to show it)"
+                    .to_owned()
+            } else if let Some(side) = view.outside(&corners) {
+                let s = &graph.settings;
+                format!(
+                    "this object lies wholly outside the camera's view ({side}), so the camera \
+                     does not see it in the scene's {}x{} image (and the scene has no mirror or \
+                     glass to show it)",
+                    s.width, s.height
+                )
+            } else {
+                continue;
+            };
+            let (location, path) = at(vec![Segment::Key("objects".into()), Segment::Index(i)]);
+            found.push(Lint {
+                location,
+                path,
+                message,
+            });
         }
     }
     // The file's lights by index, where its entries are one light each.
@@ -108,18 +124,87 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
     found
 }
 
-/// The test of a world point being behind the camera, for projections that
-/// see only ahead of it (a fisheye of 180° or less sees its half-space); an
-/// equirectangular camera and a wider fisheye see all round, and have none.
-fn behind_camera(graph: &SceneGraph) -> Option<impl Fn(DVec3) -> bool> {
-    let c = &graph.camera;
-    let sees_ahead_only = match c.projection() {
-        Projection::Perspective { .. } | Projection::Orthographic { .. } => true,
-        Projection::Fisheye { fov } => fov <= std::f64::consts::PI,
-        Projection::Equirectangular => false,
-    };
-    let (eye, forward) = (c.position(), c.forward());
-    sees_ahead_only.then_some(move |p: DVec3| (p - eye).dot(forward) < 0.0)
+/// What the camera sees, for the warnings: the half-space ahead of it
+/// for projections that see only ahead (a fisheye of 180° or less sees
+/// its half-space; an equirectangular camera and a wider fisheye see all
+/// round, and have none), and for a perspective or orthographic pinhole
+/// the sides of its picture, at the aspect of the scene's own `image`.
+struct View {
+    eye: DVec3,
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    /// Half the picture's width and height at distance 1 (perspective) or
+    /// anywhere (orthographic), widened by [`EDGE_SLACK`]; `None` where the
+    /// sides are not checked.
+    sides: Option<(f64, f64, bool)>,
+}
+
+/// How much wider than the picture the sides are taken: pixels whose
+/// samples stray past the edge, and rounding, never make a warning.
+const EDGE_SLACK: f64 = 1.02;
+
+impl View {
+    fn of(graph: &SceneGraph) -> Option<View> {
+        let c = &graph.camera;
+        let (width, height) = (graph.settings.width, graph.settings.height);
+        let aspect = f64::from(width.max(1)) / f64::from(height.max(1));
+        let half = c.half_height() * EDGE_SLACK;
+        // A lens blurs in what lies past the edges: only its half-space is
+        // kept.
+        let pinhole = c.aperture() == 0.0;
+        let sides = |orthographic| pinhole.then_some((half * aspect, half, orthographic));
+        let sides = match c.projection() {
+            Projection::Perspective { .. } => sides(false),
+            Projection::Orthographic { .. } => sides(true),
+            Projection::Fisheye { fov } if fov <= std::f64::consts::PI => None,
+            Projection::Fisheye { .. } | Projection::Equirectangular => return None,
+        };
+        Some(View {
+            eye: c.position(),
+            forward: c.forward(),
+            right: c.right(),
+            up: c.up(),
+            sides,
+        })
+    }
+
+    /// Whether the world point `p` lies behind the camera.
+    fn behind(&self, p: DVec3) -> bool {
+        (p - self.eye).dot(self.forward) < 0.0
+    }
+
+    /// The side of the view all of `corners` lie beyond, if there is one:
+    /// each side is a plane (through the eye for a perspective camera,
+    /// along the view for an orthographic one), and a box wholly beyond
+    /// one is wholly unseen.
+    fn outside(&self, corners: &[DVec3; 8]) -> Option<&'static str> {
+        let (half_w, half_h, orthographic) = self.sides?;
+        // Each point's place across and up the picture, and the edge there.
+        let place = |p: &DVec3| {
+            let d = *p - self.eye;
+            let depth = if orthographic {
+                1.0
+            } else {
+                d.dot(self.forward)
+            };
+            (d.dot(self.right), d.dot(self.up), depth)
+        };
+        let all = |beyond: &dyn Fn(f64, f64, f64) -> bool| {
+            corners.iter().map(place).all(|(x, y, z)| beyond(x, y, z))
+        };
+        if all(&|x, _, z| x < -half_w * z) {
+            Some("to the left")
+        } else if all(&|x, _, z| x > half_w * z) {
+            Some("to the right")
+        } else if all(&|_, y, z| y > half_h * z) {
+            Some("above")
+        } else if all(&|_, y, z| y < -half_h * z) {
+            Some("below")
+        } else {
+            None
+        }
+    }
 }
 
 /// The world box of `node` placed by `world_from_parent`; `None` where it

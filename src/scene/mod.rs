@@ -11,6 +11,7 @@ mod csg;
 mod graph;
 mod intersection;
 mod overlap;
+mod pictures;
 mod shadow_media;
 mod still;
 
@@ -18,6 +19,7 @@ pub use aggregate::{Aggregate, Instance, Object, Shadow};
 pub use csg::{Csg, operand_problem};
 pub use graph::{CsgOp, DefineId, Node, NodeContent, RenderSettings, SceneGraph};
 pub use intersection::{HitCoords, HitFace, Intersection};
+pub use pictures::PictureCounts;
 pub use still::StillShapes;
 
 use crate::camera::Camera;
@@ -85,6 +87,14 @@ pub struct SceneSummary {
     /// counted (see `overlap.rs`); counted up to [`crate::limits::OVERLAP_COUNTED`],
     /// above which it is only known to be larger.
     pub overlap: u64,
+    /// Triangles of the meshes drawn, instanced copies counted (saturating).
+    pub triangles_drawn: u64,
+    /// Triangles of the meshes stored, each mesh once however often drawn.
+    pub triangles_stored: u64,
+    /// The textures the materials read.
+    pub pictures: PictureCounts,
+    /// Distinct heightfields, and their samples in all.
+    pub heightfields: (u64, u64),
 }
 
 impl SceneSummary {
@@ -292,6 +302,7 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
         shapes: [u64; Primitive::KIND_NAMES.len() + WRITTEN_KINDS.len()],
         instances: u64,
         unbounded: u64,
+        triangles: u64,
     }
     impl Counts {
         fn add(&mut self, other: &Counts) {
@@ -300,18 +311,44 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
             }
             self.instances = self.instances.saturating_add(other.instances);
             self.unbounded = self.unbounded.saturating_add(other.unbounded);
+            self.triangles = self.triangles.saturating_add(other.triangles);
         }
+    }
+    /// What is stored once however often it is drawn: shapes, meshes'
+    /// triangles (by mesh), heightfields (by field).
+    #[derive(Default)]
+    struct Stored {
+        shapes: u64,
+        meshes: std::collections::HashSet<*const crate::geometry::Mesh>,
+        triangles: u64,
+        fields: std::collections::HashSet<*const crate::geometry::Heightfield>,
+        samples: u64,
     }
     fn count(
         node: &Node,
         graph: &SceneGraph,
         memo: &mut Vec<Option<Counts>>,
-        stored: &mut u64,
+        stored: &mut Stored,
     ) -> Counts {
         let mut c = Counts::default();
         match &node.content {
             NodeContent::Shape(p) => {
-                *stored += 1;
+                stored.shapes += 1;
+                match p {
+                    Primitive::Mesh(mesh) => {
+                        let n = mesh.triangle_count() as u64;
+                        c.triangles = n;
+                        if stored.meshes.insert(Arc::as_ptr(mesh)) {
+                            stored.triangles = stored.triangles.saturating_add(n);
+                        }
+                    }
+                    Primitive::Heightfield(field) if stored.fields.insert(Arc::as_ptr(field)) => {
+                        let (columns, rows) = field.size();
+                        let samples = u64::from(columns) * u64::from(rows);
+                        stored.samples = stored.samples.saturating_add(samples);
+                    }
+                    _ => {}
+                }
                 let written = node
                     .kind
                     .and_then(|k| WRITTEN_KINDS.iter().position(|w| *w == k));
@@ -343,7 +380,7 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
         c
     }
     let mut memo = vec![None; graph.defines.len()];
-    let mut stored = 0;
+    let mut stored = Stored::default();
     let mut total = Counts::default();
     for node in &graph.objects {
         total.add(&count(node, graph, &mut memo, &mut stored));
@@ -356,12 +393,16 @@ fn summarise(graph: &SceneGraph) -> SceneSummary {
             .filter(|(_, n)| *n > 0)
             .map(|(name, n)| (*name, n))
             .collect(),
-        stored_shapes: stored,
+        stored_shapes: stored.shapes,
         instances: total.instances,
         lights: graph.lights.len(),
         bounds: None,
         unbounded: total.unbounded,
         overlap: 0,
+        triangles_drawn: total.triangles,
+        triangles_stored: stored.triangles,
+        pictures: pictures::count(&graph.materials),
+        heightfields: (stored.fields.len() as u64, stored.samples),
     }
 }
 
