@@ -1,15 +1,7 @@
 //! What `strahl check` and the closing line of `strahl render` say: kinds by
 //! the names the file gives them, lights by kind, load time and memory.
 
-use std::process::{Command, Output};
-
-fn strahl(dir: &std::path::Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::strahl_in as strahl;
 
 const SCENE: &str = "image: { width: 16, height: 12 }\n\
 camera: { position: [0, 0, -8], look_at: [0, 0, 0] }\n\

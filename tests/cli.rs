@@ -1,15 +1,8 @@
 //! The `strahl` program end to end: arguments, outputs, exit codes, errors.
 
+use crate::common::strahl_at_root as strahl;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn strahl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
@@ -302,6 +295,14 @@ fn bad_arguments_are_usage_errors() {
     assert_eq!(result.status.code(), Some(2));
     assert!(
         text(&result.stderr).contains("hint: strahl's option for `--spp` is `--samples`"),
+        "{}",
+        text(&result.stderr)
+    );
+    // No samples names the range, limit included.
+    let result = strahl(&["render", SEED, "--samples", "0"]);
+    assert_eq!(result.status.code(), Some(2));
+    assert!(
+        text(&result.stderr).contains("samples per pixel from 1 to 4096 (--max-samples raises"),
         "{}",
         text(&result.stderr)
     );

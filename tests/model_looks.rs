@@ -2,20 +2,12 @@
 //! angle, glTF's rough metals lit, a material on an instance replacing its
 //! define's file materials, and model warnings said once.
 
+use crate::common::strahl_in as strahl;
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::{Command, Output};
 use strahl::geometry::{Mesh, crease_normals};
 use strahl::math::DVec3;
 use strahl::models::{Smoothing, load_gltf, load_meshes};
-
-fn strahl(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
 
 /// An OBJ of the given vertices and triangles (counted from 0), no normals.
 fn obj(vertices: &[DVec3], triangles: &[[u32; 3]]) -> String {

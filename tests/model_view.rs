@@ -2,18 +2,11 @@
 //! floor, lights, the automatic camera), `--turn`, `--up`, `--save-scene`;
 //! the `up` key of mesh and import nodes; and `camera: auto`.
 
+use crate::common::strahl_at_root as strahl;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use strahl::format::{LoadOptions, ModelUp, ModelView, load_str, model_scene, scene_bounds};
 use strahl::math::DVec3;
-
-fn strahl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -3,6 +3,7 @@
 //! frames too large for memory, overflow through nesting, messages that are
 //! unsafe to print, and outputs that must keep what they were.
 
+use crate::common::strahl_in;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -14,14 +15,6 @@ use {
     std::process::Child,
     std::time::Instant,
 };
-
-fn strahl_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()

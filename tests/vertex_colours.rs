@@ -3,9 +3,9 @@
 //! format's convention; meshes without them are drawn as ever; broken ones
 //! are refused with the place.
 
+use crate::common::strahl_in as strahl;
 use base64::Engine as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use strahl::Scene;
 use strahl::format;
 use strahl::math::{DVec3, srgb_to_linear};
@@ -370,14 +370,6 @@ fn auto_smooth_copies_colours_to_the_vertices_it_splits() {
         // Each corner's colour is its position (0 and 1 decode to themselves).
         assert_eq!(c.map(f64::from), p.to_array(), "at {p}");
     }
-}
-
-fn strahl(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
 }
 
 #[test]

@@ -1,15 +1,7 @@
 //! Likely mistakes said as warnings with their place, silenced by --quiet
 //! and refused by --deny-warnings.
 
-use std::process::{Command, Output};
-
-fn strahl(dir: &std::path::Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::strahl_in as strahl;
 
 const LIT: &str = "lights: [{ point: { position: [0, 5, -5] } }]\n";
 

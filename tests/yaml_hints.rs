@@ -187,7 +187,7 @@ fn other_renderers_words_suggest_strahls() {
 fn counts_name_their_range() {
     check(
         &format!("{CAMERA}image: {{ samples: 0 }}\nobjects: []\n"),
-        "scene.yaml:2:19: image.samples: expected a whole number from 1 to 4294967295, found 0",
+        "scene.yaml:2:19: image.samples: expected a whole number of samples per pixel from 1 to 4096 (--max-samples raises the limit), found 0",
     );
     check(
         &format!("{CAMERA}image: {{ width: 0 }}\nobjects: []\n"),

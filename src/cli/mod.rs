@@ -152,7 +152,7 @@ struct RenderArgs {
     #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_IMAGE_SIDE)))]
     height: Option<u32>,
     /// Samples per pixel (overrides image.samples); 1 traces the pixel centre.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", value_parser = parse_samples)]
     samples: Option<u32>,
     /// Adaptive sampling (overrides image.adaptive.threshold): each pixel takes
     /// more samples, up to --samples, while the error of its mean could
@@ -255,6 +255,19 @@ enum UpArg {
     Y,
     /// +z is up.
     Z,
+}
+
+/// `--samples`: a whole number from 1 to the limit, named in the error (the
+/// limit itself is checked once `--max-samples` is known).
+fn parse_samples(text: &str) -> Result<u32, String> {
+    match text.parse::<u32>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of samples per pixel from 1 to {} (--max-samples raises \
+             the limit)",
+            Limits::default().max_samples
+        )),
+    }
 }
 
 fn parse_turn(text: &str) -> Result<f64, String> {

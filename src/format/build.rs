@@ -73,7 +73,7 @@ fn build_graph(
     let mut graph = SceneGraph::new(camera);
     if let Some(image) = &file.image {
         let path = top.key("image");
-        let s = settings(image, &path)?;
+        let s = settings(image, &path, limits.max_samples)?;
         limits
             .check_pixels(s.width, s.height)
             .map_err(|m| BuildError::invalid(&path, m))?;

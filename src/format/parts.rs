@@ -27,8 +27,23 @@ pub(super) fn clock(def: &ast::AnimationDef, path: &Path) -> Result<Clock> {
     Ok(Clock { frames, fps })
 }
 
-pub(super) fn settings(image: &ast::ImageDef, path: &Path) -> Result<RenderSettings> {
+/// The image's settings; `max_samples` is the limit in force, named when
+/// `samples` is 0 (above it, the limits' own check says how to raise it).
+pub(super) fn settings(
+    image: &ast::ImageDef,
+    path: &Path,
+    max_samples: u32,
+) -> Result<RenderSettings> {
     let d = RenderSettings::default();
+    if image.samples.is_some_and(|c| c.0 == 0) {
+        return fail(
+            &path.key("samples"),
+            format!(
+                "expected a whole number of samples per pixel from 1 to {max_samples} \
+                 (--max-samples raises the limit), found 0"
+            ),
+        );
+    }
     let samples = count(image.samples, d.samples, 1, u32::MAX, &path.key("samples"))?;
     Ok(RenderSettings {
         width: count(image.width, d.width, 1, MAX_IMAGE_SIDE, &path.key("width"))?,

@@ -52,3 +52,17 @@ pub fn assert_rgb(actual: [f32; 3], expected: [f64; 3], tol: f64) {
         );
     }
 }
+
+/// Runs the strahl binary with `args` in the folder `dir`, waiting for it.
+pub fn strahl_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs the strahl binary with `args` in the repository's root.
+pub fn strahl_at_root(args: &[&str]) -> std::process::Output {
+    strahl_in(std::path::Path::new(env!("CARGO_MANIFEST_DIR")), args)
+}
