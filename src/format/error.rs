@@ -193,9 +193,12 @@ pub(super) fn colon_without_space(line: &str) -> Option<(&str, char)> {
         if bytes[i] != b':' || !(matches!(next, '{' | '[') || next.is_ascii_alphanumeric()) {
             return None;
         }
+        // Just past the last character that is no part of a name (which may
+        // take more than one byte).
         let name_start = line[..i]
-            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-            .map_or(0, |j| j + 1);
+            .char_indices()
+            .rfind(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
+            .map_or(0, |(j, c)| j + c.len_utf8());
         let name = &line[name_start..i];
         let starts_well = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
         starts_well.then_some((name, next))
@@ -296,5 +299,18 @@ impl serde::de::Error for NodeError {
 
     fn duplicate_field(field: &'static str) -> Self {
         NodeError::new(format!("the key `{field}` is given twice"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::colon_without_space;
+
+    #[test]
+    fn a_name_after_a_character_of_several_bytes_is_found() {
+        // Found by fuzzing: the name began one byte into the '⛐' before it.
+        assert_eq!(colon_without_space("\u{26d0}of:0"), Some(("of", '0')));
+        assert_eq!(colon_without_space("é:{"), None);
+        assert_eq!(colon_without_space("x sphere:{"), Some(("sphere", '{')));
     }
 }
