@@ -136,6 +136,11 @@ fn objects_behind_the_camera_and_shut_in_lights_are_warned() {
         format!(
             "{camera}lights: [{{ point: {{ position: [0, 2, 0] }} }}]\nobjects:\n  - box: {{ min: [-9, -9, -9], max: [9, 9, 9] }}\n  - sphere: {{}}\n"
         ),
+        // A group that holds a plane reaches everywhere, though its sphere
+        // is behind the camera.
+        format!(
+            "{camera}{LIT}objects:\n  - sphere: {{}}\n  - group:\n      - sphere: {{ center: [0, 0, -10] }}\n      - plane: {{ normal: [0, 0, 1], point: [0, 0, -10] }}\n"
+        ),
         // A plane is unbounded, and never behind the camera as a whole.
         format!(
             "{camera}{LIT}objects:\n  - sphere: {{}}\n  - plane: {{ normal: [0, 0, 1], point: [0, 0, -10] }}\n"

@@ -6,19 +6,20 @@
 
 use super::lint::Lint;
 use super::path::Segment;
+use super::scene_bounds::object_bounds;
 use super::tree::NodeRef;
 use crate::camera::Projection;
 use crate::geometry::{Shape, Solidity};
 use crate::light::LightKind;
-use crate::math::{Aabb, DVec3, Ray, Transform};
+use crate::math::{DVec3, Ray, Transform};
 use crate::scene::{Node, NodeContent, SceneGraph};
 
 /// How deep groups and instances are followed (the builder's own bound).
 const MAX_DEPTH: usize = crate::limits::MAX_NESTING + 1;
 
-/// How many nodes each of the two walks may visit in all: instances of
-/// instances can stand for exponentially many shapes, and a warning is not
-/// worth more than a moment. Past it, nothing more is said.
+/// How many nodes the walk for lights inside solids may visit in all:
+/// instances of instances can stand for exponentially many shapes, and a
+/// warning is not worth more than a moment. Past it, nothing more is said.
 const MAX_VISITS: usize = 100_000;
 
 /// The warnings of where the objects and lights of `graph` stand; `root`
@@ -36,13 +37,10 @@ pub(super) fn placement_lints(graph: &SceneGraph, root: NodeRef) -> Vec<Lint> {
         .iter()
         .any(|m| m.reflective > 0.0 || m.is_transparent());
     if !shows_elsewhere && let Some(view) = View::of(graph) {
-        let mut visits = MAX_VISITS;
-        for (i, node) in graph.objects.iter().enumerate() {
-            let Some(bounds) = world_bounds(node, graph, &Transform::IDENTITY, 0, &mut visits)
-            else {
-                continue;
-            };
-            if bounds.is_empty() {
+        for (i, reach) in object_bounds(graph).iter().enumerate() {
+            // An object with a plane in it reaches everywhere.
+            let bounds = reach.finite;
+            if reach.unbounded || bounds.is_empty() {
                 continue;
             }
             let corners = bounds.corners();
@@ -204,51 +202,6 @@ impl View {
         } else {
             None
         }
-    }
-}
-
-/// The world box of `node` placed by `world_from_parent`; `None` where it
-/// is unbounded (a plane inside), nests too deep to follow or takes more
-/// than the `visits` left.
-fn world_bounds(
-    node: &Node,
-    graph: &SceneGraph,
-    world_from_parent: &Transform,
-    depth: usize,
-    visits: &mut usize,
-) -> Option<Aabb> {
-    if depth > MAX_DEPTH || *visits == 0 {
-        return None;
-    }
-    *visits -= 1;
-    let world = node.transform().then(world_from_parent);
-    match &node.content {
-        NodeContent::Shape(p) => {
-            let local = Shape::bounds(p)?;
-            if local.is_empty() {
-                return Some(Aabb::EMPTY);
-            }
-            Some(
-                local
-                    .corners()
-                    .iter()
-                    .fold(Aabb::EMPTY, |b, c| b.including(world.apply_point(*c))),
-            )
-        }
-        NodeContent::Group(children) | NodeContent::Csg(_, children) => {
-            let mut bounds = Aabb::EMPTY;
-            for child in children {
-                bounds = bounds.union(&world_bounds(child, graph, &world, depth + 1, visits)?);
-            }
-            Some(bounds)
-        }
-        NodeContent::Instance(id) => world_bounds(
-            graph.defines.get(id.0 as usize)?,
-            graph,
-            &world,
-            depth + 1,
-            visits,
-        ),
     }
 }
 
