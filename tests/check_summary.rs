@@ -8,17 +8,23 @@ camera: { position: [0, 0, -8], look_at: [0, 0, 0] }\n\
 lights:\n  - point: { position: [0, 5, -5] }\n  - directional: { direction: [0, -1, 0] }\n  - spot: { position: [0, 4, -4], look_at: [0, 0, 0] }\n\
 objects:\n  - cylinder: { base: [-2, 0, 0], apex: [-2, 1, 0], radius: 0.5 }\n  - cone: { base: [2, 0, 0], apex: [2, 1, 0], base_radius: 0.5 }\n  - ellipsoid: { radii: [1, 2, 0.5] }\n  - sphere: { center: [0, -2, 0], radius: 0.5 }\n";
 
-#[test]
-fn check_names_kinds_as_written_and_lights_by_kind() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("s.yaml"), SCENE).unwrap();
-    let out = strahl(dir.path(), &["check", "s.yaml"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
+/// Writes `scene` as `name` in `dir`, runs `strahl check` on it, and gives
+/// what it printed, once it has succeeded.
+fn checked(dir: &std::path::Path, name: &str, scene: &str) -> String {
+    std::fs::write(dir.join(name), scene).unwrap();
+    let out = strahl(dir, &["check", name]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn check_names_kinds_as_written_and_lights_by_kind() {
+    let dir = tempfile::tempdir().unwrap();
+    let stdout = checked(dir.path(), "s.yaml", SCENE);
     assert!(
         stdout.contains("4 shapes (1 cone, 1 cylinder, 1 ellipsoid, 1 sphere)"),
         "{stdout}"
@@ -64,14 +70,7 @@ fn check_gives_each_mesh_file_its_triangles_and_counts_instances_in_the_total() 
         lights: [{ point: { position: [0, 5, -5] } }]\n\
         define:\n  tri: { mesh: { file: parts/one.obj } }\n\
         objects:\n  - mesh: { file: square.obj }\n  - instance: tri\n  - instance: tri\n    transform: [{ translate: [2, 0, 0] }]\n  - instance: tri\n    transform: [{ translate: [-2, 0, 0] }]\n";
-    std::fs::write(dir.path().join("s.yaml"), scene).unwrap();
-    let out = strahl(dir.path(), &["check", "s.yaml"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = checked(dir.path(), "s.yaml", scene);
     // 2 + 3 × 1 drawn; 2 + 1 stored. Files in the order built (defines
     // first).
     assert!(
@@ -84,9 +83,7 @@ fn check_gives_each_mesh_file_its_triangles_and_counts_instances_in_the_total() 
     // Without instancing the two agree and are said once.
     let once = scene.split("  - instance: tri\n").next().unwrap();
     let once = once.replace("define:\n  tri: { mesh: { file: parts/one.obj } }\n", "");
-    std::fs::write(dir.path().join("once.yaml"), once).unwrap();
-    let out = strahl(dir.path(), &["check", "once.yaml"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = checked(dir.path(), "once.yaml", &once);
     assert!(
         stdout.contains("  meshes:  square.obj 2 triangles; 2 triangles in all\n"),
         "{stdout}"
@@ -105,15 +102,7 @@ fn check_gives_the_textures_pixels_and_memory() {
     let scene = "camera: { position: [0, 0, -8], look_at: [0, 0, 0] }\n\
         lights: [{ point: { position: [0, 5, -5] } }]\n\
         objects:\n  - sphere: {}\n    material: { color: { image: { file: wood.png, mapping: spherical } } }\n  - box: {}\n    material: { diffuse: { image: { file: wood.png, mapping: planar } } }\n";
-    let path = dir.path().join("s.yaml");
-    std::fs::write(&path, scene).unwrap();
-    let out = strahl(dir.path(), &["check", "s.yaml"]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = checked(dir.path(), "s.yaml", scene);
     // One picture, used twice, decoded once: its texels (24 bytes, and 9
     // in its two smaller mip levels) and what holds them.
     let line = stdout
@@ -130,7 +119,8 @@ fn check_gives_the_textures_pixels_and_memory() {
         "{line}"
     );
     assert!((33..33 + 4096).contains(&bytes), "{line}");
-    let scene = strahl::Scene::new(strahl::format::load(&path).unwrap()).unwrap();
+    let scene =
+        strahl::Scene::new(strahl::format::load(&dir.path().join("s.yaml")).unwrap()).unwrap();
     assert_eq!(scene.summary().pictures.bytes, bytes, "{line}");
     assert_eq!(scene.summary().pictures.textures, 1);
 }
